@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs the Debian packages fedec needs (only those missing), then configures and
+# builds fedec into build/. Safe to run again: a second run only rebuilds what changed.
+#
+#   deploy/bootstrap.sh            # Release build in build/
+#   FEDEC_BUILD_DIR=out FEDEC_CMAKE_ARGS="-DFEDEC_SANITIZE=ON" deploy/bootstrap.sh
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${FEDEC_BUILD_DIR:-$root/build}"
+
+# Build tools, the named libraries (Eigen, OpenCV, SuiteSparse, zlib), the libraries
+# that do a job better than code of ours (crypto, CLI, config, logging, JSON, SQLite,
+# systemd notify) and the test frameworks.
+packages=(
+  build-essential cmake ninja-build pkg-config ccache git
+  libeigen3-dev libopencv-dev libsuitesparse-dev zlib1g-dev
+  libsodium-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
+  nlohmann-json3-dev libsqlite3-dev libsystemd-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "bootstrap: installing ${#missing[@]} missing packages: ${missing[*]}"
+  sudo_cmd=()
+  if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+cmake_args=(-DCMAKE_BUILD_TYPE="${FEDEC_BUILD_TYPE:-Release}")
+if [[ "${CI:-}" == "true" ]]; then
+  cmake_args+=(-DFEDEC_WERROR=ON)
+fi
+# shellcheck disable=SC2206  # word splitting of extra args is intended
+cmake_args+=(${FEDEC_CMAKE_ARGS:-})
+
+if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
+  cmake -S "$root" -B "$build_dir" -G Ninja "${cmake_args[@]}"
+else
+  cmake "$build_dir" "${cmake_args[@]}" > /dev/null
+fi
+jobs="${FEDEC_JOBS:-$(nproc)}"
+echo "bootstrap: building in $build_dir with $jobs jobs"
+cmake --build "$build_dir" -j "$jobs"

@@ -1,0 +1,36 @@
+// RobotConfig: every setting of fedec-robot, registered in one table
+// (RegisterRobotConfig). deploy/config/fedec-robot.toml documents the same keys; a test
+// keeps the two in step.
+//
+// Thread-safety: a plain value; filled once at startup.
+#ifndef FEDEC_ROBOT_ROBOT_CONFIG_H_
+#define FEDEC_ROBOT_ROBOT_CONFIG_H_
+
+#include <string>
+
+#include "common/base/config.h"
+
+namespace fedec::robot {
+
+struct RobotConfig {
+  std::string id = "robot-1";
+  std::string key_file = "/etc/fedec/robot.key";
+  std::string server = "127.0.0.1:7070";
+  std::string data = "/var/lib/fedec-robot/data";
+  std::string state_dir = "/var/lib/fedec-robot";
+  std::string model = "wayfast-lite";
+  std::string embedder = "imagestats";
+  int local_epochs = 2;
+  int batch = 16;
+  int rounds = 0;  // 0 = run forever.
+  double upload_mbps = 12;
+  std::string codec = "int8";
+  bool join = false;
+  std::string log_level = "info";
+};
+
+void RegisterRobotConfig(base::ConfigSchema& schema, RobotConfig* config);
+
+}  // namespace fedec::robot
+
+#endif  // FEDEC_ROBOT_ROBOT_CONFIG_H_

@@ -1,0 +1,58 @@
+#include "server/server_config.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+
+#include "common/base/net_address.h"
+#include "fmt/format.h"
+
+namespace fedec::server {
+namespace {
+
+Status ValidateEps(std::string_view text) {
+  if (text == "auto") return OkStatus();
+  std::string s(text);
+  char* end = nullptr;
+  double eps = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(eps) || eps <= 0) {
+    return InvalidArgumentError("expected a positive number or \"auto\"");
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
+  schema
+      .String("listen", &c->listen, "address and port to accept robots on (HOST:PORT)",
+              base::ValidateHostPort)
+      .String("state_dir", &c->state_dir,
+              "directory for the durable state: uploads, cluster models, metadata")
+      .String("keys", &c->keys, "TOML file of robot ids and their pre-shared keys")
+      .Int("expected_robots", &c->expected_robots, 1, 100000,
+           "robots in the fleet; a round closes early once all of them have uploaded")
+      .Int("min_robots", &c->min_robots, 1, 100000,
+           "quorum: uploads a round needs to be aggregated at its deadline")
+      .Double("round_deadline_s", &c->round_deadline_s, 1, 7 * 86400,
+              "seconds after its opening at which a round closes with the uploads it has")
+      .String("eps", &c->eps,
+              "DBSCAN radius on mean embeddings, or \"auto\" from the k-distance curve",
+              ValidateEps)
+      .Int("min_pts", &c->min_pts, 1, 1000,
+           "DBSCAN minPts: robots within eps (itself included) that make a core point")
+      .Choice("model", &c->model, {"wayfast", "wayfast-lite", "badgr", "badgr-lite"},
+              "model preset every robot trains; uploads of another layout are refused")
+      .Choice("log_level", &c->log_level, {"debug", "info", "warning", "error"},
+              "least severe log level printed");
+}
+
+Status ValidateServerConfig(const ServerConfig& c) {
+  if (c.min_robots > c.expected_robots) {
+    return InvalidArgumentError(fmt::format(
+        "min_robots = {} exceeds expected_robots = {}", c.min_robots, c.expected_robots));
+  }
+  return OkStatus();
+}
+
+}  // namespace fedec::server

@@ -1,0 +1,37 @@
+// ServerConfig: every setting of fedec-server, with its TOML key, flag, range and
+// documentation registered in one table (RegisterServerConfig). deploy/config/
+// fedec-server.toml documents the same keys; a test keeps the two in step.
+//
+// Thread-safety: a plain value; filled once at startup.
+#ifndef FEDEC_SERVER_SERVER_CONFIG_H_
+#define FEDEC_SERVER_SERVER_CONFIG_H_
+
+#include <cstdint>
+#include <string>
+
+#include "common/base/config.h"
+
+namespace fedec::server {
+
+struct ServerConfig {
+  std::string listen = "127.0.0.1:7070";
+  std::string state_dir = "/var/lib/fedec-server";
+  std::string keys = "/etc/fedec/server-keys.toml";
+  int expected_robots = 9;
+  int min_robots = 2;
+  double round_deadline_s = 600;
+  std::string eps = "auto";  // A positive number, or "auto" (from the k-distance curve).
+  int min_pts = 2;
+  std::string model = "wayfast-lite";
+  std::string log_level = "info";
+};
+
+// Adds every key of `config` to `schema`, bound to the fields of `config`.
+void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* config);
+
+// Checks the relations between keys that no single range can express.
+Status ValidateServerConfig(const ServerConfig& config);
+
+}  // namespace fedec::server
+
+#endif  // FEDEC_SERVER_SERVER_CONFIG_H_

@@ -1,0 +1,1 @@
+fedec_add_test(NAME robot_test SOURCES robot_config_test.cc DEPS fedec::robot)

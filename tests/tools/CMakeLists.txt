@@ -1,0 +1,16 @@
+# The binaries' command-line contracts, checked on the built executables.
+add_test(NAME cli.fedec_help_lists_commands COMMAND $<TARGET_FILE:fedec> --help)
+set_tests_properties(cli.fedec_help_lists_commands PROPERTIES
+    PASS_REGULAR_EXPRESSION "Commands:.*version")
+add_test(NAME cli.fedec_server_help_lists_flags COMMAND $<TARGET_FILE:fedec-server> --help)
+set_tests_properties(cli.fedec_server_help_lists_flags PROPERTIES
+    PASS_REGULAR_EXPRESSION "--listen.*--state-dir.*--keys.*--expected-robots.*--min-robots.*--round-deadline-s.*--eps.*--min-pts.*--model")
+add_test(NAME cli.fedec_robot_help_lists_flags COMMAND $<TARGET_FILE:fedec-robot> --help)
+set_tests_properties(cli.fedec_robot_help_lists_flags PROPERTIES
+    PASS_REGULAR_EXPRESSION "--id.*--key-file.*--server.*--data.*--state-dir.*--model.*--embedder.*--local-epochs.*--batch.*--rounds.*--upload-mbps.*--codec.*--join")
+add_test(NAME cli.fedec_unknown_command_fails COMMAND $<TARGET_FILE:fedec> frobnicate)
+set_tests_properties(cli.fedec_unknown_command_fails PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.fedec_server_bad_flag_names_value
+         COMMAND $<TARGET_FILE:fedec-server> --min-pts 0)
+set_tests_properties(cli.fedec_server_bad_flag_names_value PROPERTIES
+    PASS_REGULAR_EXPRESSION "flag --min-pts: key 'min_pts' = 0 is out of range")

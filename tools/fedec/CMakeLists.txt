@@ -1,0 +1,9 @@
+# `fedec`: one tool with subcommands (synth, embed, experiment, bench ..., keygen, ...).
+# Each subcommand lives in its own file and is listed once in commands.cc.
+add_executable(fedec main.cc commands.cc version_command.cc)
+target_link_libraries(fedec PRIVATE fedec::server fedec::robot fedec::common fedec::proto
+                                    nlohmann_json::nlohmann_json Eigen3::Eigen
+                                    ${OpenCV_LIBS} ZLIB::ZLIB SQLite::SQLite3
+                                    PkgConfig::SODIUM)
+target_compile_definitions(fedec PRIVATE FEDEC_VERSION="${PROJECT_VERSION}")
+install(TARGETS fedec RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,23 @@
+// The table of `fedec` subcommands. A subcommand is a function taking the arguments
+// after its name (argv[0] is "fedec <name>") and returning the process exit code:
+// 0 success, 1 the work failed, 2 bad usage.
+#ifndef FEDEC_TOOLS_FEDEC_COMMANDS_H_
+#define FEDEC_TOOLS_FEDEC_COMMANDS_H_
+
+#include <span>
+
+namespace fedec::tools {
+
+struct Command {
+  const char* name;     // "synth", or "bench train" for a two-word command.
+  const char* summary;  // One line for `fedec --help`.
+  int (*run)(int argc, char** argv);
+};
+
+std::span<const Command> AllCommands();
+
+int RunVersion(int argc, char** argv);
+
+}  // namespace fedec::tools
+
+#endif  // FEDEC_TOOLS_FEDEC_COMMANDS_H_
