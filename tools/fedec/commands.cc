@@ -6,6 +6,9 @@ std::span<const Command> AllCommands() {
   static const Command kCommands[] = {
       {"version", "print the versions of fedec and the libraries it was built with",
        RunVersion},
+      {"blob info", "print what a weight blob holds", RunBlobInfo},
+      {"blob convert", "re-encode a weight blob with another codec", RunBlobConvert},
+      {"keygen", "issue or revoke a robot's pre-shared key", RunKeygen},
   };
   return kCommands;
 }

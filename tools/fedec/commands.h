@@ -17,6 +17,9 @@ struct Command {
 std::span<const Command> AllCommands();
 
 int RunVersion(int argc, char** argv);
+int RunBlobInfo(int argc, char** argv);
+int RunBlobConvert(int argc, char** argv);
+int RunKeygen(int argc, char** argv);
 
 }  // namespace fedec::tools
 
