@@ -1,6 +1,6 @@
 # Policy of the server: configuration, round coordination, cluster registry, state store.
 fedec_add_library(NAME fedec_server ALIAS fedec::server
-  SOURCES server_config.cc
+  SOURCES round_coordinator.cc server_config.cc
   DEPS fedec::common fedec::proto)
 
 add_executable(fedec-server main.cc)

@@ -1,1 +1,3 @@
-fedec_add_test(NAME server_test SOURCES server_config_test.cc DEPS fedec::server)
+fedec_add_test(NAME server_test
+  SOURCES round_coordinator_test.cc server_config_test.cc
+  DEPS fedec::server)
