@@ -52,3 +52,17 @@ if(FEDEC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# `cmake --install build` places the binaries (in their folders), the systemd units with
+# ExecStart pointing at the installed binaries, and the commented example configs.
+file(GLOB FEDEC_UNITS ${PROJECT_SOURCE_DIR}/deploy/systemd/*.service)
+foreach(unit ${FEDEC_UNITS})
+  get_filename_component(unit_name ${unit} NAME)
+  file(READ ${unit} unit_text)
+  string(REPLACE "/usr/local/bin/" "${CMAKE_INSTALL_FULL_BINDIR}/" unit_text "${unit_text}")
+  file(WRITE ${PROJECT_BINARY_DIR}/systemd/${unit_name} "${unit_text}")
+  install(FILES ${PROJECT_BINARY_DIR}/systemd/${unit_name} DESTINATION lib/systemd/system)
+endforeach()
+install(FILES deploy/config/fedec-server.toml deploy/config/fedec-robot.toml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/fedec/examples)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/fedec)

@@ -13,7 +13,7 @@ build_dir="${FEDEC_BUILD_DIR:-$root/build}"
 # that do a job better than code of ours (crypto, CLI, config, logging, JSON, SQLite,
 # systemd notify) and the test frameworks.
 packages=(
-  build-essential cmake ninja-build pkg-config ccache git
+  build-essential cmake ninja-build pkg-config ccache git systemd
   libeigen3-dev libopencv-dev libsuitesparse-dev zlib1g-dev
   libsodium-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libsqlite3-dev libsystemd-dev

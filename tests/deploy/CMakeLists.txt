@@ -1,0 +1,9 @@
+# The systemd units: verified with the built binaries in place of the installed ones.
+find_program(SYSTEMD_ANALYZE systemd-analyze)
+if(SYSTEMD_ANALYZE)
+  add_test(NAME deploy.systemd_units_verify_cleanly_and_are_hardened
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd_units_test.sh
+                   ${PROJECT_SOURCE_DIR}/deploy/systemd ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy.systemd_units_verify_cleanly_and_are_hardened
+                       PROPERTIES TIMEOUT 120)
+endif()
