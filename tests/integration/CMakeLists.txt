@@ -1,0 +1,7 @@
+# Integration tests: real daemons on loopback, driven through a fake systemd.
+add_library(fedec_test_daemon STATIC daemon_process.cc)
+target_include_directories(fedec_test_daemon PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fedec_test_daemon PUBLIC fedec::base)
+
+fedec_add_test(NAME daemon_process_test SOURCES daemon_process_test.cc
+               DEPS fedec_test_daemon)
