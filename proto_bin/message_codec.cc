@@ -14,6 +14,16 @@ constexpr size_t kMinCompressBytes = 128;
 // Large bodies (chunks of weight blobs, which are zlib streams already) get the fastest
 // level; small ones the default.
 constexpr size_t kFastCompressBytes = 64 * 1024;
+constexpr size_t kSampleBytes = 16 * 1024;
+
+// Large bodies are mostly chunks of weight blobs, which are zlib streams already: deflate
+// a sample first and skip the whole body when the sample does not shrink by 10 %.
+bool WorthCompressing(const std::string& body) {
+  if (body.size() < kMinCompressBytes) return false;
+  if (body.size() < kFastCompressBytes) return true;
+  const std::string_view sample = std::string_view(body).substr(body.size() / 2, kSampleBytes);
+  return Deflate(sample, 1).size() * 10 < sample.size() * 9;
+}
 
 }  // namespace
 
@@ -35,7 +45,7 @@ std::string MessageWriter::Encode(const Message& message) {
   header.type = type;
   header.raw_len = static_cast<uint32_t>(body.size());
   std::string stored;
-  if (cipher_ && body.size() >= kMinCompressBytes) {
+  if (cipher_ && WorthCompressing(body)) {
     stored = Deflate(body, body.size() >= kFastCompressBytes ? 1 : 6);
     if (stored.size() < body.size()) {
       header.flags |= kFlagCompressed;

@@ -1,6 +1,7 @@
 // `fedec blob info FILE [--json PATH]`: what a weight blob holds.
 // `fedec blob convert IN OUT --codec NAME [--zlib-level L]`: re-encode a blob.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "common/base/config.h"
@@ -79,8 +80,9 @@ int RunBlobInfo(int argc, char** argv) {
   const std::string& path = cl->positionals[0];
   StatusOr<proto::Blob> blob = proto::ReadBlob(path);
   if (!blob.ok()) return Fail("info", blob.status());
-  StatusOr<std::string> bytes = base::ReadFile(path);
-  nlohmann::json j = BlobJson(path, *blob, bytes.ok() ? bytes->size() : 0);
+  std::error_code ec;
+  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+  nlohmann::json j = BlobJson(path, *blob, ec ? 0 : file_bytes);
   PrintBlob(j);
   if (!json_path.empty()) {
     Status s = base::WriteFileAtomically(json_path, j.dump(2) + "\n");

@@ -9,6 +9,10 @@ std::span<const Command> AllCommands() {
       {"blob info", "print what a weight blob holds", RunBlobInfo},
       {"blob convert", "re-encode a weight blob with another codec", RunBlobConvert},
       {"keygen", "issue or revoke a robot's pre-shared key", RunKeygen},
+      {"bench codecs", "bytes on the wire of a model update under each blob codec",
+       RunBenchCodecs},
+      {"bench throttle", "goodput of a throttled session over loopback (and kernel tbf)",
+       RunBenchThrottle},
   };
   return kCommands;
 }

@@ -20,6 +20,8 @@ int RunVersion(int argc, char** argv);
 int RunBlobInfo(int argc, char** argv);
 int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);
+int RunBenchCodecs(int argc, char** argv);
+int RunBenchThrottle(int argc, char** argv);
 
 }  // namespace fedec::tools
 

@@ -1,0 +1,33 @@
+# Fuzz targets (RELIABILITY.md B1, B2). Each target's LLVMFuzzerTestOneInput is built two
+# ways:
+#  - <name>_replay, with any compiler, a driver that replays the committed corpus under
+#    ctest on every run;
+#  - <name>_fuzz, only with clang: libFuzzer + ASan + UBSan, with the proto_bin sources it
+#    exercises compiled into it with coverage instrumentation. Run it by hand, e.g.
+#      build/tests/fuzz/frame_decoder_fuzz -max_total_time=60 -malloc_limit_mb=512 \
+#          -rss_limit_mb=2048 -timeout=25 /tmp/corpus tests/fuzz/corpus/frame_decoder
+set(FEDEC_FUZZ_TARGETS frame_decoder blob_decoder)
+set(FEDEC_FUZZ_PROTO_SOURCES
+    byte_io.cc blob_format.cc byte_shuffle.cc frame.cc frame_cipher.cc frame_decoder.cc
+    half_float.cc message.cc message_codec.cc tensor_codec.cc zlib_codec.cc)
+list(TRANSFORM FEDEC_FUZZ_PROTO_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/proto_bin/)
+
+foreach(target ${FEDEC_FUZZ_TARGETS})
+  add_executable(${target}_replay ${target}_fuzz.cc fuzz_replay_main.cc)
+  target_link_libraries(${target}_replay PRIVATE fedec::proto)
+  add_test(NAME fuzz.${target}_corpus_replays_cleanly
+           COMMAND ${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+  set_tests_properties(fuzz.${target}_corpus_replays_cleanly PROPERTIES TIMEOUT 60)
+
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_executable(${target}_fuzz ${target}_fuzz.cc ${FEDEC_FUZZ_PROTO_SOURCES})
+    target_compile_options(${target}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -g
+                                                  -fno-omit-frame-pointer)
+    target_link_options(${target}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${target}_fuzz PRIVATE fedec::base fedec::tensor ZLIB::ZLIB
+                                                 PkgConfig::SODIUM)
+  endif()
+endforeach()
+
+add_executable(make_fuzz_seeds make_fuzz_seeds.cc)
+target_link_libraries(make_fuzz_seeds PRIVATE fedec::proto)

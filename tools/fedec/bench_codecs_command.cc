@@ -1,0 +1,165 @@
+// `fedec bench codecs [--model PRESET] [--update-scale X] [--density D] [--json PATH]`:
+// bytes on the wire of a model update under each weight-blob codec, against the fp32 blob
+// of the model, with encode/decode speeds and the error each codec makes.
+//
+// The update: no trained model is needed. base = the preset freshly initialised (PyTorch
+// default init, seed 1); local = base + Gaussian noise with a per-tensor standard deviation
+// of update_scale x the tensor's RMS (BN statistics included), a stand-in for what local
+// epochs do to a model. The JSON says so ("update": "synthetic ...").
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "common/base/config.h"
+#include "common/base/files.h"
+#include "common/models/presets.h"
+#include "nlohmann/json.hpp"
+#include "proto_bin/blob_format.h"
+#include "proto_bin/update_codec.h"
+#include "tools/fedec/commands.h"
+
+namespace fedec::tools {
+namespace {
+
+using tensor::ModelState;
+using SteadyClock = std::chrono::steady_clock;
+
+double Seconds(SteadyClock::time_point start) {
+  return std::chrono::duration<double>(SteadyClock::now() - start).count();
+}
+
+ModelState Perturb(const ModelState& base, double scale, uint64_t seed) {
+  ModelState local = base;
+  std::mt19937_64 rng(seed);
+  for (auto& t : local.tensors) {
+    double sum_sq = 0;
+    for (float v : t.values) sum_sq += double(v) * v;
+    const double rms = t.values.empty() ? 0.0 : std::sqrt(sum_sq / double(t.values.size()));
+    std::normal_distribution<float> noise(0.0f, static_cast<float>(scale * (rms > 0 ? rms : 1.0)));
+    for (float& v : t.values) v += noise(rng);
+  }
+  return local;
+}
+
+// Relative L2 error of `got` against `want`.
+double RelativeError(const ModelState& want, const ModelState& got) {
+  double err = 0, norm = 0;
+  for (size_t i = 0; i < want.tensors.size(); ++i) {
+    for (size_t j = 0; j < want.tensors[i].values.size(); ++j) {
+      const double d = double(want.tensors[i].values[j]) - got.tensors[i].values[j];
+      err += d * d;
+      norm += double(want.tensors[i].values[j]) * want.tensors[i].values[j];
+    }
+  }
+  return norm > 0 ? std::sqrt(err / norm) : 0.0;
+}
+
+struct Measured {
+  nlohmann::json row;
+  size_t bytes = 0;
+};
+
+// Encodes `state` with `codec`, decodes it back, and compares with `reference` (what the
+// receiver should reconstruct).
+int g_zlib_level = 6;
+
+Measured Measure(const std::string& what, const ModelState& state, const ModelState& reference,
+                 proto::BlobKind kind, proto::TensorCodec codec, double extra_encode_s) {
+  const double input_mb = double(state.TotalElements()) * 4 / 1e6;
+  proto::BlobEncodeOptions options;
+  options.codec = codec;
+  options.zlib_level = g_zlib_level;
+  auto start = SteadyClock::now();
+  std::string blob = proto::EncodeBlob(state, kind, 1, options);
+  const double encode_s = Seconds(start) + extra_encode_s;
+  start = SteadyClock::now();
+  StatusOr<proto::Blob> decoded = proto::DecodeBlob(blob);
+  const double decode_s = Seconds(start);
+  CHECK_OK(decoded.status());
+  Measured m;
+  m.bytes = blob.size();
+  m.row = {{"what", what},
+           {"codec", proto::TensorCodecName(codec)},
+           {"bytes", blob.size()},
+           {"encode_mb_per_s", input_mb / encode_s},
+           {"decode_mb_per_s", input_mb / decode_s},
+           {"relative_l2_error", RelativeError(reference, decoded->state)}};
+  return m;
+}
+
+}  // namespace
+
+int RunBenchCodecs(int argc, char** argv) {
+  std::string model = "wayfast", json_path;
+  double update_scale = 0.01, density = 0.01;
+  base::ConfigSchema schema("fedec bench codecs",
+                            "Bytes on the wire of a model update under each weight-blob codec.",
+                            /*with_config_file=*/false);
+  schema.String("model", &model, "model preset whose layout is used");
+  schema.Double("update_scale", &update_scale, 1e-6, 1.0,
+                "update noise per tensor, as a fraction of the tensor's RMS");
+  schema.Double("density", &density, 1e-5, 1.0, "top-k: fraction of each tensor's entries sent");
+  schema.Int("zlib_level", &g_zlib_level, 0, 9, "zlib level of every blob body");
+  schema.String("json", &json_path, "write the results as JSON to this file");
+  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
+  if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
+  if (cl->exit) return cl->exit_code;
+
+  StatusOr<std::unique_ptr<models::Model>> net = models::MakeModel(model, 1);
+  if (!net.ok()) return std::fprintf(stderr, "fedec bench codecs: %s\n", net.status().ToString().c_str()), 1;
+  const ModelState base = (*net)->ToModelState();
+  net->reset();
+  const ModelState local = Perturb(base, update_scale, 2);
+  const ModelState delta = *proto::ComputeDelta(local, base);
+  std::fprintf(stderr, "model %s: %lld values; encoding ...\n", model.c_str(),
+               static_cast<long long>(base.TotalElements()));
+
+  std::vector<Measured> rows;
+  rows.push_back(Measure("model", local, local, proto::BlobKind::kFull, proto::TensorCodec::kFp32, 0));
+  const double fp32_bytes = double(rows[0].bytes);
+  rows.push_back(Measure("model", local, local, proto::BlobKind::kFull, proto::TensorCodec::kFp16, 0));
+  rows.push_back(Measure("model", local, local, proto::BlobKind::kFull, proto::TensorCodec::kInt8, 0));
+  rows.push_back(Measure("delta", delta, delta, proto::BlobKind::kUpdate, proto::TensorCodec::kFp16, 0));
+  rows.push_back(Measure("delta", delta, delta, proto::BlobKind::kUpdate, proto::TensorCodec::kInt8, 0));
+  rows.push_back(
+      Measure("delta", delta, delta, proto::BlobKind::kUpdate, proto::TensorCodec::kInt8PerChannel, 0));
+  {
+    proto::TopKCompressor topk({density, true, 1024});
+    auto start = SteadyClock::now();
+    ModelState sparse = topk.Compress(delta);
+    const double topk_s = Seconds(start);
+    Measured m = Measure("delta top-k + error feedback", sparse, delta, proto::BlobKind::kUpdate,
+                         proto::TensorCodec::kSparseFp16, topk_s);
+    m.row["density"] = density;
+    rows.push_back(m);
+  }
+  nlohmann::json out = {{"model", model},
+                        {"params", base.ParameterElements()},
+                        {"zlib_level", g_zlib_level},
+                        {"values", base.TotalElements()},
+                        {"update", "synthetic: fresh init (seed 1) + Gaussian noise of " +
+                                       std::to_string(update_scale) + " x per-tensor RMS"},
+                        {"fp32_raw_bytes", base.TotalElements() * 4},
+                        {"fp32_blob_bytes", rows[0].bytes},
+                        {"codecs", nlohmann::json::array()}};
+  std::printf("%-30s %-13s %12s %8s %10s %10s %10s\n", "what", "codec", "bytes", "ratio",
+              "enc MB/s", "dec MB/s", "rel.err");
+  for (Measured& m : rows) {
+    m.row["ratio_vs_fp32_blob"] = fp32_bytes / double(m.bytes);
+    std::printf("%-30s %-13s %12zu %7.2fx %10.1f %10.1f %10.2e\n",
+                m.row["what"].get<std::string>().c_str(), m.row["codec"].get<std::string>().c_str(),
+                m.bytes, m.row["ratio_vs_fp32_blob"].get<double>(),
+                m.row["encode_mb_per_s"].get<double>(), m.row["decode_mb_per_s"].get<double>(),
+                m.row["relative_l2_error"].get<double>());
+    out["codecs"].push_back(m.row);
+  }
+  if (!json_path.empty()) {
+    Status s = base::WriteFileAtomically(json_path, out.dump(2) + "\n");
+    if (!s.ok()) return std::fprintf(stderr, "fedec bench codecs: %s\n", s.ToString().c_str()), 1;
+  }
+  return 0;
+}
+
+}  // namespace fedec::tools
