@@ -33,11 +33,12 @@ std::string SealRecords(std::string_view records) {
   FrameCipher cipher(TestKey());
   ByteReader r(records);
   std::string out;
-  while (r.remaining() >= 8) {
+  while (r.ok() && r.remaining() >= 8) {
     const uint8_t type = r.U8();
     const uint16_t flags = static_cast<uint16_t>(r.U8() & kFlagCompressed) | kFlagEncrypted;
     const uint32_t raw_len = r.U32();
-    std::string_view stored = r.Bytes(std::min<size_t>(r.U16(), r.remaining()));
+    const size_t n = r.U16();  // Read before remaining(): the order matters.
+    std::string_view stored = r.Bytes(std::min(n, r.remaining()));
     FrameHeader h{kProtocolVersion, static_cast<MessageType>(type), flags,
                   static_cast<uint32_t>(stored.size() + kAeadTagBytes), raw_len};
     std::string header;
