@@ -1,7 +1,7 @@
 # Policy of the server: configuration, round coordination, cluster registry, state store.
 fedec_add_library(NAME fedec_server ALIAS fedec::server
-  SOURCES round_coordinator.cc server_config.cc
-  DEPS fedec::common fedec::proto)
+  SOURCES fed_ec_round.cc round_coordinator.cc server_config.cc
+  DEPS fedec::common fedec::proto fedec::fl)
 
 add_executable(fedec-server main.cc)
 target_link_libraries(fedec-server PRIVATE fedec::server)

@@ -1,3 +1,3 @@
 fedec_add_test(NAME server_test
-  SOURCES round_coordinator_test.cc server_config_test.cc
+  SOURCES fed_ec_round_test.cc round_coordinator_test.cc server_config_test.cc
   DEPS fedec::server)

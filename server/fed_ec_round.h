@@ -1,0 +1,93 @@
+// RunFedEcRound: the server's work when a round closes (paper Algorithm 1, lines 8-14):
+// validate what each robot sent, cluster the robots by their mean embeddings with DBSCAN,
+// and average the models inside each cluster weighted by sample count. Noise robots (and
+// robots whose upload fails validation) get no cluster model: they keep their own.
+// FedAvg is the same round with every valid robot in one cluster (`single_cluster`).
+//
+// Models are pulled one at a time through a loader and folded into their cluster's
+// streaming average, so memory holds one accumulator per cluster plus one model in
+// flight, never one model per robot; noise robots' models are not loaded at all.
+// Cluster numbers here are DBSCAN's (0..k-1, in order of discovery); keeping identities
+// stable across rounds is the caller's (the cluster registry's) business.
+//
+// Thread-safety: a pure function of its inputs; the loader is called from the calling
+// thread only.
+#ifndef FEDEC_SERVER_FED_EC_ROUND_H_
+#define FEDEC_SERVER_FED_EC_ROUND_H_
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/base/statusor.h"
+#include "common/fl/update_validation.h"
+#include "common/tensor/model_state.h"
+
+namespace fedec::server {
+
+struct RobotRoundInput {
+  std::string robot_id;
+  std::vector<float> embedding;
+  int64_t num_samples = 0;
+};
+
+// One robot's uploaded model, decoded to a full model, and the model it trained from
+// (what its delta was taken against): the delta-norm bound is measured between the two.
+struct LoadedModel {
+  tensor::ModelState model;
+  tensor::ModelState base;
+};
+using ModelLoader = std::function<StatusOr<LoadedModel>(size_t robot_index)>;
+
+struct FedEcOptions {
+  std::optional<double> eps;  // nullopt: chosen from the k-distance curve.
+  int min_pts = 2;
+  bool single_cluster = false;  // FedAvg: one cluster of every valid robot, no DBSCAN.
+  fl::UpdateLimits update_limits;
+  fl::EmbeddingLimits embedding_limits;
+  double clip_delta_l2_norm = 0;  // Per-update clipping inside a cluster; 0 = off.
+  int threads = 2;
+};
+
+inline constexpr int kNoCluster = -1;
+
+struct RobotOutcome {
+  std::string robot_id;
+  int cluster = kNoCluster;  // kNoCluster: noise, or rejected when !rejection.ok().
+  Status rejection;          // Why the robot's upload was not used, if it was not.
+};
+
+struct ClusterResult {
+  int cluster = 0;
+  std::vector<std::string> members;  // Robots averaged into the model, input order.
+  int64_t total_samples = 0;
+  int64_t clipped_updates = 0;
+  tensor::ModelState model;
+};
+
+struct FedEcRoundResult {
+  double eps = 0;  // The radius used (0 for single_cluster).
+  std::vector<RobotOutcome> robots;  // One per input, in input order.
+  std::vector<ClusterResult> clusters;
+  // The embeddings of DBSCAN's core points and their clusters: what a joining robot's
+  // embedding is compared against.
+  std::vector<std::vector<float>> core_embeddings;
+  std::vector<int> core_clusters;
+};
+
+// INVALID_ARGUMENT only for an empty input or bad options; a bad robot is an outcome,
+// not an error. An error from the loader fails the whole round (disk trouble is not a
+// robot's fault, and a round must not be half-aggregated).
+StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& robots,
+                                         const ModelLoader& load,
+                                         const FedEcOptions& options);
+
+// The cluster of the nearest core point within eps, or kNoCluster (paper: a new robot
+// is placed by its embedding alone).
+int AssignJoiningRobot(const FedEcRoundResult& round, const std::vector<float>& embedding);
+
+}  // namespace fedec::server
+
+#endif  // FEDEC_SERVER_FED_EC_ROUND_H_

@@ -1,0 +1,140 @@
+#include "server/fed_ec_round.h"
+
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "fmt/format.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace fedec::server {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+tensor::ModelState ModelOf(float value) {
+  tensor::ModelState m;
+  m.tensors.push_back({"w", {2}, {value, value}, true});
+  return m;
+}
+
+// Robots in three tight groups (at 0, 10 and 20 on the first axis) and one far outlier.
+class FedEcRoundTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    options_.embedding_limits.dim = 4;
+    options_.eps = 1.0;
+    options_.min_pts = 2;
+    const float centers[] = {0, 0, 10, 10, 20, 20, 100};
+    for (int i = 0; i < 7; ++i) {
+      robots_.push_back({fmt::format("r{}", i),
+                         {centers[i] + 0.1f * (i % 2) + 1.0f, 1, 1, 1},
+                         100 * (i + 1)});
+      values_.push_back(static_cast<float>(i));
+    }
+  }
+  ModelLoader Loader() {
+    return [this](size_t i) -> StatusOr<LoadedModel> {
+      loaded_.insert(i);
+      return LoadedModel{ModelOf(values_[i]), ModelOf(0)};
+    };
+  }
+  FedEcOptions options_;
+  std::vector<RobotRoundInput> robots_;
+  std::vector<float> values_;
+  std::set<size_t> loaded_;
+};
+
+TEST_F(FedEcRoundTest, ClustersByEmbeddingAndAveragesWeightedBySamples) {
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->clusters.size(), 3u);
+  EXPECT_THAT(r->clusters[0].members, ElementsAre("r0", "r1"));
+  EXPECT_THAT(r->clusters[1].members, ElementsAre("r2", "r3"));
+  // Cluster 0: (0 * 100 + 1 * 200) / 300.
+  EXPECT_FLOAT_EQ(r->clusters[0].model.tensors[0].values[0], 200.0f / 300.0f);
+  // Cluster 2: (4 * 500 + 5 * 600) / 1100.
+  EXPECT_FLOAT_EQ(r->clusters[2].model.tensors[0].values[1], 5000.0f / 1100.0f);
+  EXPECT_EQ(r->clusters[2].total_samples, 1100);
+  EXPECT_EQ(r->robots[6].cluster, kNoCluster) << "the outlier is noise";
+  EXPECT_TRUE(r->robots[6].rejection.ok()) << "noise is an outcome, not a rejection";
+  EXPECT_EQ(loaded_.count(6), 0u) << "a noise robot's model is never loaded";
+}
+
+TEST_F(FedEcRoundTest, NanUpdateIsRejectedAndNeverAveraged) {
+  values_[1] = std::numeric_limits<float>::quiet_NaN();
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->robots[1].cluster, kNoCluster);
+  EXPECT_THAT(std::string(r->robots[1].rejection.message()), HasSubstr("r1"));
+  ASSERT_EQ(r->clusters[0].members.size(), 1u);
+  EXPECT_FLOAT_EQ(r->clusters[0].model.tensors[0].values[0], 0.0f);
+  EXPECT_FALSE(std::isnan(r->clusters[0].model.tensors[0].values[0]));
+}
+
+TEST_F(FedEcRoundTest, InvalidEmbeddingsAreRejectedBeforeClustering) {
+  robots_[2].embedding = {0, 0, 0, 0};
+  robots_[3].embedding[0] = std::numeric_limits<float>::infinity();
+  robots_[4].num_samples = 1'000'000'000;
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok());
+  for (int i : {2, 3, 4}) {
+    EXPECT_FALSE(r->robots[i].rejection.ok()) << i;
+    EXPECT_EQ(loaded_.count(i), 0u) << i;
+  }
+  EXPECT_THAT(std::string(r->robots[4].rejection.message()), HasSubstr("1000000000"));
+  EXPECT_EQ(r->clusters.size(), 1u) << "r5 alone is noise now; r0+r1 remain";
+}
+
+TEST_F(FedEcRoundTest, SingleClusterIsFedAvg) {
+  options_.single_cluster = true;
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->clusters.size(), 1u);
+  EXPECT_EQ(r->clusters[0].members.size(), 7u);
+  double num = 0, den = 0;
+  for (int i = 0; i < 7; ++i) {
+    num += values_[i] * robots_[i].num_samples;
+    den += robots_[i].num_samples;
+  }
+  EXPECT_NEAR(r->clusters[0].model.tensors[0].values[0], num / den, 1e-5);
+  EXPECT_EQ(AssignJoiningRobot(*r, {500, 0, 0, 0}), 0) << "FedAvg hands everyone its model";
+}
+
+TEST_F(FedEcRoundTest, AutoEpsSeparatesTheGroups) {
+  options_.eps.reset();
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r->eps, 0.0);
+  EXPECT_EQ(r->robots[0].cluster, r->robots[1].cluster);
+  EXPECT_NE(r->robots[0].cluster, r->robots[2].cluster);
+  EXPECT_NE(r->robots[2].cluster, r->robots[4].cluster);
+}
+
+TEST_F(FedEcRoundTest, LoaderErrorFailsTheWholeRound) {
+  ModelLoader failing = [](size_t i) -> StatusOr<LoadedModel> {
+    if (i == 3) return DataLossError("blob r3.bin: sha256 mismatch");
+    return LoadedModel{ModelOf(1), ModelOf(0)};
+  };
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, failing, options_);
+  EXPECT_EQ(r.status().code(), StatusCode::kDataLoss);
+}
+
+TEST_F(FedEcRoundTest, JoiningRobotGetsTheClusterOfItsNearestCorePoint) {
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(AssignJoiningRobot(*r, {11.3f, 1, 1, 1}), r->robots[2].cluster);
+  EXPECT_EQ(AssignJoiningRobot(*r, {21.0f, 1, 1, 1}), r->robots[4].cluster);
+  EXPECT_EQ(AssignJoiningRobot(*r, {50.0f, 1, 1, 1}), kNoCluster);
+  EXPECT_EQ(AssignJoiningRobot(*r, {1, 1}), kNoCluster) << "wrong dimension";
+}
+
+TEST(FedEcRound, EmptyRoundIsAnError) {
+  EXPECT_EQ(RunFedEcRound({}, nullptr, FedEcOptions{}).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace fedec::server
