@@ -6,6 +6,10 @@ std::span<const Command> AllCommands() {
   static const Command kCommands[] = {
       {"version", "print the versions of fedec and the libraries it was built with",
        RunVersion},
+      {"bench dbscan", "time DBSCAN on N x D embeddings, against sklearn's labels",
+       RunBenchDbscan},
+      {"bench aggregate", "time the streaming weighted average of fp32 models (GB/s)",
+       RunBenchAggregate},
   };
   return kCommands;
 }

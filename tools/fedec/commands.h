@@ -17,6 +17,8 @@ struct Command {
 std::span<const Command> AllCommands();
 
 int RunVersion(int argc, char** argv);
+int RunBenchDbscan(int argc, char** argv);
+int RunBenchAggregate(int argc, char** argv);
 
 }  // namespace fedec::tools
 
