@@ -1,7 +1,8 @@
 # Policy of the server: configuration, round coordination, cluster registry, state store.
 fedec_add_library(NAME fedec_server ALIAS fedec::server
   SOURCES round_coordinator.cc server_config.cc
-  DEPS fedec::common fedec::proto)
+          state_store.cc state_store_generation.cc state_store_recovery.cc
+  DEPS fedec::common fedec::proto fedec::fl SQLite::SQLite3 PkgConfig::SODIUM)
 
 add_executable(fedec-server main.cc)
 target_link_libraries(fedec-server PRIVATE fedec::server)

@@ -1,0 +1,436 @@
+#include "server/state_store.h"
+
+#include <fcntl.h>
+#include <sodium.h>
+#include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <set>
+
+#include "common/base/files.h"
+#include "fmt/format.h"
+#include "server/state_store_sql.h"
+
+namespace fedec::server {
+namespace {
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS rounds(round INTEGER PRIMARY KEY, status TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS uploads(
+  round INTEGER NOT NULL, robot TEXT NOT NULL, embedding BLOB NOT NULL,
+  num_samples INTEGER NOT NULL, total_bytes INTEGER NOT NULL, sha256 BLOB NOT NULL,
+  durable_bytes INTEGER NOT NULL, committed INTEGER NOT NULL,
+  PRIMARY KEY(round, robot));
+CREATE TABLE IF NOT EXISTS generations(id INTEGER PRIMARY KEY, round INTEGER NOT NULL UNIQUE);
+CREATE TABLE IF NOT EXISTS generation_clusters(
+  generation INTEGER NOT NULL, cluster INTEGER NOT NULL, bytes INTEGER NOT NULL,
+  sha256 BLOB NOT NULL, PRIMARY KEY(generation, cluster));
+CREATE TABLE IF NOT EXISTS generation_assignments(
+  generation INTEGER NOT NULL, robot TEXT NOT NULL, cluster INTEGER,
+  PRIMARY KEY(generation, robot));
+)sql";
+
+constexpr const char* kRoundStatusNames[] = {"open", "closed", "aggregated", "skipped"};
+
+StatusOr<RoundStatus> ParseRoundStatus(const std::string& text) {
+  for (int i = 0; i < 4; ++i) {
+    if (text == kRoundStatusNames[i]) return static_cast<RoundStatus>(i);
+  }
+  return DataLossError(fmt::format("state: unknown round status '{}'", text));
+}
+
+Status CheckRobotId(std::string_view id) {
+  bool ok = !id.empty() && id.size() <= 64 && id[0] != '.';
+  for (char c : id) {
+    ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
+                c == '.');
+  }
+  if (ok) return OkStatus();
+  return InvalidArgumentError(fmt::format(
+      "robot id '{}' must match [A-Za-z0-9_-][A-Za-z0-9._-]{{0,63}}", id));
+}
+
+Status FsyncFd(int fd, const std::string& path) {
+  if (::fdatasync(fd) == 0) return OkStatus();
+  return DataLossError(fmt::format("fdatasync of {} failed: {}", path,
+                                   ErrnoToStatus(errno, "fdatasync").message()));
+}
+
+Status PwriteAll(int fd, std::string_view bytes, int64_t offset, const std::string& path) {
+  while (!bytes.empty()) {
+    ssize_t n = ::pwrite(fd, bytes.data(), bytes.size(), offset);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return ErrnoToStatus(errno, fmt::format("writing {} at offset {}", path, offset));
+    }
+    bytes.remove_prefix(static_cast<size_t>(n));
+    offset += n;
+  }
+  return OkStatus();
+}
+
+UploadRecord ReadUploadRow(const sql::Statement& st) {
+  // Columns: round, robot, embedding, num_samples, total_bytes, sha256, durable, committed.
+  UploadRecord r;
+  r.manifest.round = st.Int(0);
+  r.manifest.robot_id = st.Text(1);
+  const std::string emb = st.Blob(2);
+  r.manifest.embedding.resize(emb.size() / sizeof(float));
+  std::copy(emb.begin(), emb.begin() + r.manifest.embedding.size() * sizeof(float),
+            reinterpret_cast<char*>(r.manifest.embedding.data()));
+  r.manifest.num_samples = st.Int(3);
+  r.manifest.total_bytes = st.Int(4);
+  const std::string sha = st.Blob(5);
+  std::copy_n(sha.begin(), std::min<size_t>(sha.size(), 32), r.manifest.sha256.begin());
+  r.durable_bytes = st.Int(6);
+  r.committed = st.Int(7) != 0;
+  return r;
+}
+
+constexpr const char* kUploadColumns =
+    "round, robot, embedding, num_samples, total_bytes, sha256, durable_bytes, committed";
+
+}  // namespace
+
+std::string_view RoundStatusName(RoundStatus status) {
+  return kRoundStatusNames[static_cast<int>(status)];
+}
+
+Sha256 ComputeSha256(std::string_view bytes) {
+  Sha256 out;
+  crypto_hash_sha256(out.data(), reinterpret_cast<const unsigned char*>(bytes.data()),
+                     bytes.size());
+  return out;
+}
+
+std::string Sha256Hex(const Sha256& digest) {
+  std::string hex;
+  for (uint8_t b : digest) hex += fmt::format("{:02x}", b);
+  return hex;
+}
+
+StatusOr<Sha256> Sha256OfFile(const std::string& path, int64_t bytes) {
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
+  crypto_hash_sha256_state state;
+  crypto_hash_sha256_init(&state);
+  std::vector<unsigned char> buffer(1 << 20);
+  int64_t done = 0;
+  Status status;
+  while (done < bytes && status.ok()) {
+    const size_t want = static_cast<size_t>(std::min<int64_t>(bytes - done, buffer.size()));
+    ssize_t n = ::pread(fd, buffer.data(), want, done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) status = ErrnoToStatus(errno, fmt::format("reading {}", path));
+    else if (n == 0) status = DataLossError(fmt::format("{} ends at {} bytes, expected {}",
+                                                        path, done, bytes));
+    else {
+      crypto_hash_sha256_update(&state, buffer.data(), static_cast<size_t>(n));
+      done += n;
+    }
+  }
+  ::close(fd);
+  RETURN_IF_ERROR(status);
+  Sha256 out;
+  crypto_hash_sha256_final(&state, out.data());
+  return out;
+}
+
+StatusOr<std::unique_ptr<StateStore>> StateStore::Open(const std::string& dir,
+                                                       StateStoreOptions options) {
+  if (sodium_init() < 0) return InternalError("libsodium failed to initialise");
+  for (const char* sub : {"", "uploads", "generations"}) {
+    RETURN_IF_ERROR(base::MakeDirectories(base::JoinPath(dir, sub), 0700));
+  }
+  const std::string lock_path = base::JoinPath(dir, "LOCK");
+  int lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+  if (lock_fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", lock_path));
+  if (::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(lock_fd);
+    return FailedPreconditionError(
+        fmt::format("state directory {} is in use by another process ({} is locked)", dir,
+                    lock_path));
+  }
+  std::unique_ptr<StateStore> store(new StateStore(dir, std::move(options), lock_fd));
+  const std::string db_path = base::JoinPath(dir, "state.db");
+  if (sqlite3_open_v2(db_path.c_str(), &store->db_,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+                      nullptr) != SQLITE_OK) {
+    return sql::Error(store->db_, fmt::format("opening {}", db_path));
+  }
+  RETURN_IF_ERROR(store->InitSchema().WithContext(fmt::format("opening state {}", dir)));
+  RETURN_IF_ERROR(store->Recover().WithContext(fmt::format("recovering state {}", dir)));
+  return store;
+}
+
+StateStore::StateStore(std::string dir, StateStoreOptions options, int lock_fd)
+    : dir_(std::move(dir)), options_(std::move(options)), lock_fd_(lock_fd) {}
+
+StateStore::~StateStore() {
+  sqlite3_close(db_);
+  ::close(lock_fd_);  // Releases the flock.
+}
+
+Status StateStore::InitSchema() {
+  RETURN_IF_ERROR(sql::Exec(db_, "PRAGMA journal_mode=WAL"));
+  RETURN_IF_ERROR(sql::Exec(db_, "PRAGMA synchronous=FULL"));
+  RETURN_IF_ERROR(sql::Exec(db_, kSchema));
+  sql::Statement get(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
+  ASSIGN_OR_RETURN(bool found, get.Step());
+  if (!found) {
+    sql::Statement put(db_, "INSERT INTO meta(key, value) VALUES('schema_version', ?)");
+    return put.BindText(1, std::to_string(kStateSchemaVersion)).Run();
+  }
+  if (get.Text(0) != std::to_string(kStateSchemaVersion)) {
+    return FailedPreconditionError(fmt::format(
+        "schema version {} is not the supported {}", get.Text(0), kStateSchemaVersion));
+  }
+  return OkStatus();
+}
+
+void StateStore::CrashPoint(std::string_view point) const {
+  if (options_.crash_hook) options_.crash_hook(point);
+}
+
+std::string StateStore::UploadPath(int64_t round, std::string_view robot_id,
+                                   bool committed) const {
+  return fmt::format("{}/uploads/{}/{}.{}", dir_, round, robot_id,
+                     committed ? "blob" : "part");
+}
+
+Status StateStore::TruncateDurably(const std::string& path, int64_t size) {
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0600);
+  if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
+  Status s;
+  if (::ftruncate(fd, size) != 0) {
+    s = ErrnoToStatus(errno, fmt::format("truncating {} to {} bytes", path, size));
+  }
+  if (s.ok()) s = FsyncFd(fd, path);
+  ::close(fd);
+  return s;
+}
+
+// ---- Rounds ----
+
+StatusOr<RoundStatus> StateStore::GetRoundStatus(int64_t round) {
+  sql::Statement st(db_, "SELECT status FROM rounds WHERE round = ?");
+  ASSIGN_OR_RETURN(bool found, st.Bind(1, round).Step());
+  if (!found) return NotFoundError(fmt::format("round {} does not exist", round));
+  return ParseRoundStatus(st.Text(0));
+}
+
+Status StateStore::OpenRound(int64_t round) {
+  if (round < 1) return InvalidArgumentError(fmt::format("round {} must be >= 1", round));
+  StatusOr<RoundStatus> status = GetRoundStatus(round);
+  if (status.ok()) {
+    if (*status == RoundStatus::kOpen) return OkStatus();
+    return AlreadyExistsError(
+        fmt::format("round {} is already {}", round, RoundStatusName(*status)));
+  }
+  if (status.status().code() != StatusCode::kNotFound) return status.status();
+  sql::Statement st(db_, "INSERT INTO rounds(round, status) VALUES(?, 'open')");
+  return st.Bind(1, round).Run();
+}
+
+Status StateStore::SetRoundStatus(int64_t round, RoundStatus status) {
+  RETURN_IF_ERROR(GetRoundStatus(round).status());
+  sql::Statement st(db_, "UPDATE rounds SET status = ? WHERE round = ?");
+  return st.BindText(1, RoundStatusName(status)).Bind(2, round).Run();
+}
+
+StatusOr<std::vector<RoundInfo>> StateStore::ListRounds() {
+  sql::Statement st(db_, "SELECT round, status FROM rounds ORDER BY round");
+  std::vector<RoundInfo> out;
+  while (true) {
+    ASSIGN_OR_RETURN(bool row, st.Step());
+    if (!row) break;
+    ASSIGN_OR_RETURN(RoundStatus status, ParseRoundStatus(st.Text(1)));
+    out.push_back({st.Int(0), status});
+  }
+  return out;
+}
+
+// ---- Uploads ----
+
+StatusOr<std::vector<UploadRecord>> StateStore::QueryUploads(std::string_view where,
+                                                             int64_t round) {
+  const std::string text = fmt::format("SELECT {} FROM uploads {} ORDER BY round, robot",
+                                       kUploadColumns, where);
+  sql::Statement st(db_, text.c_str());
+  if (where.find('?') != std::string_view::npos) st.Bind(1, round);
+  std::vector<UploadRecord> out;
+  while (true) {
+    ASSIGN_OR_RETURN(bool row, st.Step());
+    if (!row) break;
+    out.push_back(ReadUploadRow(st));
+  }
+  return out;
+}
+
+StatusOr<std::optional<UploadRecord>> StateStore::FindUpload(int64_t round,
+                                                             std::string_view robot_id) {
+  const std::string text =
+      fmt::format("SELECT {} FROM uploads WHERE round = ? AND robot = ?", kUploadColumns);
+  sql::Statement st(db_, text.c_str());
+  ASSIGN_OR_RETURN(bool found, st.Bind(1, round).BindText(2, robot_id).Step());
+  if (!found) return std::optional<UploadRecord>();
+  return std::optional<UploadRecord>(ReadUploadRow(st));
+}
+
+StatusOr<std::vector<UploadRecord>> StateStore::ListCommittedUploads(int64_t round) {
+  return QueryUploads("WHERE round = ? AND committed = 1", round);
+}
+
+Status StateStore::ResetUpload(const UploadManifest& m) {
+  // The row first: a crash before the truncation leaves durable_bytes 0 and a longer
+  // file, which recovery truncates; the other order could lose acknowledged bytes.
+  sql::Statement st(db_,
+                    "UPDATE uploads SET embedding = ?, num_samples = ?, total_bytes = ?, "
+                    "sha256 = ?, durable_bytes = 0, committed = 0 WHERE round = ? AND robot = ?");
+  RETURN_IF_ERROR(st.BindBlob(1, m.embedding.data(), m.embedding.size() * sizeof(float))
+                      .Bind(2, m.num_samples)
+                      .Bind(3, m.total_bytes)
+                      .BindBlob(4, m.sha256.data(), m.sha256.size())
+                      .Bind(5, m.round)
+                      .BindText(6, m.robot_id)
+                      .Run());
+  return TruncateDurably(UploadPath(m.round, m.robot_id, false), 0);
+}
+
+StatusOr<int64_t> StateStore::BeginUpload(const UploadManifest& m) {
+  RETURN_IF_ERROR(CheckRobotId(m.robot_id));
+  if (m.total_bytes < 1) {
+    return InvalidArgumentError(fmt::format("upload from {}: total_bytes {} must be >= 1",
+                                            m.robot_id, m.total_bytes));
+  }
+  ASSIGN_OR_RETURN(RoundStatus status, GetRoundStatus(m.round));
+  if (status != RoundStatus::kOpen) {
+    return FailedPreconditionError(fmt::format("upload from {} for round {}: the round is {}",
+                                               m.robot_id, m.round, RoundStatusName(status)));
+  }
+  ASSIGN_OR_RETURN(std::optional<UploadRecord> existing, FindUpload(m.round, m.robot_id));
+  if (existing) {
+    const bool same = existing->manifest.sha256 == m.sha256 &&
+                      existing->manifest.total_bytes == m.total_bytes;
+    if (existing->committed) {
+      if (same) return m.total_bytes;
+      return AlreadyExistsError(fmt::format(
+          "upload from {} for round {} is already committed with sha256 {}", m.robot_id,
+          m.round, Sha256Hex(existing->manifest.sha256)));
+    }
+    if (same) return existing->durable_bytes;
+    RETURN_IF_ERROR(ResetUpload(m));
+    return int64_t{0};
+  }
+  sql::Statement st(db_, "INSERT INTO uploads VALUES(?, ?, ?, ?, ?, ?, 0, 0)");
+  RETURN_IF_ERROR(st.Bind(1, m.round)
+                      .BindText(2, m.robot_id)
+                      .BindBlob(3, m.embedding.data(), m.embedding.size() * sizeof(float))
+                      .Bind(4, m.num_samples)
+                      .Bind(5, m.total_bytes)
+                      .BindBlob(6, m.sha256.data(), m.sha256.size())
+                      .Run());
+  const std::string round_dir = fmt::format("{}/uploads/{}", dir_, m.round);
+  if (!base::PathExists(round_dir)) {
+    RETURN_IF_ERROR(base::MakeDirectories(round_dir, 0700));
+    RETURN_IF_ERROR(base::FsyncDirectory(base::JoinPath(dir_, "uploads")));
+  }
+  RETURN_IF_ERROR(TruncateDurably(UploadPath(m.round, m.robot_id, false), 0));
+  RETURN_IF_ERROR(base::FsyncDirectory(round_dir));
+  return int64_t{0};
+}
+
+StatusOr<int64_t> StateStore::AppendChunk(int64_t round, std::string_view robot_id,
+                                          int64_t offset, std::string_view bytes) {
+  ASSIGN_OR_RETURN(std::optional<UploadRecord> r, FindUpload(round, robot_id));
+  if (!r) {
+    return NotFoundError(fmt::format("chunk from {} for round {}: no upload was begun",
+                                     robot_id, round));
+  }
+  if (r->committed) {
+    return FailedPreconditionError(fmt::format(
+        "chunk from {} for round {}: the upload is already committed", robot_id, round));
+  }
+  if (offset != r->durable_bytes) {
+    return OutOfRangeError(fmt::format("chunk from {} for round {} at offset {}: expected "
+                                       "the durable offset {}",
+                                       robot_id, round, offset, r->durable_bytes));
+  }
+  const int64_t end = offset + static_cast<int64_t>(bytes.size());
+  if (end > r->manifest.total_bytes) {
+    return InvalidArgumentError(fmt::format(
+        "chunk from {} for round {}: bytes [{}, {}) pass the declared total {}", robot_id,
+        round, offset, end, r->manifest.total_bytes));
+  }
+  const std::string path = UploadPath(round, robot_id, false);
+  int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
+  Status s = PwriteAll(fd, bytes, offset, path);
+  if (s.ok()) CrashPoint("chunk_written");
+  if (s.ok()) s = FsyncFd(fd, path);
+  ::close(fd);
+  RETURN_IF_ERROR(s);
+  CrashPoint("chunk_synced");
+  sql::Statement st(db_,
+                    "UPDATE uploads SET durable_bytes = ? WHERE round = ? AND robot = ?");
+  RETURN_IF_ERROR(st.Bind(1, end).Bind(2, round).BindText(3, robot_id).Run());
+  return end;
+}
+
+Status StateStore::MarkCommitted(int64_t round, std::string_view robot_id) {
+  sql::Statement st(db_, "UPDATE uploads SET committed = 1 WHERE round = ? AND robot = ?");
+  return st.Bind(1, round).BindText(2, robot_id).Run();
+}
+
+Status StateStore::CommitUpload(int64_t round, std::string_view robot_id) {
+  ASSIGN_OR_RETURN(std::optional<UploadRecord> r, FindUpload(round, robot_id));
+  if (!r) {
+    return NotFoundError(fmt::format("commit of {} for round {}: no upload was begun",
+                                     robot_id, round));
+  }
+  if (r->committed) return OkStatus();
+  if (r->durable_bytes != r->manifest.total_bytes) {
+    return FailedPreconditionError(fmt::format(
+        "commit of {} for round {}: {} of {} bytes received", robot_id, round,
+        r->durable_bytes, r->manifest.total_bytes));
+  }
+  const std::string part = UploadPath(round, robot_id, false);
+  ASSIGN_OR_RETURN(Sha256 actual, Sha256OfFile(part, r->manifest.total_bytes));
+  if (actual != r->manifest.sha256) {
+    RETURN_IF_ERROR(ResetUpload(r->manifest));
+    return InvalidArgumentError(fmt::format(
+        "commit of {} for round {}: sha256 {} of the received bytes is not the declared {}; "
+        "the upload restarts from 0",
+        robot_id, round, Sha256Hex(actual), Sha256Hex(r->manifest.sha256)));
+  }
+  const std::string blob = UploadPath(round, robot_id, true);
+  if (::rename(part.c_str(), blob.c_str()) != 0) {
+    return ErrnoToStatus(errno, fmt::format("renaming {} to {}", part, blob));
+  }
+  RETURN_IF_ERROR(base::FsyncDirectory(base::DirName(blob)));
+  CrashPoint("upload_renamed");
+  return MarkCommitted(round, robot_id);
+}
+
+StatusOr<std::string> StateStore::ReadUploadBlob(int64_t round, std::string_view robot_id) {
+  ASSIGN_OR_RETURN(std::optional<UploadRecord> r, FindUpload(round, robot_id));
+  if (!r || !r->committed) {
+    return NotFoundError(fmt::format("no committed upload of {} for round {}", robot_id,
+                                     round));
+  }
+  const std::string path = UploadPath(round, robot_id, true);
+  ASSIGN_OR_RETURN(std::string bytes,
+                   base::ReadFileCapped(path, static_cast<uint64_t>(r->manifest.total_bytes)));
+  if (ComputeSha256(bytes) != r->manifest.sha256) {
+    return DataLossError(fmt::format("{}: sha256 does not match the committed upload", path));
+  }
+  return bytes;
+}
+
+}  // namespace fedec::server

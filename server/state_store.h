@@ -1,0 +1,194 @@
+// StateStore: the server's durable state — rounds, robot uploads (resumable), and the
+// result of each aggregated round as one atomic "generation". Restarting the server on
+// the same directory loses nothing it acknowledged (DESIGN.md §8, RELIABILITY.md C1-C3).
+//
+// The store keeps opaque blob bytes (wire-format weight blobs); it never parses them.
+//
+// Directory layout (schema version 1):
+//   LOCK                         flock held by the process that has the store open
+//   state.db                     SQLite: meta, rounds, uploads, generations,
+//                                generation_clusters, generation_assignments
+//   uploads/<round>/<robot>.part an upload being received, valid up to durable_bytes
+//   uploads/<round>/<robot>.blob a committed upload (sha256 verified)
+//   generations/<id>/<cluster>.blob  the cluster models of generation <id>
+//
+// SQLite runs with journal_mode=WAL and synchronous=FULL: every transaction is durable
+// when its commit returns (the WAL is fsynced at each commit), a commit costs one fsync
+// of one append-only file (a rollback journal costs at least two: journal and database),
+// and `fedec status`-style readers never block the writer. The price, a -wal/-shm file
+// pair on the same host, is fine for a daemon's private state directory.
+//
+// Durability protocol (each step is done before the next, so a crash anywhere leaves a
+// state recovery can bring back to "everything acknowledged, nothing half-made"):
+//   BeginUpload   row inserted (durable_bytes 0), then the empty .part created + dir fsync
+//   AppendChunk   pwrite at the durable offset, fdatasync, then durable_bytes updated in
+//                 one transaction; only then is the new offset returned (= may be ACKed)
+//   CommitUpload  sha256 of the .part verified, rename to .blob, dir fsync, then the row
+//                 marked committed
+//   RecordGeneration  every cluster blob written with WriteFileAtomically into a fresh
+//                 generations/<id>/, then ONE transaction inserts the generation, its
+//                 clusters and assignments and marks the round aggregated; until that
+//                 commit the generation does not exist
+// Recovery on Open: truncates each .part to its durable_bytes (bytes past the recorded
+// offset were never acknowledged), finishes a commit interrupted after the rename,
+// deletes temporary files, files without a row, and generation directories without a
+// committed generation. An fsync failure is DATA_LOSS: callers fail stop.
+//
+// Robot ids become file names, so they must match [A-Za-z0-9_-][A-Za-z0-9._-]{0,63}.
+//
+// Thread-safety: not thread-safe; one owner thread (the server's state loop). One process
+// per directory: Open takes an exclusive flock on <dir>/LOCK, and a second Open of a
+// directory in use fails with FAILED_PRECONDITION.
+#ifndef FEDEC_SERVER_STATE_STORE_H_
+#define FEDEC_SERVER_STATE_STORE_H_
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/base/status.h"
+#include "common/base/statusor.h"
+
+struct sqlite3;
+
+namespace fedec::server {
+
+inline constexpr int kStateSchemaVersion = 1;
+
+enum class RoundStatus { kOpen, kClosed, kAggregated, kSkipped };
+std::string_view RoundStatusName(RoundStatus status);
+
+using Sha256 = std::array<uint8_t, 32>;
+Sha256 ComputeSha256(std::string_view bytes);
+std::string Sha256Hex(const Sha256& digest);
+// The sha256 of a file's first `bytes` bytes (read in 1 MiB chunks); DATA_LOSS if the
+// file is shorter.
+StatusOr<Sha256> Sha256OfFile(const std::string& path, int64_t bytes);
+
+struct UploadManifest {
+  int64_t round = 0;
+  std::string robot_id;
+  std::vector<float> embedding;
+  int64_t num_samples = 0;
+  int64_t total_bytes = 0;  // Of the blob, > 0.
+  Sha256 sha256{};          // Of the whole blob.
+};
+
+struct UploadRecord {
+  UploadManifest manifest;
+  int64_t durable_bytes = 0;
+  bool committed = false;
+};
+
+struct RoundInfo {
+  int64_t round = 0;
+  RoundStatus status = RoundStatus::kOpen;
+};
+
+// The result of one aggregated round.
+struct RoundResult {
+  int64_t round = 0;
+  struct Cluster {
+    int cluster_id = 0;
+    std::string model_blob;
+  };
+  std::vector<Cluster> clusters;
+  struct Assignment {
+    std::string robot_id;
+    std::optional<int> cluster_id;  // nullopt: the robot is noise and keeps its model.
+  };
+  std::vector<Assignment> assignments;
+};
+
+struct GenerationInfo {
+  int64_t generation = 0;
+  int64_t round = 0;
+  std::vector<int> cluster_ids;
+  std::vector<RoundResult::Assignment> assignments;
+};
+
+struct StateStoreOptions {
+  // Test hook: called at the named points of the durability protocol ("chunk_written",
+  // "chunk_synced", "upload_renamed", "generation_blob_written", "generation_blobs_done")
+  // so that crash tests can SIGKILL the process exactly there. Null in production.
+  std::function<void(std::string_view point)> crash_hook;
+};
+
+class StateStore {
+ public:
+  // Opens (creating if needed) the state in `dir` and runs recovery. FAILED_PRECONDITION
+  // for a newer or unknown schema version; errors name the path.
+  static StatusOr<std::unique_ptr<StateStore>> Open(const std::string& dir,
+                                                    StateStoreOptions options = {});
+  ~StateStore();
+  StateStore(const StateStore&) = delete;
+  StateStore& operator=(const StateStore&) = delete;
+
+  // Rounds. OpenRound is idempotent for an open round; ALREADY_EXISTS for one that is no
+  // longer open.
+  Status OpenRound(int64_t round);
+  Status SetRoundStatus(int64_t round, RoundStatus status);
+  StatusOr<std::vector<RoundInfo>> ListRounds();
+
+  // Starts or resumes an upload; returns the durable offset to resume from: 0 for a new
+  // upload, the acknowledged prefix for the same manifest (same sha256 and size) after a
+  // reconnect, total_bytes for an upload already committed (a duplicate after a lost
+  // ACK). A different manifest for an uncommitted upload restarts it from 0; for a
+  // committed one it is ALREADY_EXISTS. FAILED_PRECONDITION when the round is not open.
+  StatusOr<int64_t> BeginUpload(const UploadManifest& manifest);
+
+  // Appends `bytes` at `offset`, which must equal the durable offset (OUT_OF_RANGE names
+  // the expected offset), and must not pass total_bytes. Returns the new durable offset
+  // once the bytes are on stable storage.
+  StatusOr<int64_t> AppendChunk(int64_t round, std::string_view robot_id, int64_t offset,
+                                std::string_view bytes);
+
+  // Commits a complete upload whose sha256 matches the manifest. INVALID_ARGUMENT on a
+  // mismatch (the robot sent other bytes than it declared), after which the upload
+  // restarts from 0. FAILED_PRECONDITION while bytes are missing. OK if already committed.
+  Status CommitUpload(int64_t round, std::string_view robot_id);
+
+  StatusOr<std::optional<UploadRecord>> FindUpload(int64_t round, std::string_view robot_id);
+  // The committed uploads of a round, by robot id.
+  StatusOr<std::vector<UploadRecord>> ListCommittedUploads(int64_t round);
+  StatusOr<std::string> ReadUploadBlob(int64_t round, std::string_view robot_id);
+
+  // Records a round's result atomically (see the header comment) and marks the round
+  // aggregated. ALREADY_EXISTS if the round already has a generation. Returns its id.
+  StatusOr<int64_t> RecordGeneration(const RoundResult& result);
+  // The most recent generation, nullopt when there is none.
+  StatusOr<std::optional<GenerationInfo>> LatestGeneration();
+  StatusOr<std::string> ReadClusterModel(int64_t generation, int cluster_id);
+
+  const std::string& dir() const { return dir_; }
+
+ private:
+  StateStore(std::string dir, StateStoreOptions options, int lock_fd);
+  Status InitSchema();
+  Status Recover();
+  Status RecoverUpload(const UploadRecord& record);
+  Status RemoveStrayFiles();
+  Status ResetUpload(const UploadManifest& manifest);
+  // Uploads matching an SQL WHERE clause (empty or with one '?' bound to `round`).
+  StatusOr<std::vector<UploadRecord>> QueryUploads(std::string_view where, int64_t round);
+  Status MarkCommitted(int64_t round, std::string_view robot_id);
+  StatusOr<RoundStatus> GetRoundStatus(int64_t round);
+  std::string UploadPath(int64_t round, std::string_view robot_id, bool committed) const;
+  void CrashPoint(std::string_view point) const;
+  // Truncates (or extends) `path` to `size` bytes and fsyncs it.
+  static Status TruncateDurably(const std::string& path, int64_t size);
+
+  std::string dir_;
+  StateStoreOptions options_;
+  int lock_fd_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace fedec::server
+
+#endif  // FEDEC_SERVER_STATE_STORE_H_
