@@ -1,5 +1,6 @@
 #include "common/fl/dbscan.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -147,17 +148,22 @@ TEST(Dbscan, MatchesScikitLearnLabelForLabel) {
       {"512d embeddings", 200, 512, 5, 0.1, 5, 3.2, 3},
       {"min_pts 1", 120, 3, 4, 1.0, 10, 1.0, 1},
   };
+  std::vector<testing::DbscanJob> jobs;
   for (const SklearnCase& c : cases) {
-    std::vector<float> v = Blobs(c.n, c.dim, c.k, c.sigma, c.outliers, 42);
-    std::vector<int32_t> expected = testing::SklearnDbscan(v, c.dim, c.eps, c.min_pts);
-    ASSERT_EQ(expected.size(), v.size() / c.dim) << c.name << ": sklearn failed";
-    std::vector<int> got = Labels(v, c.dim, c.eps, c.min_pts, 2, 64);
-    EXPECT_THAT(got, ElementsAreArray(expected)) << c.name;
-    int noise = 0, border_like = 0;
-    for (int32_t l : expected) noise += l == -1;
-    border_like = static_cast<int>(expected.size()) - noise;
-    int clusters = *std::max_element(expected.begin(), expected.end()) + 1;
-    std::printf("%s: %d clusters, %d clustered, %d noise\n", c.name, clusters, border_like, noise);
+    jobs.push_back({Blobs(c.n, c.dim, c.k, c.sigma, c.outliers, 42), c.dim, c.eps, c.min_pts});
+  }
+  const std::vector<std::vector<int32_t>> expected = testing::SklearnDbscan(jobs);
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const SklearnCase& c = cases[i];
+    ASSERT_EQ(expected[i].size(), jobs[i].points.size() / c.dim) << c.name << ": sklearn failed";
+    // Every case must exercise clusters and noise (or, for min_pts 1, many clusters).
+    const int clusters = *std::max_element(expected[i].begin(), expected[i].end()) + 1;
+    const auto noise = std::count(expected[i].begin(), expected[i].end(), -1);
+    EXPECT_GE(clusters, 4) << c.name;
+    EXPECT_TRUE(noise > 0 || c.min_pts == 1) << c.name;
+    EXPECT_THAT(Labels(jobs[i].points, c.dim, c.eps, c.min_pts, 2, 64),
+                ElementsAreArray(expected[i]))
+        << c.name;
   }
 }
 
