@@ -10,6 +10,9 @@ std::span<const Command> AllCommands() {
        RunBenchDbscan},
       {"bench aggregate", "time the streaming weighted average of fp32 models (GB/s)",
        RunBenchAggregate},
+      {"blob info", "print what a weight blob holds", RunBlobInfo},
+      {"blob convert", "re-encode a weight blob with another codec", RunBlobConvert},
+      {"keygen", "issue or revoke a robot's pre-shared key", RunKeygen},
   };
   return kCommands;
 }
