@@ -3,6 +3,7 @@
 #include <map>
 #include <memory>
 
+#include "common/fl/cluster_identity.h"
 #include "common/fl/dbscan.h"
 #include "common/fl/eps_auto.h"
 #include "common/fl/pairwise_distance.h"
@@ -12,86 +13,93 @@
 namespace fedec::server {
 namespace {
 
-// Labels of the valid robots (by their index among the valid ones) and the eps used.
-struct Clustering {
-  std::vector<int> labels;
-  std::vector<uint8_t> is_core;
-  double eps = 0;
-};
-
-StatusOr<Clustering> Cluster(const std::vector<float>& flat, int64_t rows, int dim,
-                             const FedEcOptions& options) {
-  Clustering c;
+// Fills the labels of `c` (whose points are set) by the options' rule.
+Status Cluster(const FedEcOptions& options, RoundClustering& c) {
+  const int64_t rows = static_cast<int64_t>(c.robot_index.size());
+  auto all_in_one = [&c, rows] {
+    c.dbscan.labels.assign(rows, 0);
+    c.dbscan.is_core.assign(rows, 1);
+    c.dbscan.num_clusters = 1;
+  };
   if (options.single_cluster) {
-    c.labels.assign(rows, 0);
-    c.is_core.assign(rows, 1);
-    return c;
+    c.single_cluster = true;
+    all_in_one();
+    return OkStatus();
   }
-  fl::PointMatrix points{flat.data(), rows, dim};
+  fl::PointMatrix points{c.points.data(), rows, c.dim};
   if (options.eps) {
     c.eps = *options.eps;
   } else if (rows < options.min_pts) {
     // Too few robots for a k-distance curve: each one is noise by definition.
-    c.labels.assign(rows, fl::kNoise);
-    c.is_core.assign(rows, 0);
-    return c;
+    c.dbscan.labels.assign(rows, fl::kNoise);
+    c.dbscan.is_core.assign(rows, 0);
+    c.dbscan.noise_points = rows;
+    return OkStatus();
   } else {
     StatusOr<fl::EpsChoice> choice = fl::ChooseEps(points, options.min_pts, options.threads);
     if (!choice.ok()) {
-      // All embeddings identical: one cluster is the only sensible reading.
-      c.labels.assign(rows, 0);
-      c.is_core.assign(rows, 1);
-      return c;
+      // Every embedding identical: one cluster is the only sensible reading.
+      c.single_cluster = true;
+      all_in_one();
+      return OkStatus();
     }
     c.eps = choice->eps;
   }
   fl::DbscanOptions dbscan{c.eps, options.min_pts, options.threads};
-  ASSIGN_OR_RETURN(fl::DbscanResult result, fl::Dbscan(points, dbscan));
-  c.labels = std::move(result.labels);
-  c.is_core = std::move(result.is_core);
-  return c;
+  ASSIGN_OR_RETURN(c.dbscan, fl::Dbscan(points, dbscan));
+  return OkStatus();
 }
 
 }  // namespace
 
-StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& robots,
-                                         const ModelLoader& load,
-                                         const FedEcOptions& options) {
+StatusOr<RoundClustering> ClusterRobots(const std::vector<RobotRoundInput>& robots,
+                                        const FedEcOptions& options,
+                                        std::vector<Status>* rejections) {
   if (robots.empty()) return InvalidArgumentError("Fed-EC round with no robots");
   if (options.min_pts < 1) {
     return InvalidArgumentError(fmt::format("min_pts = {} must be >= 1", options.min_pts));
   }
-  FedEcRoundResult result;
-  result.robots.resize(robots.size());
-  std::vector<size_t> valid;  // Input indices of robots with a valid embedding.
-  std::vector<float> flat;
+  RoundClustering clustering;
+  clustering.dim = options.embedding_limits.dim;
+  rejections->assign(robots.size(), OkStatus());
   for (size_t i = 0; i < robots.size(); ++i) {
     const RobotRoundInput& r = robots[i];
-    result.robots[i].robot_id = r.robot_id;
     Status s = fl::ValidateEmbedding(r.robot_id, r.embedding, options.embedding_limits);
-    if (s.ok() && (r.num_samples < 1 || r.num_samples > options.update_limits.max_num_samples)) {
+    const int64_t cap = options.update_limits.max_num_samples;
+    if (s.ok() && (r.num_samples < 1 || r.num_samples > cap)) {
       s = InvalidArgumentError(fmt::format("update from {}: num_samples {} outside [1, {}]",
-                                           r.robot_id, r.num_samples,
-                                           options.update_limits.max_num_samples));
+                                           r.robot_id, r.num_samples, cap));
     }
     if (!s.ok()) {
-      result.robots[i].rejection = s;
+      (*rejections)[i] = s;
       continue;
     }
-    valid.push_back(i);
-    flat.insert(flat.end(), r.embedding.begin(), r.embedding.end());
+    clustering.robot_index.push_back(i);
+    clustering.points.insert(clustering.points.end(), r.embedding.begin(), r.embedding.end());
   }
-  if (valid.empty()) return result;
-  const int dim = options.embedding_limits.dim;
-  ASSIGN_OR_RETURN(Clustering clustering,
-                   Cluster(flat, static_cast<int64_t>(valid.size()), dim, options));
-  result.eps = clustering.eps;
+  if (!clustering.robot_index.empty()) RETURN_IF_ERROR(Cluster(options, clustering));
+  return clustering;
+}
+
+StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& robots,
+                                         const ModelLoader& load,
+                                         const FedEcOptions& options) {
+  FedEcRoundResult result;
+  std::vector<Status> rejections;
+  ASSIGN_OR_RETURN(result.clustering, ClusterRobots(robots, options, &rejections));
+  const RoundClustering& clustering = result.clustering;
+  result.robots.resize(robots.size());
+  for (size_t i = 0; i < robots.size(); ++i) {
+    result.robots[i].robot_id = robots[i].robot_id;
+    result.robots[i].rejection = rejections[i];
+  }
+  const std::vector<size_t>& valid = clustering.robot_index;
 
   std::map<int, std::unique_ptr<fl::WeightedAverager>> averagers;
   std::map<int, ClusterResult> clusters;
   for (size_t v = 0; v < valid.size(); ++v) {
     const size_t i = valid[v];
-    const int label = clustering.labels[v];
+    const int label = clustering.dbscan.labels[v];
     if (label == fl::kNoise) continue;
     ASSIGN_OR_RETURN(LoadedModel loaded, load(i));
     Status s = fl::ValidateUpdate(robots[i].robot_id, loaded.model, robots[i].num_samples,
@@ -110,10 +118,6 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
     c.cluster = label;
     c.members.push_back(robots[i].robot_id);
     c.total_samples += robots[i].num_samples;
-    if (clustering.is_core[v]) {
-      result.core_embeddings.push_back(robots[i].embedding);
-      result.core_clusters.push_back(label);
-    }
   }
   for (auto& [label, c] : clusters) {
     const auto& averager = averagers.at(label);
@@ -124,24 +128,14 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
   return result;
 }
 
-int AssignJoiningRobot(const FedEcRoundResult& round, const std::vector<float>& embedding) {
-  if (round.eps == 0) {  // A single-cluster (FedAvg) round: everyone gets the one model.
-    return round.clusters.empty() ? kNoCluster : round.clusters.front().cluster;
-  }
-  int best_cluster = kNoCluster;
-  double best = 0;
-  const double eps2 = round.eps * round.eps;
-  for (size_t k = 0; k < round.core_embeddings.size(); ++k) {
-    const auto& core = round.core_embeddings[k];
-    if (core.size() != embedding.size()) continue;
-    double d2 = fl::ExactSquaredDistance(core.data(), embedding.data(),
-                                         static_cast<int>(embedding.size()));
-    if (d2 <= eps2 && (best_cluster == kNoCluster || d2 < best)) {
-      best = d2;
-      best_cluster = round.core_clusters[k];
-    }
-  }
-  return best_cluster;
+StatusOr<int> JoinLabel(const RoundClustering& clustering, std::span<const float> embedding) {
+  if (clustering.robot_index.empty()) return kNoCluster;
+  fl::PointMatrix points{clustering.points.data(),
+                         static_cast<int64_t>(clustering.robot_index.size()), clustering.dim};
+  ASSIGN_OR_RETURN(int label, fl::AssignJoin(embedding, points, clustering.dbscan,
+                                             clustering.eps));
+  if (clustering.single_cluster) return 0;
+  return label == fl::kNoise ? kNoCluster : label;
 }
 
 }  // namespace fedec::server

@@ -18,10 +18,12 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "common/base/statusor.h"
+#include "common/fl/dbscan.h"
 #include "common/fl/update_validation.h"
 #include "common/tensor/model_state.h"
 
@@ -67,15 +69,29 @@ struct ClusterResult {
   tensor::ModelState model;
 };
 
+// How the valid robots were clustered: what a joining robot's embedding is compared
+// against, and what cluster identities are matched from.
+struct RoundClustering {
+  double eps = 0;               // The radius used (0 for single_cluster).
+  bool single_cluster = false;
+  int dim = 0;
+  std::vector<size_t> robot_index;  // Input index of each clustered point.
+  std::vector<float> points;        // Their embeddings, row-major, dim floats each.
+  fl::DbscanResult dbscan;          // Per point: label (or noise) and core flag.
+};
+
 struct FedEcRoundResult {
-  double eps = 0;  // The radius used (0 for single_cluster).
   std::vector<RobotOutcome> robots;  // One per input, in input order.
   std::vector<ClusterResult> clusters;
-  // The embeddings of DBSCAN's core points and their clusters: what a joining robot's
-  // embedding is compared against.
-  std::vector<std::vector<float>> core_embeddings;
-  std::vector<int> core_clusters;
+  RoundClustering clustering;
 };
+
+// Validates the robots' embeddings and sample counts and clusters the valid ones, without
+// touching any model (what recovery and the join index need). `rejections` gets one
+// status per input (OK for the robots that were clustered).
+StatusOr<RoundClustering> ClusterRobots(const std::vector<RobotRoundInput>& robots,
+                                        const FedEcOptions& options,
+                                        std::vector<Status>* rejections);
 
 // INVALID_ARGUMENT only for an empty input or bad options; a bad robot is an outcome,
 // not an error. An error from the loader fails the whole round (disk trouble is not a
@@ -84,9 +100,11 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
                                          const ModelLoader& load,
                                          const FedEcOptions& options);
 
-// The cluster of the nearest core point within eps, or kNoCluster (paper: a new robot
-// is placed by its embedding alone).
-int AssignJoiningRobot(const FedEcRoundResult& round, const std::vector<float>& embedding);
+// The DBSCAN label (this round's cluster number) a joining robot's embedding falls in:
+// the cluster of its nearest core point within eps, or kNoCluster. In a single-cluster
+// (FedAvg) round every robot joins the one cluster. INVALID_ARGUMENT for an embedding of
+// the wrong length or with non-finite values.
+StatusOr<int> JoinLabel(const RoundClustering& clustering, std::span<const float> embedding);
 
 }  // namespace fedec::server
 

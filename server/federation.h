@@ -16,8 +16,8 @@
 // only ever receives such models after an upload), so the server finds the base as that
 // round's cluster model for the robot. A robot with no such model uploads a full model.
 //
-// Thread-safety: every public method is thread-safe (one mutex guards the state; model
-// waits block on a condition variable without holding it). Aggregation runs on the
+// Thread-safety: every public method is thread-safe (a mutex guards the state, a second
+// one the store; model waits block on a condition variable without holding either). Aggregation runs on the
 // thread that calls CloseRoundIfDue, normally the daemon's round thread.
 #ifndef FEDEC_SERVER_FEDERATION_H_
 #define FEDEC_SERVER_FEDERATION_H_
@@ -95,17 +95,25 @@ class Federation {
   Federation(StateStore* store, FederationOptions options, base::Clock* clock);
   Status Recover();
   StatusOr<bool> AggregateRound(const RoundClose& close);
-  StatusOr<LoadedModel> LoadUpload(int64_t round, const UploadRecord& record);
-  StatusOr<tensor::ModelState> ClusterModelFor(int64_t round, const std::string& robot);
+  // Decodes an uploaded blob into a full model and its base (for deltas, the robot's
+  // cluster model of `latest`). Takes store_mu_ for the base; callers must not hold it.
+  StatusOr<LoadedModel> LoadUpload(const std::string& robot, const std::string& bytes,
+                                   const std::optional<GenerationInfo>& latest);
+  StatusOr<tensor::ModelState> ClusterModelFor(int64_t round, const std::string& robot,
+                                               const std::optional<GenerationInfo>& latest);
   StatusOr<proto::ModelMsg> ModelMessageFor(const std::string& robot);
-  Status RebuildJoinIndex(const GenerationInfo& generation);
+  Status RebuildJoinIndex(int64_t round);
+  void InstallGeneration(const GenerationInfo& generation);
 
   StateStore* store_;
   FederationOptions options_;
   base::Clock* clock_;
   base::Logger log_;
 
+  // Lock order: mu_ (the federation state), then store_mu_ (the StateStore, which is not
+  // thread-safe); store_mu_ alone is enough for store reads outside state changes.
   mutable std::mutex mu_;
+  mutable std::mutex store_mu_;
   std::condition_variable changed_;
   std::unique_ptr<RoundCoordinator> coordinator_;
   std::optional<GenerationInfo> latest_;        // The newest aggregated generation.
@@ -113,7 +121,9 @@ class Federation {
   std::map<std::string, int> robot_cluster_;    // Stable ids of the latest generation.
   std::map<std::string, RobotStats> stats_;
   int next_cluster_id_ = 0;
-  std::optional<FedEcRoundResult> join_index_;  // Clustering of the latest generation.
+  // The latest generation's clustering and the robot of each clustered point.
+  std::optional<RoundClustering> join_clustering_;
+  std::vector<std::string> join_robots_;
   bool shutdown_ = false;
 };
 

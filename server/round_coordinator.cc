@@ -72,7 +72,6 @@ std::optional<std::chrono::nanoseconds> RoundCoordinator::TimeToDeadline() const
 }
 
 void RoundCoordinator::AdvanceToNextRound() {
-  CHECK(Poll().has_value()) << "round " << round_ << " advanced before it could close";
   ++round_;
   uploaded_.clear();
   deadline_at_.reset();

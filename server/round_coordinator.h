@@ -74,8 +74,9 @@ class RoundCoordinator {
   // Time until the deadline fires (zero if past), or nullopt while no deadline runs.
   std::optional<std::chrono::nanoseconds> TimeToDeadline() const;
 
-  // Closes the open round (after its result is durable) and opens the next one.
-  // REQUIRES: Poll() returned a decision.
+  // Closes the open round (after its result is durable) and opens the next one. The
+  // caller decides when: normally when Poll() says so, or on recovery of a round that
+  // had already closed before a restart.
   void AdvanceToNextRound();
 
  private:

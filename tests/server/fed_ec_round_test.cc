@@ -100,14 +100,15 @@ TEST_F(FedEcRoundTest, SingleClusterIsFedAvg) {
     den += robots_[i].num_samples;
   }
   EXPECT_NEAR(r->clusters[0].model.tensors[0].values[0], num / den, 1e-5);
-  EXPECT_EQ(AssignJoiningRobot(*r, {500, 0, 0, 0}), 0) << "FedAvg hands everyone its model";
+  std::vector<float> far = {500, 0, 0, 0};
+  EXPECT_EQ(*JoinLabel(r->clustering, far), 0) << "FedAvg hands everyone its model";
 }
 
 TEST_F(FedEcRoundTest, AutoEpsSeparatesTheGroups) {
   options_.eps.reset();
   StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
   ASSERT_TRUE(r.ok());
-  EXPECT_GT(r->eps, 0.0);
+  EXPECT_GT(r->clustering.eps, 0.0);
   EXPECT_EQ(r->robots[0].cluster, r->robots[1].cluster);
   EXPECT_NE(r->robots[0].cluster, r->robots[2].cluster);
   EXPECT_NE(r->robots[2].cluster, r->robots[4].cluster);
@@ -125,10 +126,12 @@ TEST_F(FedEcRoundTest, LoaderErrorFailsTheWholeRound) {
 TEST_F(FedEcRoundTest, JoiningRobotGetsTheClusterOfItsNearestCorePoint) {
   StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
   ASSERT_TRUE(r.ok());
-  EXPECT_EQ(AssignJoiningRobot(*r, {11.3f, 1, 1, 1}), r->robots[2].cluster);
-  EXPECT_EQ(AssignJoiningRobot(*r, {21.0f, 1, 1, 1}), r->robots[4].cluster);
-  EXPECT_EQ(AssignJoiningRobot(*r, {50.0f, 1, 1, 1}), kNoCluster);
-  EXPECT_EQ(AssignJoiningRobot(*r, {1, 1}), kNoCluster) << "wrong dimension";
+  std::vector<float> near_second = {11.3f, 1, 1, 1}, near_third = {21.0f, 1, 1, 1};
+  std::vector<float> far = {50.0f, 1, 1, 1}, short_one = {1, 1};
+  EXPECT_EQ(*JoinLabel(r->clustering, near_second), r->robots[2].cluster);
+  EXPECT_EQ(*JoinLabel(r->clustering, near_third), r->robots[4].cluster);
+  EXPECT_EQ(*JoinLabel(r->clustering, far), kNoCluster);
+  EXPECT_EQ(JoinLabel(r->clustering, short_one).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(FedEcRound, EmptyRoundIsAnError) {

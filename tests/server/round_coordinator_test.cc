@@ -114,12 +114,6 @@ TEST_F(RoundCoordinatorTest, VerdictAndReasonNamesAreStable) {
   EXPECT_EQ(CloseReasonName(CloseReason::kDeadlineSkipped), "deadline_skipped");
 }
 
-TEST(RoundCoordinatorDeathTest, AdvancingAnOpenRoundIsABug) {
-  base::FakeClock clock;
-  RoundCoordinator rc(RoundPolicy{2, 1, seconds(5)}, &clock);
-  EXPECT_DEATH(rc.AdvanceToNextRound(), "advanced before it could close");
-}
-
 TEST(RoundCoordinatorDeathTest, QuorumAboveTheFleetIsABug) {
   base::FakeClock clock;
   EXPECT_DEATH(RoundCoordinator(RoundPolicy{2, 3, seconds(5)}, &clock), "min_robots");

@@ -1,0 +1,170 @@
+#include "server/federation.h"
+
+#include <algorithm>
+
+#include "common/fl/update_validation.h"
+#include "fmt/format.h"
+#include "nlohmann/json.hpp"
+#include "proto_bin/blob_format.h"
+#include "proto_bin/update_codec.h"
+
+namespace fedec::server {
+
+Federation::Federation(StateStore* store, FederationOptions options, base::Clock* clock)
+    : store_(store), options_(std::move(options)), clock_(clock),
+      log_(base::Logger().With("component", "federation")) {}
+
+StatusOr<std::unique_ptr<Federation>> Federation::Create(StateStore* store,
+                                                         FederationOptions options,
+                                                         base::Clock* clock) {
+  std::unique_ptr<Federation> f(new Federation(store, std::move(options), clock));
+  std::lock_guard<std::mutex> lock(f->mu_);
+  RETURN_IF_ERROR(f->Recover().WithContext("recovering the federation state"));
+  return f;
+}
+
+int64_t Federation::open_round() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return coordinator_->open_round();
+}
+
+StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
+                                          const proto::UploadBegin& begin) {
+  if (begin.robot_id != robot) {
+    return InvalidArgumentError(fmt::format(
+        "robot {} sent an upload manifest for robot {}", robot, begin.robot_id));
+  }
+  if (begin.total_bytes == 0 || begin.total_bytes > options_.max_blob_bytes) {
+    return InvalidArgumentError(fmt::format("upload from {}: blob of {} bytes outside [1, {}]",
+                                            robot, begin.total_bytes,
+                                            options_.max_blob_bytes));
+  }
+  RETURN_IF_ERROR(fl::ValidateEmbedding(robot, begin.embedding,
+                                        options_.fed_ec.embedding_limits));
+  const int64_t cap = options_.fed_ec.update_limits.max_num_samples;
+  if (begin.num_samples < 1 || static_cast<int64_t>(begin.num_samples) > cap) {
+    return InvalidArgumentError(fmt::format("upload from {}: num_samples {} outside [1, {}]",
+                                            robot, begin.num_samples, cap));
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  const int64_t round = static_cast<int64_t>(begin.round);
+  UploadVerdict verdict = coordinator_->Classify(robot, round);
+  if (verdict == UploadVerdict::kStaleRound || verdict == UploadVerdict::kFutureRound) {
+    return OutOfRangeError(fmt::format("upload from {} for round {}, but round {} is open",
+                                       robot, round, coordinator_->open_round()));
+  }
+  UploadManifest manifest{round, robot, begin.embedding,
+                          static_cast<int64_t>(begin.num_samples),
+                          static_cast<int64_t>(begin.total_bytes), begin.blob_sha256};
+  int64_t offset = 0;
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    ASSIGN_OR_RETURN(offset, store_->BeginUpload(manifest));
+  }
+  stats_[robot].last_round = std::max(stats_[robot].last_round, round);
+  log_.With("robot", robot).With("round", round)
+      .Info("upload of {} bytes {} at byte {}", begin.total_bytes,
+            offset == 0 ? "starts" : "resumes", offset);
+  return offset;
+}
+
+StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
+                                          const proto::UploadChunk& chunk) {
+  const int64_t round = static_cast<int64_t>(chunk.round);
+  std::string blob;
+  UploadRecord record;
+  std::optional<GenerationInfo> latest;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    if (round != coordinator_->open_round()) {
+      return OutOfRangeError(fmt::format("chunk from {} for round {}, but round {} is open",
+                                         robot, round, coordinator_->open_round()));
+    }
+    ASSIGN_OR_RETURN(int64_t durable,
+                     store_->AppendChunk(round, robot, static_cast<int64_t>(chunk.offset),
+                                         chunk.bytes));
+    stats_[robot].bytes_received += chunk.bytes.size();
+    ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
+    if (!found) return InternalError(fmt::format("upload of {} vanished", robot));
+    if (durable < found->manifest.total_bytes) return durable;
+    RETURN_IF_ERROR(store_->CommitUpload(round, robot));
+    record = *found;
+    ASSIGN_OR_RETURN(blob, store_->ReadUploadBlob(round, robot));
+    latest = latest_;
+  }
+  // Decoding and validating a large model takes a while: do it without the state lock.
+  StatusOr<LoadedModel> loaded = LoadUpload(robot, blob, latest);
+  Status valid = loaded.status();
+  if (valid.ok()) {
+    valid = fl::ValidateUpdate(robot, loaded->model, record.manifest.num_samples,
+                               loaded->base, options_.fed_ec.update_limits);
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  base::Logger log = log_.With("robot", robot).With("round", round);
+  if (!valid.ok()) {
+    log.Warning("upload rejected, not counted: {}", valid.message());
+    return InvalidArgumentError(valid.message());
+  }
+  UploadVerdict verdict = coordinator_->OnUpload(robot, round);
+  if (verdict == UploadVerdict::kStaleRound) {
+    return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
+                                       robot, round));
+  }
+  log.Info("upload committed ({} bytes, {} samples); {}/{} robots in", record.manifest.total_bytes,
+           record.manifest.num_samples, coordinator_->uploads(),
+           options_.policy.expected_robots);
+  changed_.notify_all();
+  return record.manifest.total_bytes;
+}
+
+StatusOr<LoadedModel> Federation::LoadUpload(const std::string& robot,
+                                             const std::string& bytes,
+                                             const std::optional<GenerationInfo>& latest) {
+  proto::BlobDecodeOptions caps;
+  caps.max_raw_body_bytes = 2 * options_.max_blob_bytes + (1 << 20);
+  caps.max_total_elements = static_cast<uint64_t>(options_.layout.TotalElements());
+  StatusOr<proto::Blob> blob = proto::DecodeBlob(bytes, caps);
+  if (!blob.ok()) return blob.status().WithContext(fmt::format("upload from {}", robot));
+  RETURN_IF_ERROR(options_.layout.CheckSameLayout(blob->state)
+                      .WithContext(fmt::format("update from {}", robot)));
+  LoadedModel loaded;
+  if (blob->kind == proto::BlobKind::kFull) {
+    loaded.model = std::move(blob->state);
+    loaded.base = loaded.model;  // No base known: the delta bound does not apply.
+    return loaded;
+  }
+  StatusOr<tensor::ModelState> base =
+      ClusterModelFor(static_cast<int64_t>(blob->base_round), robot, latest);
+  if (!base.ok()) {
+    return InvalidArgumentError(fmt::format(
+        "update from {} is a delta against round {}: {}; send a full model", robot,
+        blob->base_round, base.status().message()));
+  }
+  ASSIGN_OR_RETURN(loaded.model, proto::ApplyDelta(*base, blob->state));
+  loaded.base = std::move(*base);
+  return loaded;
+}
+
+StatusOr<tensor::ModelState> Federation::ClusterModelFor(
+    int64_t round, const std::string& robot, const std::optional<GenerationInfo>& latest) {
+  // Only the latest generation's models are kept in reach: a robot holds the model of
+  // the last round it took part in, which is the latest one unless it missed rounds.
+  if (!latest || latest->round != round) {
+    return NotFoundError(fmt::format("no cluster model of round {} is kept", round));
+  }
+  auto assigned = std::find_if(latest->assignments.begin(), latest->assignments.end(),
+                               [&](const auto& a) { return a.robot_id == robot; });
+  if (assigned == latest->assignments.end() || !assigned->cluster_id) {
+    return NotFoundError(fmt::format("robot {} had no cluster in round {}", robot, round));
+  }
+  std::string bytes;
+  {
+    std::lock_guard<std::mutex> lock(store_mu_);
+    ASSIGN_OR_RETURN(bytes, store_->ReadClusterModel(latest->generation, *assigned->cluster_id));
+  }
+  ASSIGN_OR_RETURN(proto::Blob blob, proto::DecodeBlob(bytes));
+  return std::move(blob.state);
+}
+
+}  // namespace fedec::server

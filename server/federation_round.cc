@@ -1,0 +1,316 @@
+// Federation: recovery, closing and aggregating rounds, and what robots are sent.
+#include <algorithm>
+
+#include "common/fl/cluster_identity.h"
+#include "fmt/format.h"
+#include "nlohmann/json.hpp"
+#include "proto_bin/blob_format.h"
+#include "server/federation.h"
+
+namespace fedec::server {
+namespace {
+
+// Cluster models go out as lossless fp32 blobs: robots take deltas against exactly the
+// bytes the server holds. zlib level 1 costs little CPU for what zlib can win on floats.
+proto::BlobEncodeOptions ClusterModelEncoding() {
+  proto::BlobEncodeOptions options;
+  options.codec = proto::TensorCodec::kFp32;
+  options.zlib_level = 1;
+  return options;
+}
+
+}  // namespace
+
+// REQUIRES: mu_ held.
+Status Federation::Recover() {
+  std::vector<RoundInfo> rounds;
+  std::optional<GenerationInfo> latest;
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    ASSIGN_OR_RETURN(rounds, store_->ListRounds());
+    ASSIGN_OR_RETURN(latest, store_->LatestGeneration());
+  }
+  if (latest) InstallGeneration(*latest);
+  int64_t open = 0;
+  int64_t unfinished = 0;  // Closed but not aggregated: the crash hit the aggregation.
+  for (const RoundInfo& r : rounds) {
+    if (r.status == RoundStatus::kOpen) open = std::max(open, r.round);
+    if (r.status == RoundStatus::kAggregated || r.status == RoundStatus::kSkipped) {
+      latest_closed_round_ = std::max(latest_closed_round_, r.round);
+    }
+    if (r.status == RoundStatus::kClosed) unfinished = r.round;
+  }
+  const int64_t round = unfinished > 0 ? unfinished : (open > 0 ? open : latest_closed_round_ + 1);
+  std::vector<UploadRecord> uploads;
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    if (unfinished == 0 && open == 0) RETURN_IF_ERROR(store_->OpenRound(round));
+    ASSIGN_OR_RETURN(uploads, store_->ListCommittedUploads(round));
+  }
+  std::vector<std::string> robots;
+  for (const auto& u : uploads) robots.push_back(u.manifest.robot_id);
+  coordinator_ = std::make_unique<RoundCoordinator>(options_.policy, clock_, round, robots);
+  if (unfinished > 0) {
+    // The store refuses uploads to a closed round, so its committed uploads are exactly
+    // the ones that counted: aggregate them again.
+    log_.Warning("round {} was closed but not aggregated before a restart; aggregating it",
+                 unfinished);
+    return AggregateRound(RoundClose{unfinished, CloseReason::kDeadlineQuorum, robots})
+        .status();
+  }
+  if (latest) RETURN_IF_ERROR(RebuildJoinIndex(latest->round));
+  log_.Info("recovered: round {} open with {} committed uploads; latest closed round {}",
+            round, robots.size(), latest_closed_round_);
+  return OkStatus();
+}
+
+void Federation::InstallGeneration(const GenerationInfo& generation) {
+  latest_ = generation;
+  robot_cluster_.clear();
+  for (const auto& a : generation.assignments) {
+    if (a.cluster_id) robot_cluster_[a.robot_id] = *a.cluster_id;
+    stats_[a.robot_id].cluster = a.cluster_id;
+    stats_[a.robot_id].last_round = std::max(stats_[a.robot_id].last_round, generation.round);
+  }
+  for (int id : generation.cluster_ids) next_cluster_id_ = std::max(next_cluster_id_, id + 1);
+  latest_closed_round_ = std::max(latest_closed_round_, generation.round);
+}
+
+Status Federation::RebuildJoinIndex(int64_t round) {
+  std::vector<UploadRecord> uploads;
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    ASSIGN_OR_RETURN(uploads, store_->ListCommittedUploads(round));
+  }
+  std::vector<RobotRoundInput> inputs;
+  for (const auto& u : uploads) {
+    if (robot_cluster_.count(u.manifest.robot_id) == 0) continue;  // Noise or rejected.
+    inputs.push_back({u.manifest.robot_id, u.manifest.embedding, u.manifest.num_samples});
+  }
+  join_clustering_.reset();
+  join_robots_.clear();
+  if (inputs.empty()) return OkStatus();
+  std::vector<Status> rejections;
+  ASSIGN_OR_RETURN(RoundClustering clustering,
+                   ClusterRobots(inputs, options_.fed_ec, &rejections));
+  for (size_t i : clustering.robot_index) join_robots_.push_back(inputs[i].robot_id);
+  join_clustering_ = std::move(clustering);
+  return OkStatus();
+}
+
+StatusOr<bool> Federation::CloseRoundIfDue() {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::optional<RoundClose> close = coordinator_->Poll();
+  if (!close) return false;
+  base::Logger log = log_.With("round", close->round);
+  if (!close->aggregate()) {
+    log.Warning("deadline passed with {} of the {} uploads the quorum needs: round skipped, "
+                "robots keep their models", close->robots.size(), options_.policy.min_robots);
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    RETURN_IF_ERROR(store_->SetRoundStatus(close->round, RoundStatus::kSkipped));
+    latest_closed_round_ = close->round;
+    coordinator_->AdvanceToNextRound();
+    RETURN_IF_ERROR(store_->OpenRound(coordinator_->open_round()));
+    changed_.notify_all();
+    return true;
+  }
+  log.Info("closing ({}): {} uploads", CloseReasonName(close->reason), close->robots.size());
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    RETURN_IF_ERROR(store_->SetRoundStatus(close->round, RoundStatus::kClosed));
+  }
+  return AggregateRound(*close);
+}
+
+// REQUIRES: mu_ held, store_mu_ not held.
+StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
+  const int64_t round = close.round;
+  std::vector<UploadRecord> records;
+  std::optional<GenerationInfo> latest = latest_;
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    for (const std::string& robot : close.robots) {
+      ASSIGN_OR_RETURN(std::optional<UploadRecord> r, store_->FindUpload(round, robot));
+      if (r && r->committed) records.push_back(*r);
+    }
+  }
+  std::vector<RobotRoundInput> inputs;
+  for (const auto& r : records) {
+    inputs.push_back({r.manifest.robot_id, r.manifest.embedding, r.manifest.num_samples});
+  }
+  ModelLoader load = [&](size_t i) -> StatusOr<LoadedModel> {
+    std::string bytes;
+    {
+      std::lock_guard<std::mutex> store_lock(store_mu_);
+      ASSIGN_OR_RETURN(bytes, store_->ReadUploadBlob(round, inputs[i].robot_id));
+    }
+    return LoadUpload(inputs[i].robot_id, bytes, latest);
+  };
+  ASSIGN_OR_RETURN(FedEcRoundResult result, RunFedEcRound(inputs, load, options_.fed_ec));
+
+  std::vector<std::string> robots;
+  std::vector<int> labels;
+  for (const auto& r : result.robots) {
+    robots.push_back(r.robot_id);
+    labels.push_back(r.cluster);
+  }
+  ASSIGN_OR_RETURN(fl::ClusterIdMapping ids,
+                   fl::MatchClusters(robot_cluster_, robots, labels,
+                                     std::max(1, result.clustering.dbscan.num_clusters),
+                                     next_cluster_id_));
+  RoundResult stored;
+  stored.round = round;
+  for (const ClusterResult& c : result.clusters) {
+    stored.clusters.push_back({ids.stable_id[c.cluster],
+                               proto::EncodeBlob(c.model, proto::BlobKind::kFull, 0,
+                                                 ClusterModelEncoding())});
+  }
+  for (const auto& r : result.robots) {
+    std::optional<int> cluster;
+    if (r.cluster != kNoCluster) cluster = ids.stable_id[r.cluster];
+    stored.assignments.push_back({r.robot_id, cluster});
+    base::Logger log = log_.With("robot", r.robot_id).With("round", round);
+    if (!r.rejection.ok()) log.Warning("upload not aggregated: {}", r.rejection.message());
+  }
+  GenerationInfo generation;
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    ASSIGN_OR_RETURN(generation.generation, store_->RecordGeneration(stored));
+  }
+  generation.round = round;
+  for (const auto& c : stored.clusters) generation.cluster_ids.push_back(c.cluster_id);
+  generation.assignments = stored.assignments;
+  InstallGeneration(generation);
+  next_cluster_id_ = std::max(next_cluster_id_, ids.next_id);
+  join_clustering_ = result.clustering;
+  join_robots_.clear();
+  for (size_t i : result.clustering.robot_index) join_robots_.push_back(inputs[i].robot_id);
+  coordinator_->AdvanceToNextRound();
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    RETURN_IF_ERROR(store_->OpenRound(coordinator_->open_round()));
+  }
+  std::string summary;
+  for (const auto& c : stored.clusters) {
+    int members = 0;
+    for (const auto& a : stored.assignments) members += a.cluster_id == c.cluster_id;
+    summary += fmt::format(" cluster {}: {} robots;", c.cluster_id, members);
+  }
+  log_.With("round", round).Info("aggregated (eps {:.4f}):{} {} noise or rejected",
+                                 result.clustering.eps, summary,
+                                 std::count_if(stored.assignments.begin(),
+                                               stored.assignments.end(),
+                                               [](const auto& a) { return !a.cluster_id; }));
+  changed_.notify_all();
+  return true;
+}
+
+// REQUIRES: mu_ held.
+StatusOr<proto::ModelMsg> Federation::ModelMessageFor(const std::string& robot) {
+  proto::ModelMsg msg;
+  msg.round = static_cast<uint64_t>(latest_closed_round_);
+  msg.cluster_id = proto::kNoiseCluster;
+  if (!latest_ || latest_->round != latest_closed_round_) return msg;  // Skipped round.
+  for (const auto& a : latest_->assignments) {
+    if (a.robot_id != robot || !a.cluster_id) continue;
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    ASSIGN_OR_RETURN(msg.blob, store_->ReadClusterModel(latest_->generation, *a.cluster_id));
+    msg.cluster_id = *a.cluster_id;
+  }
+  return msg;
+}
+
+StatusOr<proto::ModelMsg> Federation::WaitForModel(const std::string& robot,
+                                                   uint64_t have_round,
+                                                   std::chrono::milliseconds max_wait) {
+  std::unique_lock<std::mutex> lock(mu_);
+  const int64_t have = static_cast<int64_t>(have_round);
+  // A robot with nothing in the open round has nothing to wait for: it hears the newest
+  // closed round (round 0 when none) and uploads for the next one.
+  if (latest_closed_round_ <= have && !coordinator_->HasUploaded(robot)) {
+    proto::ModelMsg msg;
+    msg.round = static_cast<uint64_t>(latest_closed_round_);
+    msg.cluster_id = proto::kNoiseCluster;
+    return msg;
+  }
+  bool news = changed_.wait_for(lock, max_wait, [&] {
+    return shutdown_ || latest_closed_round_ > have;
+  });
+  if (shutdown_) return UnavailableError("the server is shutting down");
+  if (!news) {
+    return DeadlineExceededError(fmt::format("round {} still open", coordinator_->open_round()));
+  }
+  return ModelMessageFor(robot);
+}
+
+StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto::Join& join) {
+  RETURN_IF_ERROR(fl::ValidateEmbedding(robot, join.embedding,
+                                        options_.fed_ec.embedding_limits));
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!join_clustering_ || !latest_) {
+    return NotFoundError("no round has been aggregated yet: nothing to join");
+  }
+  ASSIGN_OR_RETURN(int label, JoinLabel(*join_clustering_, join.embedding));
+  proto::ModelMsg msg;
+  msg.round = static_cast<uint64_t>(latest_->round);
+  msg.cluster_id = proto::kNoiseCluster;
+  for (size_t p = 0; p < join_robots_.size() && label != kNoCluster; ++p) {
+    if (join_clustering_->dbscan.labels[p] != label && !join_clustering_->single_cluster) {
+      continue;
+    }
+    auto it = robot_cluster_.find(join_robots_[p]);
+    if (it == robot_cluster_.end()) continue;
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    ASSIGN_OR_RETURN(msg.blob, store_->ReadClusterModel(latest_->generation, it->second));
+    msg.cluster_id = it->second;
+    break;
+  }
+  log_.With("robot", robot).Info("joined: {}", msg.cluster_id == proto::kNoiseCluster
+                                                   ? std::string("no cluster near (noise)")
+                                                   : fmt::format("cluster {}", msg.cluster_id));
+  return msg;
+}
+
+std::chrono::milliseconds Federation::TimeToNextCheck() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::optional<std::chrono::nanoseconds> left = coordinator_->TimeToDeadline();
+  auto cap = std::chrono::milliseconds(1000);
+  if (!left) return cap;
+  return std::min(cap, std::chrono::duration_cast<std::chrono::milliseconds>(*left) +
+                           std::chrono::milliseconds(1));
+}
+
+void Federation::Shutdown() {
+  std::lock_guard<std::mutex> lock(mu_);
+  shutdown_ = true;
+  changed_.notify_all();
+}
+
+std::string Federation::StatusJson() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  nlohmann::json robots = nlohmann::json::array();
+  for (const auto& [id, s] : stats_) {
+    robots.push_back({{"id", id},
+                      {"cluster", s.cluster ? nlohmann::json(*s.cluster) : nlohmann::json()},
+                      {"last_round", s.last_round},
+                      {"bytes_received", s.bytes_received}});
+  }
+  nlohmann::json clusters = nlohmann::json::array();
+  if (latest_) {
+    for (int id : latest_->cluster_ids) {
+      nlohmann::json members = nlohmann::json::array();
+      for (const auto& a : latest_->assignments) {
+        if (a.cluster_id == id) members.push_back(a.robot_id);
+      }
+      clusters.push_back({{"id", id}, {"members", members}});
+    }
+  }
+  nlohmann::json status = {{"round", coordinator_->open_round()},
+                           {"uploads_in_round", coordinator_->uploads()},
+                           {"latest_closed_round", latest_closed_round_},
+                           {"robots", robots},
+                           {"clusters", clusters}};
+  return status.dump();
+}
+
+}  // namespace fedec::server
