@@ -1,5 +1,5 @@
-# Datasets: the sample type and (coming) the WayFAST-format reader and writer.
-add_library(fedec_data INTERFACE)
-target_include_directories(fedec_data INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(fedec_data INTERFACE fedec::base ${OpenCV_LIBS})
-add_library(fedec::data ALIAS fedec_data)
+# Datasets: the sample type, the WayFAST-format reader and writer (FORMAT.md), splits.
+fedec_add_library(NAME fedec_data ALIAS fedec::data
+  SOURCES badgr_fields.cc csv.cc dataset.cc dataset_writer.cc png_header.cc sample_cache.cc
+          split.cc
+  DEPS fedec::base ${OpenCV_LIBS})

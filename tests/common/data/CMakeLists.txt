@@ -1,0 +1,3 @@
+fedec_add_test(NAME data_test
+  SOURCES badgr_fields_test.cc csv_test.cc dataset_test.cc sample_cache_test.cc split_test.cc
+  DEPS fedec::data)
