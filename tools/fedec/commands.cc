@@ -6,6 +6,9 @@ std::span<const Command> AllCommands() {
   static const Command kCommands[] = {
       {"version", "print the versions of fedec and the libraries it was built with",
        RunVersion},
+      {"synth", "render a synthetic robot fleet (WayFAST-format datasets + fleet.json)",
+       RunSynth},
+      {"embed", "print and write the mean embedding of a dataset folder", RunEmbed},
   };
   return kCommands;
 }

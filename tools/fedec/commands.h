@@ -17,6 +17,8 @@ struct Command {
 std::span<const Command> AllCommands();
 
 int RunVersion(int argc, char** argv);
+int RunSynth(int argc, char** argv);
+int RunEmbed(int argc, char** argv);
 
 }  // namespace fedec::tools
 

@@ -1,0 +1,4 @@
+fedec_add_test(NAME sim_test
+  SOURCES camera_test.cc fleet_test.cc labels_test.cc obstacle_test.cc robot_test.cc
+          terrain_test.cc
+  DEPS fedec::sim fedec::data nlohmann_json::nlohmann_json)

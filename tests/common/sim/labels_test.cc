@@ -1,0 +1,122 @@
+#include "common/sim/labels.h"
+
+#include "common/sim/robot_data.h"
+#include "gtest/gtest.h"
+
+namespace fedec::sim {
+namespace {
+
+struct LabelTally {
+  int samples = 0;
+  int with_path = 0;
+  int with_collision = 0;
+  int path_pixels = 0;
+  int zero_pixels = 0;
+};
+
+// Re-casts every path pixel's ray through the whole world (no culling) and checks its
+// label against the world: a nonzero mu is the mu of the terrain the pixel shows; a zero
+// is on an obstacle or on the ground where the robot's future ends in a collision.
+void CheckLabelsAgreeWithWorld(Environment env, uint64_t seed, int samples, LabelTally* tally) {
+  RobotDataOptions options;
+  options.environment = env;
+  options.seed = seed;
+  RobotDataGenerator generator(options);
+  const World& world = generator.world();
+  const Camera& camera = generator.camera();
+  for (int i = 0; i < samples; ++i) {
+    SynthSample s = generator.Next();
+    const data::Sample& d = s.sample;
+    bool future_collides = false;
+    for (const RobotState& st : s.future) future_collides |= st.collided;
+    ++tally->samples;
+    tally->with_collision += future_collides;
+    tally->with_path += cv::countNonZero(d.path) > 0;
+    const cv::Vec3f origin = camera.Origin(s.pose);
+    for (int r = 0; r < d.path.rows; ++r) {
+      for (int c = 0; c < d.path.cols; ++c) {
+        const uint8_t path = d.path.at<uint8_t>(r, c), mu = d.mu.at<uint8_t>(r, c);
+        const uint8_t nu = d.nu.at<uint8_t>(r, c);
+        if (path == 0) {
+          ASSERT_EQ(mu, 0);
+          ASSERT_EQ(nu, 0);
+          continue;
+        }
+        ASSERT_EQ(path, 255);
+        ++tally->path_pixels;
+        const Hit hit = world.CastRay(origin, camera.Ray(s.pose, r, c), kRenderRangeM);
+        ASSERT_NE(hit.kind, Hit::Kind::kSky) << "path pixel on the sky at " << r << "," << c;
+        if (mu != 0) {
+          ASSERT_EQ(hit.kind, Hit::Kind::kGround) << EnvironmentName(env) << " sample " << i
+                                                  << " pixel " << r << "," << c;
+          const TerrainSpec& t = Terrain(world.TerrainAt(hit.point[0], hit.point[1]));
+          ASSERT_EQ(mu, TractionByte(t.mu)) << t.name << " at " << r << "," << c;
+          ASSERT_EQ(nu, TractionByte(t.nu)) << t.name;
+        } else {
+          ++tally->zero_pixels;
+          ASSERT_EQ(nu, 0);
+          ASSERT_TRUE(hit.kind == Hit::Kind::kObstacle || future_collides)
+              << "zero label on free ground at " << r << "," << c;
+        }
+      }
+    }
+    // BADGR labels agree with the same future: a collision within the action horizon
+    // shows in the flags.
+    ASSERT_EQ(d.actions.size(), 8u);
+    bool collides_within_horizon = false;
+    const size_t horizon_states = 8 * static_cast<size_t>(generator.robot().substeps());
+    for (size_t k = 0; k < s.future.size() && k <= horizon_states; ++k) {
+      collides_within_horizon |= s.future[k].collided;
+    }
+    ASSERT_EQ(d.collision.back() == 1, collides_within_horizon) << "sample " << i;
+  }
+}
+
+TEST(Labels, PathPixelsAgreeWithTheWorldInEveryEnvironment) {
+  LabelTally tally;
+  for (Environment env : AllEnvironments()) {
+    CheckLabelsAgreeWithWorld(env, 11 + static_cast<uint64_t>(env), 60, &tally);
+    if (HasFatalFailure()) return;
+  }
+  std::printf("labels: %d samples, %d with a path, %d with a collision ahead, %d path pixels, "
+              "%d of them zero\n", tally.samples, tally.with_path, tally.with_collision,
+              tally.path_pixels, tally.zero_pixels);
+  // The checks above must have had something to check.
+  EXPECT_GT(tally.with_path, tally.samples * 3 / 4);
+  EXPECT_GT(tally.with_collision, tally.samples / 20);
+  EXPECT_GT(tally.zero_pixels, 0);
+}
+
+TEST(RobotData, IsDeterministicForASeed) {
+  RobotDataOptions options;
+  options.environment = Environment::kPark;
+  options.seed = 5;
+  RobotDataGenerator a(options), b(options);
+  options.seed = 6;
+  RobotDataGenerator c(options);
+  for (int i = 0; i < 5; ++i) {
+    data::Sample sa = a.Next().sample, sb = b.Next().sample, sc = c.Next().sample;
+    EXPECT_EQ(cv::norm(sa.color, sb.color, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(sa.depth, sb.depth, cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(sa.mu, sb.mu, cv::NORM_INF), 0);
+    EXPECT_EQ(sa.actions, sb.actions);
+    EXPECT_GT(cv::norm(sa.color, sc.color, cv::NORM_L1), 0);
+  }
+}
+
+TEST(RobotData, SamplesHaveTheWayfastTypesAndSize) {
+  RobotDataOptions options;
+  options.camera.height = 48;
+  options.camera.width = 64;
+  RobotDataGenerator generator(options);
+  data::Sample s = generator.Next().sample;
+  EXPECT_EQ(s.color.type(), CV_8UC3);
+  EXPECT_EQ(s.depth.type(), CV_16UC1);
+  EXPECT_EQ(s.path.type(), CV_8UC1);
+  EXPECT_EQ(s.color.rows, 48);
+  EXPECT_EQ(s.color.cols, 64);
+  EXPECT_EQ(s.depth.size(), s.color.size());
+}
+
+}  // namespace
+}  // namespace fedec::sim

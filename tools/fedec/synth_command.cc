@@ -1,0 +1,112 @@
+// `fedec synth`: writes a synthetic fleet dataset (common/sim/fleet.h): one WayFAST-format
+// dataset folder per robot plus fleet.json, or with --preview a contact sheet PNG.
+#include <cstdio>
+#include <string>
+
+#include "common/base/config.h"
+#include "common/base/files.h"
+#include "common/sim/fleet.h"
+#include "common/sim/preview.h"
+#include "nlohmann/json.hpp"
+#include "tools/fedec/commands.h"
+
+namespace fedec::tools {
+namespace {
+
+struct SynthFlags {
+  sim::FleetSpec fleet;
+  int64_t seed = 1;
+  std::string out;
+  std::string preview;
+  int preview_frames = 4;
+  int threads = 2;
+  std::string json_path;
+};
+
+int Fail(const Status& s) {
+  std::fprintf(stderr, "fedec synth: %s\n", s.ToString().c_str());
+  return 1;
+}
+
+}  // namespace
+
+int RunSynth(int argc, char** argv) {
+  SynthFlags f;
+  base::ConfigSchema schema(
+      "fedec synth",
+      "Render a synthetic robot fleet: one WayFAST-format dataset folder per robot (with "
+      "BADGR actions and collision labels) and fleet.json naming each robot's environment "
+      "(forest, park, parking) and whether it joins later. Deterministic for a seed.",
+      /*with_config_file=*/false);
+  schema.String("out", &f.out, "output folder (created); required unless --preview");
+  schema.Int("robots", &f.fleet.robots, 0, 999, "robots that train from the start");
+  schema.Int("new_robots", &f.fleet.new_robots, 0, 999, "robots that join later");
+  schema.Int("samples_min", &f.fleet.samples_min, 1, 1000000, "fewest samples of a robot");
+  schema.Int("samples_max", &f.fleet.samples_max, 1, 1000000, "most samples of a robot");
+  schema.Int("height", &f.fleet.height, 16, 2048, "image height in pixels");
+  schema.Int("width", &f.fleet.width, 16, 2048, "image width in pixels");
+  schema.Int("seed", &f.seed, 0, INT64_MAX, "random seed; same seed, same bytes");
+  schema.Int("threads", &f.threads, 1, 64, "robots rendered in parallel");
+  schema.String("preview", &f.preview,
+                "write a contact sheet PNG (frames of each environment beside their depth "
+                "and labels) instead of, or besides, the fleet");
+  schema.Int("preview_frames", &f.preview_frames, 1, 16, "frames per environment in --preview");
+  schema.String("json", &f.json_path, "also write the results as JSON to this file");
+  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
+  if (!cl.ok()) {
+    std::fprintf(stderr, "%s\n", cl.status().ToString().c_str());
+    return 2;
+  }
+  if (cl->exit) return cl->exit_code;
+  f.fleet.seed = static_cast<uint64_t>(f.seed);
+  if (f.out.empty() && f.preview.empty()) {
+    std::fprintf(stderr, "fedec synth: give --out DIR (or --preview PNG); see --help\n");
+    return 2;
+  }
+  if (Status s = sim::ValidateFleetSpec(f.fleet); !s.ok()) {
+    std::fprintf(stderr, "fedec synth: %s\n", s.ToString().c_str());
+    return 2;
+  }
+  if (!f.preview.empty()) {
+    if (Status s = sim::WriteContactSheet(f.preview, f.fleet, f.preview_frames); !s.ok()) {
+      return Fail(s);
+    }
+    std::printf("wrote contact sheet %s\n", f.preview.c_str());
+    if (f.out.empty()) return 0;
+  }
+  int last_percent = -1;
+  auto progress = [&](int done, int total) {
+    const int percent = 100 * done / total;
+    if (percent / 10 != last_percent / 10 || done == total) {
+      std::fprintf(stderr, "\rfedec synth: %d/%d samples (%d%%)", done, total, percent);
+      if (done == total) std::fprintf(stderr, "\n");
+      last_percent = percent;
+    }
+  };
+  StatusOr<sim::FleetReport> report = sim::WriteFleet(f.out, f.fleet, f.threads, progress);
+  if (!report.ok()) return Fail(report.status());
+  const auto robots = sim::PlanFleet(f.fleet);
+  for (const auto& r : robots) {
+    std::printf("%s  %-8s %5d samples%s\n", r.id.c_str(), sim::EnvironmentName(r.environment),
+                r.samples, r.joins_later ? "  (joins later)" : "");
+  }
+  std::printf("wrote %d samples of %d robots to %s in %.1f s (%.0f frames/s, %d threads)\n",
+              report->samples, static_cast<int>(robots.size()), f.out.c_str(), report->seconds,
+              report->frames_per_s, f.threads);
+  if (!f.json_path.empty()) {
+    nlohmann::json j = {{"out", f.out},
+                        {"robots", robots.size()},
+                        {"samples", report->samples},
+                        {"seconds", report->seconds},
+                        {"frames_per_s", report->frames_per_s},
+                        {"threads", f.threads},
+                        {"seed", f.fleet.seed},
+                        {"fleet_json", base::JoinPath(f.out, "fleet.json")}};
+    if (Status s = base::WriteFileAtomically(f.json_path, j.dump(2) + "\n"); !s.ok()) {
+      return Fail(s);
+    }
+  }
+  return 0;
+}
+
+}  // namespace fedec::tools
