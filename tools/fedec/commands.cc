@@ -9,6 +9,9 @@ std::span<const Command> AllCommands() {
       {"synth", "render a synthetic robot fleet (WayFAST-format datasets + fleet.json)",
        RunSynth},
       {"embed", "print and write the mean embedding of a dataset folder", RunEmbed},
+      {"blob info", "print what a weight blob holds", RunBlobInfo},
+      {"blob convert", "re-encode a weight blob with another codec", RunBlobConvert},
+      {"keygen", "issue or revoke a robot's pre-shared key", RunKeygen},
   };
   return kCommands;
 }

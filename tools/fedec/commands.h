@@ -19,6 +19,9 @@ std::span<const Command> AllCommands();
 int RunVersion(int argc, char** argv);
 int RunSynth(int argc, char** argv);
 int RunEmbed(int argc, char** argv);
+int RunBlobInfo(int argc, char** argv);
+int RunBlobConvert(int argc, char** argv);
+int RunKeygen(int argc, char** argv);
 
 }  // namespace fedec::tools
 
