@@ -9,7 +9,7 @@
 namespace fedec::fl {
 namespace {
 
-constexpr int64_t kExactLimit = 4096;
+constexpr int64_t kExactLimit = 1024;
 
 // The k-th smallest of `row` (k counts from 1), `row` reordered.
 double KthSmallest(std::vector<double>& row, int k) {

@@ -35,7 +35,7 @@ namespace fedec::fl {
 inline constexpr double kFlatTailRatio = 2.0;
 inline constexpr double kEpsSlack = 1e-3;
 
-// The k-distance of every point (unsorted, in point order). For N <= 4096 distances are
+// The k-distance of every point (unsorted, in point order). For N <= 1024 distances are
 // exact (double); above that they come from the GEMM kernel (relative error ~1e-5).
 // INVALID_ARGUMENT when k < 1, k > N, or a coordinate is not finite.
 StatusOr<std::vector<double>> KDistances(const PointMatrix& points, int k, int threads = 2);

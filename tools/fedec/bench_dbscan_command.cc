@@ -7,6 +7,8 @@
 // row-major little-endian fp32), so that fedec and sklearn cluster the same data.
 // --labels (dbscan_<N>_sklearn.i32) compares fedec's labels with sklearn's (ARI and
 // exact identity); --truth (dbscan_<N>_truth.i32) scores both against the ground truth.
+// --peer-json (the script's results file) adds sklearn's median for the same N
+// (algorithm auto, default 2 threads) and the ratio sklearn / fedec.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -33,7 +35,7 @@ struct Flags {
   double sigma = 0.1;
   int threads = 2;
   int repeats = 3;
-  std::string points, labels, truth, json;
+  std::string points, labels, truth, peer_json, json;
 };
 
 template <typename T>
@@ -80,8 +82,29 @@ base::ConfigSchema MakeSchema(Flags* f) {
   schema.String("points", &f->points, "read N x D fp32 points from this file");
   schema.String("labels", &f->labels, "sklearn's int32 labels of the same points");
   schema.String("truth", &f->truth, "ground-truth int32 cluster ids of the points");
+  schema.String("peer_json", &f->peer_json,
+                "dbscan_bench.py's results JSON: report sklearn's median and the ratio");
   schema.String("json", &f->json, "write the results as JSON to this file");
   return schema;
+}
+
+// Adds sklearn's median for the same N from dbscan_bench.py's JSON, and the ratio.
+Status AddPeer(const Flags& f, nlohmann::json* out) {
+  ASSIGN_OR_RETURN(std::string text, base::ReadFileCapped(f.peer_json, 16 << 20));
+  const nlohmann::json peer = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (peer.is_discarded() || !peer.contains("runs")) {
+    return InvalidArgumentError(fmt::format("{}: not dbscan_bench.py's JSON", f.peer_json));
+  }
+  for (const nlohmann::json& run : peer["runs"]) {
+    if (run.value("N", int64_t{-1}) == f.n && run.value("algorithm", "") == "auto" &&
+        run.value("threads", nlohmann::json()) == "default(2)") {
+      const double sk = run.value("median_s", 0.0);
+      (*out)["sklearn_seconds_median"] = sk;
+      (*out)["sklearn_over_fedec"] = sk / (*out)["seconds_median"].get<double>();
+      return OkStatus();
+    }
+  }
+  return NotFoundError(fmt::format("{} has no auto/2-thread run for N = {}", f.peer_json, f.n));
 }
 
 StatusOr<nlohmann::json> Run(const Flags& f) {
@@ -125,6 +148,7 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
     ASSIGN_OR_RETURN(out["ari_vs_sklearn"], fl::AdjustedRandIndex(sklearn, result.labels));
     out["labels_identical_to_sklearn"] = sklearn == result.labels;
   }
+  if (!f.peer_json.empty()) RETURN_IF_ERROR(AddPeer(f, &out));
   return out;
 }
 

@@ -70,11 +70,11 @@ TEST(KDistances, CountsThePointItselfAsTheFirstNeighbour) {
 }
 
 TEST(KDistances, GemmPathAgreesWithExactPathOnLargeInputs) {
-  Fleet f = MakeFleet({1500, 1500, 1500}, 50, 32, 0.05, 3);  // 4550 > the exact limit.
+  Fleet f = MakeFleet({700, 700, 700}, 50, 32, 0.05, 3);  // 2150 > the exact limit.
   StatusOr<std::vector<double>> gemm = KDistances(f.View(), 4);
   ASSERT_TRUE(gemm.ok());
   // Spot-check rows against the exact computation.
-  for (int64_t i : {0, 1234, 4549}) {
+  for (int64_t i : {0, 1234, 2149}) {
     std::vector<double> d;
     for (int64_t j = 0; j < f.View().rows; ++j) {
       d.push_back(std::sqrt(ExactSquaredDistance(f.View().Row(i), f.View().Row(j), 32)));
