@@ -85,8 +85,6 @@ void DistanceScanner::ForEachPairWithin(double eps, const PairVisitor& visit) co
   for (int64_t bi = 0; bi < blocks; ++bi) {
     for (int64_t bj = bi; bj < blocks; ++bj) pairs.emplace_back(bi, bj);
   }
-  const double eps2_exact = eps * eps;
-  const float eps2 = static_cast<float>(eps2_exact);
   std::vector<Eigen::MatrixXf> scratch(static_cast<size_t>(threads_));
   ParallelFor(threads_, static_cast<int64_t>(pairs.size()), [&](int thread, int64_t item) {
     const int64_t i0 = pairs[item].first * block_rows_;
@@ -98,24 +96,33 @@ void DistanceScanner::ForEachPairWithin(double eps, const PairVisitor& visit) co
     Eigen::MatrixXf& g = scratch[thread];
     g.resize(rows, cols);
     g.noalias() = a * b.transpose();
-    for (int64_t c = 0; c < cols; ++c) {
-      const int64_t j = j0 + c;
-      const float nb = squared_norm_[j];
-      const int64_t r_end = (i0 == j0) ? c : rows;  // Only i < j inside a diagonal block.
-      const float* gc = g.data() + c * rows;
-      for (int64_t r = 0; r < r_end; ++r) {
-        const int64_t i = i0 + r;
-        const float na = squared_norm_[i];
-        const float d2 = std::max(0.0f, na + nb - 2.0f * gc[r]);
-        const float margin = Margin(dim, na, nb, eps2);
-        if (d2 > eps2 + margin) continue;
-        if (d2 < eps2 - margin ||
-            ExactSquaredDistance(points_.Row(i), points_.Row(j), dim) <= eps2_exact) {
-          visit(thread, i, j);
-        }
+    ScanBlock(thread, i0, j0, g.data(), rows, cols, eps, visit);
+  });
+}
+
+void DistanceScanner::ScanBlock(int thread, int64_t i0, int64_t j0, const float* gram,
+                                int64_t rows, int64_t cols, double eps,
+                                const PairVisitor& visit) const {
+  const int dim = points_.dim;
+  const double eps2_exact = eps * eps;
+  const float eps2 = static_cast<float>(eps2_exact);
+  for (int64_t c = 0; c < cols; ++c) {
+    const int64_t j = j0 + c;
+    const float nb = squared_norm_[j];
+    const int64_t r_end = (i0 == j0) ? c : rows;  // Only i < j inside a diagonal block.
+    const float* gc = gram + c * rows;           // Column-major rows x cols.
+    for (int64_t r = 0; r < r_end; ++r) {
+      const int64_t i = i0 + r;
+      const float na = squared_norm_[i];
+      const float d2 = std::max(0.0f, na + nb - 2.0f * gc[r]);
+      const float margin = Margin(dim, na, nb, eps2);
+      if (d2 > eps2 + margin) continue;
+      if (d2 < eps2 - margin ||
+          ExactSquaredDistance(points_.Row(i), points_.Row(j), dim) <= eps2_exact) {
+        visit(thread, i, j);
       }
     }
-  });
+  }
 }
 
 void DistanceScanner::ForEachRowBlock(const RowBlockVisitor& visit) const {

@@ -59,6 +59,11 @@ class DistanceScanner {
   int64_t rows() const { return points_.rows; }
 
  private:
+  // Visits the pairs within eps of one block pair, given its Gram block (column-major
+  // rows x cols of centred dot products).
+  void ScanBlock(int thread, int64_t i0, int64_t j0, const float* gram, int64_t rows,
+                 int64_t cols, double eps, const PairVisitor& visit) const;
+
   PointMatrix points_;
   int threads_;
   int block_rows_;
