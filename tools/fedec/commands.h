@@ -17,6 +17,10 @@ struct Command {
 std::span<const Command> AllCommands();
 
 int RunVersion(int argc, char** argv);
+int RunSynth(int argc, char** argv);
+int RunEmbed(int argc, char** argv);
+int RunBenchDbscan(int argc, char** argv);
+int RunBenchAggregate(int argc, char** argv);
 int RunBlobInfo(int argc, char** argv);
 int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);

@@ -1,0 +1,141 @@
+#include "server/fed_ec_round.h"
+
+#include <map>
+#include <memory>
+
+#include "common/fl/cluster_identity.h"
+#include "common/fl/dbscan.h"
+#include "common/fl/eps_auto.h"
+#include "common/fl/pairwise_distance.h"
+#include "common/fl/weighted_average.h"
+#include "fmt/format.h"
+
+namespace fedec::server {
+namespace {
+
+// Fills the labels of `c` (whose points are set) by the options' rule.
+Status Cluster(const FedEcOptions& options, RoundClustering& c) {
+  const int64_t rows = static_cast<int64_t>(c.robot_index.size());
+  auto all_in_one = [&c, rows] {
+    c.dbscan.labels.assign(rows, 0);
+    c.dbscan.is_core.assign(rows, 1);
+    c.dbscan.num_clusters = 1;
+  };
+  if (options.single_cluster) {
+    c.single_cluster = true;
+    all_in_one();
+    return OkStatus();
+  }
+  fl::PointMatrix points{c.points.data(), rows, c.dim};
+  if (options.eps) {
+    c.eps = *options.eps;
+  } else if (rows < options.min_pts) {
+    // Too few robots for a k-distance curve: each one is noise by definition.
+    c.dbscan.labels.assign(rows, fl::kNoise);
+    c.dbscan.is_core.assign(rows, 0);
+    c.dbscan.noise_points = rows;
+    return OkStatus();
+  } else {
+    StatusOr<fl::EpsChoice> choice = fl::ChooseEps(points, options.min_pts, options.threads);
+    if (!choice.ok()) {
+      // Every embedding identical: one cluster is the only sensible reading.
+      c.single_cluster = true;
+      all_in_one();
+      return OkStatus();
+    }
+    c.eps = choice->eps;
+  }
+  fl::DbscanOptions dbscan{c.eps, options.min_pts, options.threads};
+  ASSIGN_OR_RETURN(c.dbscan, fl::Dbscan(points, dbscan));
+  return OkStatus();
+}
+
+}  // namespace
+
+StatusOr<RoundClustering> ClusterRobots(const std::vector<RobotRoundInput>& robots,
+                                        const FedEcOptions& options,
+                                        std::vector<Status>* rejections) {
+  if (robots.empty()) return InvalidArgumentError("Fed-EC round with no robots");
+  if (options.min_pts < 1) {
+    return InvalidArgumentError(fmt::format("min_pts = {} must be >= 1", options.min_pts));
+  }
+  RoundClustering clustering;
+  clustering.dim = options.embedding_limits.dim;
+  rejections->assign(robots.size(), OkStatus());
+  for (size_t i = 0; i < robots.size(); ++i) {
+    const RobotRoundInput& r = robots[i];
+    Status s = fl::ValidateEmbedding(r.robot_id, r.embedding, options.embedding_limits);
+    const int64_t cap = options.update_limits.max_num_samples;
+    if (s.ok() && (r.num_samples < 1 || r.num_samples > cap)) {
+      s = InvalidArgumentError(fmt::format("update from {}: num_samples {} outside [1, {}]",
+                                           r.robot_id, r.num_samples, cap));
+    }
+    if (!s.ok()) {
+      (*rejections)[i] = s;
+      continue;
+    }
+    clustering.robot_index.push_back(i);
+    clustering.points.insert(clustering.points.end(), r.embedding.begin(), r.embedding.end());
+  }
+  if (!clustering.robot_index.empty()) RETURN_IF_ERROR(Cluster(options, clustering));
+  return clustering;
+}
+
+StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& robots,
+                                         const ModelLoader& load,
+                                         const FedEcOptions& options) {
+  FedEcRoundResult result;
+  std::vector<Status> rejections;
+  ASSIGN_OR_RETURN(result.clustering, ClusterRobots(robots, options, &rejections));
+  const RoundClustering& clustering = result.clustering;
+  result.robots.resize(robots.size());
+  for (size_t i = 0; i < robots.size(); ++i) {
+    result.robots[i].robot_id = robots[i].robot_id;
+    result.robots[i].rejection = rejections[i];
+  }
+  const std::vector<size_t>& valid = clustering.robot_index;
+
+  std::map<int, std::unique_ptr<fl::WeightedAverager>> averagers;
+  std::map<int, ClusterResult> clusters;
+  for (size_t v = 0; v < valid.size(); ++v) {
+    const size_t i = valid[v];
+    const int label = clustering.dbscan.labels[v];
+    if (label == fl::kNoise) continue;
+    ASSIGN_OR_RETURN(LoadedModel loaded, load(i));
+    Status s = fl::ValidateUpdate(robots[i].robot_id, loaded.model, robots[i].num_samples,
+                                  loaded.base, options.update_limits);
+    auto& averager = averagers[label];
+    if (s.ok() && averager == nullptr) {
+      averager = std::make_unique<fl::WeightedAverager>(loaded.base, options.clip_delta_l2_norm);
+    }
+    if (s.ok()) s = averager->Add(loaded.model, static_cast<double>(robots[i].num_samples));
+    if (!s.ok()) {
+      result.robots[i].rejection = s;
+      continue;
+    }
+    result.robots[i].cluster = label;
+    ClusterResult& c = clusters[label];
+    c.cluster = label;
+    c.members.push_back(robots[i].robot_id);
+    c.total_samples += robots[i].num_samples;
+  }
+  for (auto& [label, c] : clusters) {
+    const auto& averager = averagers.at(label);
+    ASSIGN_OR_RETURN(c.model, averager->Result());
+    c.clipped_updates = averager->clipped_count();
+    result.clusters.push_back(std::move(c));
+  }
+  return result;
+}
+
+StatusOr<int> JoinLabel(const RoundClustering& clustering, std::span<const float> embedding) {
+  if (clustering.robot_index.empty()) return kNoCluster;
+  fl::PointMatrix points{clustering.points.data(),
+                         static_cast<int64_t>(clustering.robot_index.size()), clustering.dim};
+  ASSIGN_OR_RETURN(int label, fl::AssignJoin(embedding, points, clustering.dbscan,
+                                             clustering.eps));
+  if (clustering.single_cluster) return 0;
+  return label == fl::kNoise ? kNoCluster : label;
+}
+
+}  // namespace fedec::server
