@@ -182,8 +182,8 @@ void BuildPark(World& w, Rng& rng) {
   }
   Lighting& l = w.lighting();
   l.sun_azimuth_rad = U(rng, -kPi, kPi);
-  l.sun_elevation_rad = U(rng, 0.6, 1.2);
-  l.brightness = U(rng, 0.95, 1.12);
+  l.sun_elevation_rad = U(rng, 0.9, 1.2);
+  l.brightness = U(rng, 1.0, 1.1);
   l.color_temperature_k = U(rng, 5600, 6600);
   l.ambient = 0.35f;
   l.sky = SkyKind::kOpen;
@@ -230,8 +230,8 @@ void BuildParking(World& w, Rng& rng) {
   }
   Lighting& l = w.lighting();
   l.sun_azimuth_rad = U(rng, -kPi, kPi);
-  l.sun_elevation_rad = U(rng, 0.4, 1.0);
-  l.brightness = U(rng, 0.8, 0.98);
+  l.sun_elevation_rad = U(rng, 0.5, 0.8);
+  l.brightness = U(rng, 0.8, 0.9);
   l.color_temperature_k = U(rng, 6600, 7600);
   l.ambient = 0.42f;
   l.sky = SkyKind::kOpen;
