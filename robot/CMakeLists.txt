@@ -6,3 +6,4 @@ fedec_add_library(NAME fedec_robot ALIAS fedec::robot
 add_executable(fedec-robot main.cc)
 target_link_libraries(fedec-robot PRIVATE fedec::robot)
 install(TARGETS fedec-robot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+add_subdirectory(nav)

@@ -6,6 +6,8 @@ std::span<const Command> AllCommands() {
   static const Command kCommands[] = {
       {"version", "print the versions of fedec and the libraries it was built with",
        RunVersion},
+      {"bench mpc", "time the navigation MPC per control step (CHOLMOD vs dense LU)",
+       RunBenchMpc},
   };
   return kCommands;
 }

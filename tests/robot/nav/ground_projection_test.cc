@@ -1,0 +1,116 @@
+#include "robot/nav/ground_projection.h"
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "gtest/gtest.h"
+
+namespace fedec::robot::nav {
+namespace {
+
+constexpr double kHeight = 0.37;
+
+// A 64 x 48 camera with the ZED2's 120 deg field of view: fx = 32 / tan(60 deg).
+PinholeCamera Camera() {
+  return PinholeCamera::FromHorizontalFov(64, 48, 120 * std::numbers::pi / 180);
+}
+
+// The z-depth of flat ground at 0.37 m for a level camera: rows below the horizon see the
+// ground at d = h fy / (v - cy); the rest sees sky (no depth).
+std::vector<float> FlatGroundDepth(const PinholeCamera& cam) {
+  std::vector<float> depth(cam.width * cam.height, 0.0f);
+  for (int v = 0; v < cam.height; ++v) {
+    if (v <= cam.cy) continue;
+    for (int u = 0; u < cam.width; ++u) depth[v * cam.width + u] = kHeight * cam.fy / (v - cam.cy);
+  }
+  return depth;
+}
+
+// Left half of the image 0.2, right half 0.9.
+std::vector<float> HalfAndHalf(const PinholeCamera& cam) {
+  std::vector<float> t(cam.width * cam.height);
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) t[v * cam.width + u] = u < cam.width / 2 ? 0.2f : 0.9f;
+  }
+  return t;
+}
+
+TEST(GroundProjection, IntrinsicsFromTheHorizontalFieldOfView) {
+  const PinholeCamera cam = Camera();
+  EXPECT_NEAR(cam.fx, 32 / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(cam.fy, cam.fx);
+  EXPECT_EQ(cam.cx, 31.5);
+  EXPECT_EQ(cam.cy, 23.5);
+}
+
+TEST(GroundProjection, BackProjectsFlatGroundToHandComputedPoints) {
+  const PinholeCamera cam = Camera();
+  // Pixel (0, 47), bottom-left: d = h fy / (v - cy) = 0.37 * 18.475209 / 23.5 = 0.290886 m
+  // ahead, and (cx - u) / fx * d = 31.5 * 0.37 / 23.5 = 0.495957 m to the left, on the ground.
+  const double d = kHeight * cam.fy / (47 - cam.cy);
+  EXPECT_NEAR(d, 0.290886, 1e-6);
+  Eigen::Vector3d p = BackProject(cam, CameraMount{}, {0, 0, 0}, 0, 47, d);
+  EXPECT_NEAR(p.x(), 0.290886, 1e-6);
+  EXPECT_NEAR(p.y(), 0.495957, 1e-6);
+  EXPECT_NEAR(p.z(), 0.0, 1e-12);
+  // The robot at (2, 3) facing north: ahead is +y, left is -x.
+  p = BackProject(cam, CameraMount{}, {2, 3, std::numbers::pi / 2}, 0, 47, d);
+  EXPECT_NEAR(p.x(), 2 - 0.495957, 1e-6);
+  EXPECT_NEAR(p.y(), 3 + 0.290886, 1e-6);
+}
+
+TEST(GroundProjection, PitchedCameraCentreRayHitsTheGroundAtHOverTanPitch) {
+  const PinholeCamera cam = Camera();
+  CameraMount mount;
+  mount.pitch_down_rad = 0.2;
+  mount.forward_m = 0.1;
+  const double d = kHeight / std::sin(0.2);  // Along the optical axis to the ground.
+  const Eigen::Vector3d p = BackProject(cam, mount, {0, 0, 0}, cam.cx, cam.cy, d);
+  EXPECT_NEAR(p.x(), 0.1 + kHeight / std::tan(0.2), 1e-9);
+  EXPECT_NEAR(p.y(), 0.0, 1e-12);
+  EXPECT_NEAR(p.z(), 0.0, 1e-12);
+}
+
+TEST(GroundProjection, FlatGroundImageLandsLeftAndRightOfTheRobot) {
+  const PinholeCamera cam = Camera();
+  GridSpec spec{.origin_x_m = -5, .origin_y_m = -5, .resolution_m = 0.1, .cols = 100, .rows = 100};
+  TraversabilityMap map(spec);
+  const State robot{0, 0, 0};
+  const ProjectionStats stats = ProjectToGround(HalfAndHalf(cam), FlatGroundDepth(cam), cam,
+                                                CameraMount{}, robot, ProjectionOptions{}, &map);
+  EXPECT_GT(stats.pixels_used, 0);
+  EXPECT_GT(stats.cells_updated, 0);
+  // 24 rows at or above the horizon have no depth.
+  EXPECT_GE(stats.pixels_skipped, 24 * 64);
+  // The bottom-left pixel's cell holds the left half's value, the bottom-right the right's.
+  int col = 0, row = 0;
+  ASSERT_TRUE(map.CellOf(0.290886, 0.495957, &col, &row));
+  EXPECT_TRUE(map.observed(col, row));
+  EXPECT_NEAR(map.cell(col, row), 0.2, 1e-6);
+  ASSERT_TRUE(map.CellOf(0.290886, -0.495957, &col, &row));
+  EXPECT_NEAR(map.cell(col, row), 0.9, 1e-6);
+  // Behind the robot nothing is seen.
+  ASSERT_TRUE(map.CellOf(-1.0, 0.0, &col, &row));
+  EXPECT_FALSE(map.observed(col, row));
+  EXPECT_NEAR(map.Sample(-1.0, 0.0).mu, TraversabilityMap::kDefaultUnknownMu, 1e-12);
+}
+
+TEST(GroundProjection, SkipsPointsTooHighAndDepthsOutOfRange) {
+  const PinholeCamera cam = Camera();
+  GridSpec spec{.origin_x_m = -5, .origin_y_m = -5, .resolution_m = 0.1, .cols = 100, .rows = 100};
+  TraversabilityMap map(spec);
+  std::vector<float> depth(cam.width * cam.height, 0.0f);
+  depth[0] = 3.0f;         // Top-left pixel at 3 m: 0.37 + 23.5 / 18.48 * 3 = 4.2 m high.
+  depth[1] = 50.0f;        // Beyond max_depth_m.
+  depth[2] = NAN;          // No depth.
+  depth[47 * 64] = 0.29f;  // Bottom-left, on the ground.
+  const ProjectionStats stats = ProjectToGround(HalfAndHalf(cam), depth, cam, CameraMount{},
+                                                {0, 0, 0}, ProjectionOptions{}, &map);
+  EXPECT_EQ(stats.pixels_used, 1);
+  EXPECT_EQ(stats.cells_updated, 1);
+  EXPECT_EQ(stats.pixels_skipped, 64 * 48 - 1);
+}
+
+}  // namespace
+}  // namespace fedec::robot::nav
