@@ -150,65 +150,76 @@ Status Mpc::SolveKkt() {
   return kkt_.Solve(rhs_, &solution_);
 }
 
+double Mpc::ActiveSet(const ControlSequence& u, const Eigen::VectorXd& gradient,
+                      std::vector<bool>* active) const {
+  const ControlLimits& lim = options_.limits;
+  double projected_gradient = 0;
+  for (int i = 0; i < 2 * options_.horizon_steps; ++i) {
+    const int j = i % 2;
+    const double x = Component(u[i / 2], j), g = gradient[i];
+    const double moved = std::clamp(x - g, Lower(lim, j), Upper(lim, j));
+    projected_gradient = std::max(projected_gradient, std::abs(moved - x));
+    (*active)[i] = (x <= Lower(lim, j) && g > 0) || (x >= Upper(lim, j) && g < 0);
+  }
+  return projected_gradient;
+}
+
+std::optional<double> Mpc::ProjectedLineSearch(const MpcRequest& request,
+                                               const TrajectoryCost& cost, const Linearization& lin,
+                                               Refined* r) const {
+  const ControlLimits& lim = options_.limits;
+  for (double alpha = 1.0; alpha >= kMinStep; alpha *= 0.5) {
+    ControlSequence trial = r->controls;
+    double slope = 0;  // Gradient times the projected step: negative for descent.
+    for (int i = 0; i < 2 * options_.horizon_steps; ++i) {
+      const int j = i % 2;
+      double& u = Component(trial[i / 2], j);
+      const double before = u;
+      u = std::clamp(u + alpha * solution_[KktControlIndex(i / 2, j)], Lower(lim, j),
+                     Upper(lim, j));
+      slope += lin.reduced_gradient[i] * (u - before);
+    }
+    std::vector<State> states = Rollout(request.start, trial, options_.traction, options_.dt_s);
+    const double f = cost.Total(states, trial, request.current);
+    if (slope < 0 && f <= r->cost + kArmijo * slope) {
+      const double decrease = r->cost - f;
+      r->controls = std::move(trial);
+      r->states = std::move(states);
+      r->cost = f;
+      return decrease;
+    }
+  }
+  return std::nullopt;
+}
+
 StatusOr<Mpc::Refined> Mpc::Refine(const MpcRequest& request, const TrajectoryCost& cost,
                                    ControlSequence initial) {
-  const int n = options_.horizon_steps;
-  const ControlLimits& lim = options_.limits;
   Refined r;
-  r.controls = ClampAll(std::move(initial), lim);
+  r.controls = ClampAll(std::move(initial), options_.limits);
   r.states = Rollout(request.start, r.controls, options_.traction, options_.dt_s);
   r.cost = r.initial_cost = cost.Total(r.states, r.controls, request.current);
   double damping = options_.damping;
   Linearization lin;
-  std::vector<bool> active(2 * n);
+  std::vector<bool> active(2 * options_.horizon_steps);
   while (r.iterations < options_.max_iterations) {
     Linearize(request, cost, r.controls, r.states, &lin);
-    double projected_gradient = 0;
-    for (int i = 0; i < 2 * n; ++i) {
-      const int j = i % 2;
-      const double u = Component(r.controls[i / 2], j), g = lin.reduced_gradient[i];
-      const double moved = std::clamp(u - g, Lower(lim, j), Upper(lim, j));
-      projected_gradient = std::max(projected_gradient, std::abs(moved - u));
-      active[i] = (u <= Lower(lim, j) && g > 0) || (u >= Upper(lim, j) && g < 0);
-    }
-    if (projected_gradient < options_.gradient_tolerance) {
+    if (ActiveSet(r.controls, lin.reduced_gradient, &active) < options_.gradient_tolerance) {
       r.converged = true;
       break;
     }
     AssembleKkt(cost, lin, active, damping);
     RETURN_IF_ERROR(SolveKkt().WithContext("MPC step system"));
     ++r.iterations;
-    // Backtracking Armijo search along the projection of the step onto the box.
-    bool accepted = false;
-    for (double alpha = 1.0; alpha >= kMinStep && !accepted; alpha *= 0.5) {
-      ControlSequence trial = r.controls;
-      double slope = 0;
-      for (int i = 0; i < 2 * n; ++i) {
-        const int j = i % 2;
-        double& u = Component(trial[i / 2], j);
-        const double before = u;
-        u = std::clamp(u + alpha * solution_[KktControlIndex(i / 2, j)], Lower(lim, j),
-                       Upper(lim, j));
-        slope += lin.reduced_gradient[i] * (u - before);
-      }
-      std::vector<State> states = Rollout(request.start, trial, options_.traction, options_.dt_s);
-      const double f = cost.Total(states, trial, request.current);
-      if (slope < 0 && f <= r.cost + kArmijo * slope) {
-        accepted = true;
-        const double decrease = r.cost - f;
-        r.controls = std::move(trial);
-        r.states = std::move(states);
-        r.cost = f;
-        damping = std::max(options_.damping, damping * 0.1);
-        if (decrease <= options_.relative_tolerance * std::max(1.0, std::abs(f))) {
-          r.converged = true;
-        }
-      }
-    }
-    if (r.converged) break;
-    if (!accepted) {
+    const std::optional<double> decrease = ProjectedLineSearch(request, cost, lin, &r);
+    if (!decrease) {
       damping *= 10;  // Levenberg: a shorter, more gradient-like step next time.
       if (damping > kMaxDamping) break;
+      continue;
+    }
+    damping = std::max(options_.damping, damping * 0.1);
+    if (*decrease <= options_.relative_tolerance * std::max(1.0, std::abs(r.cost))) {
+      r.converged = true;
+      break;
     }
   }
   return r;

@@ -124,6 +124,15 @@ class Mpc {
                            ControlSequence initial);
   void Linearize(const MpcRequest& request, const TrajectoryCost& cost, const ControlSequence& u,
                  const std::vector<State>& states, Linearization* lin) const;
+  // Marks the controls held at a bound (at it, gradient pointing out); returns the
+  // infinity norm of the projected gradient step, the first-order optimality measure.
+  double ActiveSet(const ControlSequence& u, const Eigen::VectorXd& gradient,
+                   std::vector<bool>* active) const;
+  // Backtracking Armijo search along the projection of the KKT step onto the box. On
+  // success updates *r and returns the decrease of F; nullopt when no step down to 1/64 of
+  // it decreases F enough.
+  std::optional<double> ProjectedLineSearch(const MpcRequest& request, const TrajectoryCost& cost,
+                                            const Linearization& lin, Refined* r) const;
   void AssembleKkt(const TrajectoryCost& cost, const Linearization& lin,
                    const std::vector<bool>& active, double damping);
   Status SolveKkt();
