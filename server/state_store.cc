@@ -10,7 +10,6 @@
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
-#include <set>
 
 #include "common/base/files.h"
 #include "fmt/format.h"
