@@ -120,3 +120,61 @@ TEST(RobotData, SamplesHaveTheWayfastTypesAndSize) {
 
 }  // namespace
 }  // namespace fedec::sim
+
+namespace fedec::sim {
+namespace {
+
+struct GreenPathStats {
+  cv::Vec3d mean_bgr;
+  double mean_mu;
+  int pixels;
+};
+
+// Path pixels on green vegetation terrain (`green`) in `env`: their mean colour and label.
+GreenPathStats GreenPath(Environment env, TerrainId green) {
+  RobotDataOptions options;
+  options.environment = env;
+  options.seed = 21;
+  RobotDataGenerator generator(options);
+  GreenPathStats out{{0, 0, 0}, 0, 0};
+  for (int i = 0; i < 60; ++i) {
+    SynthSample s = generator.Next();
+    for (int r = 0; r < s.sample.path.rows; ++r) {
+      for (int c = 0; c < s.sample.path.cols; ++c) {
+        const uint8_t mu = s.sample.mu.at<uint8_t>(r, c);
+        if (mu == 0) continue;  // Off the path, or a collision.
+        const cv::Vec3f& p = s.frame.point.at<cv::Vec3f>(r, c);
+        if (generator.world().TerrainAt(p[0], p[1]) != green) continue;
+        out.mean_bgr += cv::Vec3d(s.sample.color.at<cv::Vec3b>(r, c));
+        out.mean_mu += mu;
+        ++out.pixels;
+      }
+    }
+  }
+  if (out.pixels > 0) {
+    out.mean_bgr /= out.pixels;
+    out.mean_mu /= out.pixels;
+  }
+  return out;
+}
+
+// The concept shift that pulls a single model apart: on the driven path, the forest's
+// undergrowth and the park's lawn look alike in the camera but carry opposite labels.
+TEST(Labels, GreenVegetationLooksAlikeButMeansOppositeThingsInForestAndPark) {
+  const GreenPathStats forest = GreenPath(Environment::kForest, TerrainId::kUndergrowth);
+  const GreenPathStats park = GreenPath(Environment::kPark, TerrainId::kGrass);
+  ASSERT_GT(forest.pixels, 1000);
+  ASSERT_GT(park.pixels, 1000);
+  std::printf("green path pixels: forest undergrowth BGR (%.0f %.0f %.0f) mu %.0f/255, park "
+              "grass BGR (%.0f %.0f %.0f) mu %.0f/255\n",
+              forest.mean_bgr[0], forest.mean_bgr[1], forest.mean_bgr[2], forest.mean_mu,
+              park.mean_bgr[0], park.mean_bgr[1], park.mean_bgr[2], park.mean_mu);
+  // Both green (G the largest channel) ...
+  EXPECT_GT(forest.mean_bgr[1], forest.mean_bgr[2]);
+  EXPECT_GT(park.mean_bgr[1], park.mean_bgr[2]);
+  // ... but one carries the robot and the other does not.
+  EXPECT_GT(park.mean_mu - forest.mean_mu, 120.0);
+}
+
+}  // namespace
+}  // namespace fedec::sim
