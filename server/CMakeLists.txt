@@ -1,9 +1,10 @@
 # Policy of the server: configuration, round coordination, cluster registry, state store.
 fedec_add_library(NAME fedec_server ALIAS fedec::server
-  SOURCES fed_ec_round.cc federation.cc federation_round.cc round_coordinator.cc
+  SOURCES connection_handler.cc fed_ec_round.cc federation.cc federation_round.cc
+          round_coordinator.cc server_daemon.cc
           server_config.cc
           state_store.cc state_store_generation.cc state_store_recovery.cc
-  DEPS fedec::common fedec::proto fedec::fl SQLite::SQLite3 PkgConfig::SODIUM)
+  DEPS fedec::common fedec::proto fedec::fl fedec::models SQLite::SQLite3 PkgConfig::SODIUM)
 
 add_executable(fedec-server main.cc)
 target_link_libraries(fedec-server PRIVATE fedec::server)

@@ -1,9 +1,12 @@
-// fedec-server: the Fed-EC server daemon.
+// fedec-server: the Fed-EC server daemon (systemd Type=notify).
 #include <cstdio>
 
 #include "common/base/config.h"
 #include "common/base/log.h"
+#include "common/base/service_notifier.h"
+#include "common/base/shutdown.h"
 #include "server/server_config.h"
+#include "server/server_daemon.h"
 
 int main(int argc, char** argv) {
   using namespace fedec;
@@ -23,7 +26,24 @@ int main(int argc, char** argv) {
     return 2;
   }
   base::InitLogging("fedec-server", *base::ParseLogLevel(config.log_level));
-  base::Logger().Error(
-      "configuration is valid, but the federation loop is not built yet; nothing to run");
-  return 1;
+  base::Logger log;
+  if (Status s = base::InstallShutdownHandlers(); !s.ok()) {
+    log.Error("{}", s.ToString());
+    return 1;
+  }
+  base::ServiceNotifier notifier(base::Clock::Real());
+  StatusOr<std::unique_ptr<server::ServerDaemon>> daemon =
+      server::ServerDaemon::Start(config, base::Clock::Real());
+  if (!daemon.ok()) {
+    log.Error("cannot start: {}", daemon.status().ToString());
+    return 1;
+  }
+  Status s = (*daemon)->Run(&notifier);
+  daemon->reset();
+  if (!s.ok()) {
+    log.Error("stopped on error: {}", s.ToString());
+    return 1;
+  }
+  log.Info("stopped cleanly");
+  return 0;
 }

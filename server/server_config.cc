@@ -43,6 +43,22 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
            "DBSCAN minPts: robots within eps (itself included) that make a core point")
       .Choice("model", &c->model, {"wayfast", "wayfast-lite", "badgr", "badgr-lite"},
               "model preset every robot trains; uploads of another layout are refused")
+      .Int("embedding_dim", &c->embedding_dim, 1, 512,
+           "length of the robots' mean embeddings (512 for onnx:resnet18)")
+      .Double("max_model_l2_norm", &c->max_model_l2_norm, 0, 1e12,
+              "an uploaded model whose L2 norm exceeds this is refused; 0 = no bound")
+      .Double("max_delta_l2_norm", &c->max_delta_l2_norm, 0, 1e12,
+              "a delta update whose L2 norm exceeds this is refused; 0 = no bound")
+      .Double("clip_delta_l2_norm", &c->clip_delta_l2_norm, 0, 1e12,
+              "each update's step is clipped to this L2 norm before averaging; 0 = off")
+      .Int("max_num_samples", &c->max_num_samples, 1, 1'000'000'000,
+           "largest sample count a robot may claim (it weights the average)")
+      .Int("max_connections", &c->max_connections, 1, 1'000'000,
+           "connections served at once; more are closed on arrival")
+      .Double("io_timeout_s", &c->io_timeout_s, 0.1, 3600,
+              "a connection silent for this long is closed")
+      .Double("handshake_timeout_s", &c->handshake_timeout_s, 0.1, 60,
+              "seconds an unauthenticated connection may take to authenticate")
       .Choice("log_level", &c->log_level, {"debug", "info", "warning", "error"},
               "least severe log level printed");
 }

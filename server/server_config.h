@@ -23,6 +23,14 @@ struct ServerConfig {
   std::string eps = "auto";  // A positive number, or "auto" (from the k-distance curve).
   int min_pts = 2;
   std::string model = "wayfast-lite";
+  int embedding_dim = 512;
+  double max_model_l2_norm = 1e5;
+  double max_delta_l2_norm = 0;
+  double clip_delta_l2_norm = 0;
+  int64_t max_num_samples = 1'000'000;
+  int max_connections = 4096;
+  double io_timeout_s = 30;
+  double handshake_timeout_s = 2;
   std::string log_level = "info";
 };
 

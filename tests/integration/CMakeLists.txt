@@ -5,3 +5,9 @@ target_link_libraries(fedec_test_daemon PUBLIC fedec::base)
 
 fedec_add_test(NAME daemon_process_test SOURCES daemon_process_test.cc
                DEPS fedec_test_daemon)
+
+# The real fedec-server on loopback (needs the binary built first).
+fedec_add_test(NAME server_daemon_test SOURCES server_daemon_test.cc
+               DEPS fedec_test_daemon fedec::proto nlohmann_json::nlohmann_json
+               TIMEOUT 120)
+add_dependencies(server_daemon_test fedec-server)

@@ -16,6 +16,7 @@ std::span<const Command> AllCommands() {
       {"blob info", "print what a weight blob holds", RunBlobInfo},
       {"blob convert", "re-encode a weight blob with another codec", RunBlobConvert},
       {"keygen", "issue or revoke a robot's pre-shared key", RunKeygen},
+      {"status", "show a live fedec-server's rounds, robots, clusters and bytes", RunStatus},
   };
   return kCommands;
 }

@@ -24,6 +24,7 @@ int RunBenchAggregate(int argc, char** argv);
 int RunBlobInfo(int argc, char** argv);
 int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);
+int RunStatus(int argc, char** argv);
 
 }  // namespace fedec::tools
 

@@ -1,0 +1,165 @@
+#include "server/server_daemon.h"
+
+#include <sys/socket.h>
+
+#include <cmath>
+
+#include "common/base/net_address.h"
+#include "common/base/shutdown.h"
+#include "common/models/presets.h"
+#include "fmt/format.h"
+#include "server/connection_handler.h"
+
+namespace fedec::server {
+namespace {
+
+std::chrono::milliseconds Ms(double seconds) {
+  return std::chrono::milliseconds(static_cast<int64_t>(std::llround(seconds * 1000)));
+}
+
+}  // namespace
+
+StatusOr<FederationOptions> FederationOptionsFor(const ServerConfig& config) {
+  FederationOptions options;
+  options.policy.expected_robots = config.expected_robots;
+  options.policy.min_robots = config.min_robots;
+  options.policy.deadline = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(config.round_deadline_s));
+  if (config.eps != "auto") options.fed_ec.eps = std::stod(config.eps);
+  options.fed_ec.min_pts = config.min_pts;
+  options.fed_ec.embedding_limits.dim = config.embedding_dim;
+  options.fed_ec.update_limits.max_l2_norm = config.max_model_l2_norm;
+  options.fed_ec.update_limits.max_delta_l2_norm = config.max_delta_l2_norm;
+  options.fed_ec.update_limits.max_num_samples = config.max_num_samples;
+  options.fed_ec.clip_delta_l2_norm = config.clip_delta_l2_norm;
+  // The layout every upload must match: the preset's tensors (values unused).
+  ASSIGN_OR_RETURN(std::unique_ptr<models::Model> model, models::MakeModel(config.model, 0));
+  options.layout = model->ToModelState();
+  return options;
+}
+
+ServerDaemon::ServerDaemon(ServerConfig config, base::Clock* clock)
+    : config_(std::move(config)), clock_(clock), log_(base::Logger()) {}
+
+ServerDaemon::~ServerDaemon() {
+  stop_ = true;
+  if (federation_) federation_->Shutdown();
+  if (round_thread_.joinable()) round_thread_.join();
+  ReapConnections(/*all=*/true);
+}
+
+StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& config,
+                                                            base::Clock* clock) {
+  std::unique_ptr<ServerDaemon> d(new ServerDaemon(config, clock));
+  ASSIGN_OR_RETURN(d->keys_, proto::ServerKeys::Load(config.keys));
+  ASSIGN_OR_RETURN(FederationOptions options, FederationOptionsFor(config));
+  ASSIGN_OR_RETURN(d->store_, StateStore::Open(config.state_dir));
+  ASSIGN_OR_RETURN(d->federation_, Federation::Create(d->store_.get(), options, clock));
+  ASSIGN_OR_RETURN(base::HostPort listen, base::ParseHostPort(config.listen));
+  ASSIGN_OR_RETURN(d->listener_, net::Listener::Bind(listen));
+  d->round_thread_ = std::thread([raw = d.get()] { raw->RoundLoop(); });
+  d->log_.Info("listening on {}:{} for {} robots (model {}, {} keys)", listen.host,
+               d->listener_.port(), config.expected_robots, config.model,
+               d->keys_.entries().size());
+  return d;
+}
+
+void ServerDaemon::Fail(const Status& status) {
+  {
+    std::lock_guard<std::mutex> lock(fatal_mu_);
+    if (fatal_.ok()) fatal_ = status;
+  }
+  log_.Error("fatal: {}; stopping", status.ToString());
+  base::RequestShutdown();
+}
+
+void ServerDaemon::RoundLoop() {
+  while (!stop_.load()) {
+    StatusOr<bool> closed = federation_->CloseRoundIfDue();
+    if (!closed.ok()) {
+      Fail(closed.status().WithContext("closing a round"));
+      return;
+    }
+    if (*closed) continue;
+    // Uploads notify the federation; polling at the federation's pace (at most 1 s, or
+    // the deadline) keeps this thread simple.
+    std::this_thread::sleep_for(std::min(federation_->TimeToNextCheck(),
+                                         std::chrono::milliseconds(50)));
+  }
+}
+
+void ServerDaemon::Serve(net::Socket socket, Connection* connection) {
+  proto::SessionOptions options;
+  options.handshake_timeout = Ms(config_.handshake_timeout_s);
+  options.io_timeout = Ms(config_.io_timeout_s);
+  options.clock = clock_;
+  const std::string peer = socket.peer();
+  proto::KeyLookup lookup = [this](const std::string& robot) { return keys_.Lookup(robot); };
+  StatusOr<proto::ServerSession> session = proto::ServerSession::Accept(std::move(socket), lookup, options);
+  if (!session.ok()) {
+    log_.With("peer", peer).Warning("refused: {}", session.status().message());
+    connection->done = true;
+    return;
+  }
+  HandlerOptions handler_options;
+  handler_options.heartbeat_interval =
+      std::min(std::chrono::milliseconds(5000), options.io_timeout / 3);
+  Status ended = ServeConnection(*session, *federation_, handler_options, stop_);
+  if (ended.code() == StatusCode::kDataLoss) Fail(ended);
+  if (!ended.ok() && !stop_.load()) {
+    log_.With("robot", session->robot_id()).Info("connection ended: {}", ended.message());
+  }
+  session->Close();
+  connection->done = true;
+}
+
+void ServerDaemon::ReapConnections(bool all) {
+  std::lock_guard<std::mutex> lock(connections_mu_);
+  for (auto it = connections_.begin(); it != connections_.end();) {
+    if (all && !it->done) ::shutdown(it->fd, SHUT_RDWR);  // Unblocks its reads.
+    if (all || it->done) {
+      it->thread.join();
+      it = connections_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+Status ServerDaemon::Run(base::ServiceNotifier* notifier) {
+  notifier->Ready(fmt::format("serving on port {}, round {}", listener_.port(),
+                              federation_->open_round()));
+  while (!base::ShutdownRequested()) {
+    notifier->MaybePingWatchdog();
+    auto wait = std::min(notifier->max_block(), std::chrono::milliseconds(200));
+    StatusOr<net::Socket> socket = listener_.Accept(wait);
+    ReapConnections(/*all=*/false);
+    if (!socket.ok()) {
+      if (socket.status().code() == StatusCode::kResourceExhausted) {
+        // Out of descriptors: back off instead of spinning on accept.
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+      continue;
+    }
+    std::lock_guard<std::mutex> lock(connections_mu_);
+    if (static_cast<int>(connections_.size()) >= config_.max_connections) {
+      log_.With("peer", socket->peer()).Warning("refused: {} connections already",
+                                                connections_.size());
+      continue;  // The socket closes as it goes out of scope.
+    }
+    Connection& c = connections_.emplace_back();
+    c.fd = socket->fd();
+    c.thread = std::thread([this, s = std::move(*socket), &c]() mutable {
+      Serve(std::move(s), &c);
+    });
+  }
+  notifier->Stopping("stopping: closing connections");
+  stop_ = true;
+  federation_->Shutdown();
+  if (round_thread_.joinable()) round_thread_.join();
+  ReapConnections(/*all=*/true);
+  std::lock_guard<std::mutex> lock(fatal_mu_);
+  return fatal_;
+}
+
+}  // namespace fedec::server

@@ -1,0 +1,72 @@
+// ServerDaemon: fedec-server's process: the state store, the key file, the Federation,
+// the listening socket and the threads around them:
+//   - the accept loop (Run, on the caller's thread): accepts connections, starts one
+//     thread per connection (handshake, then ServeConnection), pings the watchdog;
+//   - the round thread: closes and aggregates rounds when they are due.
+// Shutdown (SIGTERM) stops accepting, wakes waiting connections, closes their sockets,
+// joins every thread and returns; everything acknowledged is already on disk.
+//
+// Thread-safety: Start and Run from one thread; connection threads are internal.
+#ifndef FEDEC_SERVER_SERVER_DAEMON_H_
+#define FEDEC_SERVER_SERVER_DAEMON_H_
+
+#include <atomic>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "common/base/clock.h"
+#include "common/base/service_notifier.h"
+#include "common/net/socket.h"
+#include "proto_bin/key_files.h"
+#include "server/federation.h"
+#include "server/server_config.h"
+#include "server/state_store.h"
+
+namespace fedec::server {
+
+class ServerDaemon {
+ public:
+  // Opens the state (running recovery), loads the keys and binds the listening socket.
+  static StatusOr<std::unique_ptr<ServerDaemon>> Start(const ServerConfig& config,
+                                                       base::Clock* clock);
+  ~ServerDaemon();
+
+  uint16_t port() const { return listener_.port(); }
+  // Serves until base::ShutdownRequested() or a fatal error; OK on a clean stop.
+  Status Run(base::ServiceNotifier* notifier);
+
+ private:
+  struct Connection {
+    std::thread thread;
+    std::atomic<bool> done{false};
+    int fd = -1;  // For shutdown(2) on stop; valid while !done.
+  };
+  ServerDaemon(ServerConfig config, base::Clock* clock);
+  void Serve(net::Socket socket, Connection* connection);
+  void RoundLoop();
+  void ReapConnections(bool all);
+  void Fail(const Status& status);
+
+  ServerConfig config_;
+  base::Clock* clock_;
+  base::Logger log_;
+  std::unique_ptr<StateStore> store_;
+  std::unique_ptr<Federation> federation_;
+  proto::ServerKeys keys_;
+  net::Listener listener_;
+  std::thread round_thread_;
+  std::atomic<bool> stop_{false};
+  std::mutex connections_mu_;
+  std::list<Connection> connections_;
+  std::mutex fatal_mu_;
+  Status fatal_;
+};
+
+// The Federation options a server configuration implies (layout from the preset).
+StatusOr<FederationOptions> FederationOptionsFor(const ServerConfig& config);
+
+}  // namespace fedec::server
+
+#endif  // FEDEC_SERVER_SERVER_DAEMON_H_
