@@ -20,6 +20,9 @@ std::span<const Command> AllCommands() {
        RunBenchCodecs},
       {"bench throttle", "goodput of a throttled session over loopback (and kernel tbf)",
        RunBenchThrottle},
+      {"status", "show a live fedec-server's rounds, robots, clusters and bytes", RunStatus},
+      {"bench mpc", "time the navigation MPC per control step (CHOLMOD vs dense LU)",
+       RunBenchMpc},
   };
   return kCommands;
 }

@@ -26,6 +26,8 @@ int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);
 int RunBenchCodecs(int argc, char** argv);
 int RunBenchThrottle(int argc, char** argv);
+int RunStatus(int argc, char** argv);
+int RunBenchMpc(int argc, char** argv);
 
 }  // namespace fedec::tools
 
