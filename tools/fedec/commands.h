@@ -17,6 +17,7 @@ struct Command {
 std::span<const Command> AllCommands();
 
 int RunVersion(int argc, char** argv);
+int RunBenchTrain(int argc, char** argv);
 
 }  // namespace fedec::tools
 
