@@ -1,4 +1,5 @@
-# fedec::models: the WayFAST and BADGR networks on fedec::nn and their presets.
+# fedec::models: the WayFAST and BADGR networks on fedec::nn, their presets, the batch
+# builder (normalisation and augmentation of data::Samples) and the training loop.
 fedec_add_library(NAME fedec_models ALIAS fedec::models
   SOURCES
     model.cc
@@ -6,6 +7,8 @@ fedec_add_library(NAME fedec_models ALIAS fedec::models
     wayfast.cc
     badgr.cc
     presets.cc
+    batch_builder.cc
+    trainer.cc
   DEPS fedec::nn fedec::base fedec::tensor fedec::data ${OpenCV_LIBS})
 # GCC 12: false -Wmaybe-uninitialized in Eigen AVX-512 and -Wrestrict in std::string +.
 target_compile_options(fedec_models PRIVATE -Wno-maybe-uninitialized -Wno-restrict)

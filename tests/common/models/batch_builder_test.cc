@@ -1,0 +1,110 @@
+#include "common/models/batch_builder.h"
+
+#include "gtest/gtest.h"
+#include "opencv2/imgproc.hpp"
+#include "tests/common/models/memory_source.h"
+
+namespace fedec::models {
+namespace {
+
+PresetInfo Preset(const char* name) {
+  StatusOr<PresetInfo> p = FindPreset(name);
+  CHECK_OK(p.status());
+  return *p;
+}
+
+TEST(BatchBuilder, WayfastNormalisesColourDepthAndLabelsAsMODELSmd) {
+  data::Sample s = testing::WayfastSample(96, 128, true);
+  s.color.at<cv::Vec3b>(0, 0) = cv::Vec3b(10, 20, 30);  // B, G, R.
+  s.depth.at<uint16_t>(0, 0) = 3523;
+  BatchBuilder b(Preset("wayfast-lite"));
+  Batch batch;
+  ASSERT_TRUE(b.Build({s}, nullptr, &batch).ok());
+  ASSERT_EQ(batch.image.shape(), (nn::Shape{1, 3, 96, 128}));
+  const long hw = 96 * 128;
+  EXPECT_NEAR(batch.image[0], (30 / 255.0 - 0.485) / 0.229, 1e-5);       // R plane.
+  EXPECT_NEAR(batch.image[hw], (20 / 255.0 - 0.456) / 0.224, 1e-5);      // G plane.
+  EXPECT_NEAR(batch.image[2 * hw], (10 / 255.0 - 0.406) / 0.225, 1e-5);  // B plane.
+  EXPECT_NEAR(batch.depth[0], (3.523 - 3.5235) / 10.6645, 1e-6);
+  const long bottom_right = 95 * 128 + 127, bottom_left = 95 * 128;
+  EXPECT_EQ(batch.mask[0], 0.0f);
+  EXPECT_EQ(batch.mask[bottom_right], 1.0f);
+  EXPECT_NEAR(batch.label[bottom_right], 200 / 255.0, 1e-6);
+  EXPECT_NEAR(batch.label[bottom_left], 50 / 255.0, 1e-6);
+}
+
+TEST(BatchBuilder, ResizesSamplesOfAnotherSizeToThePresets) {
+  BatchBuilder b(Preset("wayfast-lite"));
+  Batch batch;
+  ASSERT_TRUE(b.Build({testing::WayfastSample(48, 64, true)}, nullptr, &batch).ok());
+  EXPECT_EQ(batch.depth.shape(), (nn::Shape{1, 1, 96, 128}));
+  EXPECT_EQ(batch.mask[95 * 128 + 127], 1.0f);
+}
+
+TEST(BatchBuilder, FlipMirrorsColourAndLabelsTogether) {
+  BatchBuilder b(Preset("wayfast-lite"), {.color_jitter = 0.0f, .flip_probability = 1.0f});
+  Batch plain, flipped;
+  const data::Sample s = testing::WayfastSample(96, 128, true);
+  ASSERT_TRUE(BatchBuilder(Preset("wayfast-lite")).Build({s}, nullptr, &plain).ok());
+  nn::Rng rng(1);
+  ASSERT_TRUE(b.Build({s}, &rng, &flipped).ok());
+  for (int r : {0, 60, 95}) {
+    for (int c : {0, 10, 127}) {
+      const long j = r * 128 + c, m = r * 128 + (127 - c);
+      EXPECT_EQ(flipped.image[j], plain.image[m]);
+      EXPECT_EQ(flipped.label[j], plain.label[m]);
+      EXPECT_EQ(flipped.mask[j], plain.mask[m]);
+    }
+  }
+}
+
+TEST(BatchBuilder, ColorJitterChangesColourWithinItsRangeButNotLabels) {
+  BatchBuilder b(Preset("wayfast-lite"), {.color_jitter = 0.1f, .flip_probability = 0.0f});
+  const data::Sample s = testing::WayfastSample(96, 128, true);
+  Batch plain, jittered;
+  ASSERT_TRUE(b.Build({s}, nullptr, &plain).ok());
+  nn::Rng rng(7);
+  ASSERT_TRUE(b.Build({s}, &rng, &jittered).ok());
+  double max_diff = 0;
+  for (int64_t i = 0; i < plain.image.size(); ++i) {
+    max_diff = std::max(max_diff, static_cast<double>(std::fabs(plain.image[i] - jittered.image[i])));
+  }
+  EXPECT_GT(max_diff, 1e-3);
+  EXPECT_LT(max_diff, 1.5);  // Normalised units: 0.1 jitter moves [0, 1] values by < 0.35.
+  for (int64_t i = 0; i < plain.label.size(); ++i) ASSERT_EQ(plain.label[i], jittered.label[i]);
+}
+
+TEST(BatchBuilder, BadgrNormalisesImageActionsAndMasksDoneSteps) {
+  BatchBuilder b(Preset("badgr-lite"));
+  Batch batch;
+  ASSERT_TRUE(b.Build({testing::BadgrSample(48, 64, 8, false), testing::BadgrSample(48, 64, 8, true)},
+                      nullptr, &batch)
+                  .ok());
+  EXPECT_EQ(batch.image.shape(), (nn::Shape{2, 3, 48, 64}));
+  EXPECT_NEAR(batch.image[0], 30 / 255.0 * 2 - 1, 1e-6);
+  EXPECT_NEAR(batch.actions[0], -1.0f, 1e-6);  // v = 0.75.
+  EXPECT_NEAR(batch.actions[1], -0.5f, 1e-6);
+  EXPECT_NEAR(batch.actions[2], 0.0f, 1e-6);   // v = 1.0.
+  EXPECT_EQ(batch.mask[5], 1.0f);
+  EXPECT_EQ(batch.mask[6], 0.0f);  // Dark episode done at step 6.
+  EXPECT_EQ(batch.label[8 + 2], 0.0f);
+  EXPECT_EQ(batch.label[8 + 3], 1.0f);
+}
+
+TEST(BatchBuilder, RejectsMalformedSamplesNamingThem) {
+  BatchBuilder wayfast(Preset("wayfast-lite")), badgr(Preset("badgr-lite"));
+  Batch batch;
+  data::Sample no_depth = testing::WayfastSample(96, 128, true);
+  no_depth.depth = cv::Mat();
+  Status s = wayfast.Build({testing::WayfastSample(96, 128, true), no_depth}, nullptr, &batch);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("sample 1: depth"), std::string::npos) << s;
+  data::Sample grey = testing::WayfastSample(96, 128, true);
+  cv::cvtColor(grey.color, grey.color, cv::COLOR_BGR2GRAY);
+  EXPECT_FALSE(wayfast.Build({grey}, nullptr, &batch).ok());
+  Status h = badgr.Build({testing::BadgrSample(48, 64, 5, true)}, nullptr, &batch);
+  EXPECT_NE(h.message().find("needs 8"), std::string::npos) << h;
+}
+
+}  // namespace
+}  // namespace fedec::models
