@@ -28,6 +28,7 @@ int RunBenchCodecs(int argc, char** argv);
 int RunBenchThrottle(int argc, char** argv);
 int RunStatus(int argc, char** argv);
 int RunBenchMpc(int argc, char** argv);
+int RunBenchTrain(int argc, char** argv);
 
 }  // namespace fedec::tools
 
