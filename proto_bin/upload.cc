@@ -1,0 +1,77 @@
+#include "proto_bin/upload.h"
+
+#include <algorithm>
+
+#include "common/base/check.h"
+#include "fmt/format.h"
+#include "proto_bin/blob_format.h"
+
+namespace fedec::proto {
+namespace {
+
+// The next CHUNK_ACK of `round`, skipping heartbeats; ERROR becomes its Status.
+StatusOr<ChunkAck> ReceiveAck(Session& session, uint64_t round) {
+  while (true) {
+    ASSIGN_OR_RETURN(Message m, session.Receive());
+    if (std::holds_alternative<Heartbeat>(m)) continue;
+    if (auto* e = std::get_if<Error>(&m)) {
+      return ErrorCodeToStatus(e->code, fmt::format("server refused the upload of round {}: {} {}",
+                                                    round, ErrorCodeName(e->code), e->text));
+    }
+    auto* ack = std::get_if<ChunkAck>(&m);
+    if (ack == nullptr || ack->round != round) {
+      std::string what = ack ? fmt::format("CHUNK_ACK for round {}", ack->round)
+                             : MessageTypeName(TypeOf(m));
+      session.Abort(ErrorCode::kProtocol, "expected CHUNK_ACK for round " + std::to_string(round));
+      return InvalidArgumentError(
+          fmt::format("upload of round {}: expected its CHUNK_ACK, got {}", round, what));
+    }
+    return *ack;
+  }
+}
+
+Status BadAck(Session& session, const std::string& why) {
+  session.Abort(ErrorCode::kProtocol, why);
+  return InvalidArgumentError(why);
+}
+
+}  // namespace
+
+UploadBegin MakeUploadBegin(uint64_t round, const std::string& robot_id, uint64_t num_samples,
+                            std::vector<float> embedding, std::string_view blob,
+                            uint32_t chunk_size_bytes) {
+  CHECK(IsValidRobotId(robot_id)) << robot_id;
+  CHECK_LE(embedding.size(), kMaxEmbeddingFloats);
+  CHECK(chunk_size_bytes > 0 && chunk_size_bytes <= kMaxChunkBytes) << chunk_size_bytes;
+  return UploadBegin{round,         robot_id,    num_samples,     std::move(embedding),
+                     Sha256Of(blob), blob.size(), chunk_size_bytes};
+}
+
+StatusOr<UploadResult> SendUpload(Session& session, const UploadBegin& begin, std::string_view blob,
+                                  const UploadProgressFn& progress) {
+  CHECK_EQ(begin.total_bytes, blob.size());
+  RETURN_IF_ERROR(session.Send(begin));
+  ASSIGN_OR_RETURN(ChunkAck ack, ReceiveAck(session, begin.round));
+  if (ack.durable_bytes > begin.total_bytes) {
+    return BadAck(session, fmt::format("server holds {} bytes of a {}-byte upload",
+                                       ack.durable_bytes, begin.total_bytes));
+  }
+  UploadResult result{ack.durable_bytes, 0};
+  uint64_t durable = ack.durable_bytes;
+  if (progress) progress(durable, begin.total_bytes);
+  while (durable < begin.total_bytes) {
+    const uint64_t n = std::min<uint64_t>(begin.chunk_size_bytes, begin.total_bytes - durable);
+    RETURN_IF_ERROR(session.Send(UploadChunk{begin.round, durable, std::string(blob.substr(durable, n))}));
+    result.sent_bytes += n;
+    ASSIGN_OR_RETURN(ack, ReceiveAck(session, begin.round));
+    if (ack.durable_bytes != durable + n) {
+      return BadAck(session, fmt::format("chunk [{}, {}) acknowledged as {} durable bytes",
+                                         durable, durable + n, ack.durable_bytes));
+    }
+    durable = ack.durable_bytes;
+    if (progress) progress(durable, begin.total_bytes);
+  }
+  return result;
+}
+
+}  // namespace fedec::proto
