@@ -17,8 +17,7 @@ void AppendFloat(float x, std::string* out) {
 StatusOr<float> ParseFloat(std::string_view text) {
   float x = 0;
   auto result = std::from_chars(text.data(), text.data() + text.size(), x);
-  if (result.ec != std::errc() || result.ptr != text.data() + text.size() ||
-      !std::isfinite(x)) {
+  if (result.ec != std::errc() || result.ptr != text.data() + text.size() || !std::isfinite(x)) {
     return InvalidArgumentError(fmt::format("'{}' is not a finite number", text));
   }
   return x;
@@ -59,8 +58,7 @@ StatusOr<std::vector<std::array<float, 2>>> ParseActions(std::string_view text) 
     ASSIGN_OR_RETURN(float w, ParseFloat(step.substr(colon + 1)));
     actions.push_back({v, w});
     if (actions.size() > kMaxActionSteps) {
-      return InvalidArgumentError(
-          fmt::format("more than {} action steps", kMaxActionSteps));
+      return InvalidArgumentError(fmt::format("more than {} action steps", kMaxActionSteps));
     }
     start = end + 1;
   }
@@ -78,8 +76,7 @@ StatusOr<std::vector<uint8_t>> ParseFlags(std::string_view text, size_t steps) {
       return InvalidArgumentError(fmt::format("'{}': flag '{}' is not 0 or 1", text, c));
     }
     if (!flags.empty() && flags.back() == 1 && c == '0') {
-      return InvalidArgumentError(
-          fmt::format("'{}': flags must not go back from 1 to 0", text));
+      return InvalidArgumentError(fmt::format("'{}': flags must not go back from 1 to 0", text));
     }
     flags.push_back(c == '1' ? 1 : 0);
   }

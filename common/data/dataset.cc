@@ -23,9 +23,12 @@ struct PixelFormat {
 
 PixelFormat WantedFormat(ImageColumn column) {
   switch (column) {
-    case ImageColumn::kColor: return {3, 8, CV_8UC3};
-    case ImageColumn::kDepth: return {1, 16, CV_16UC1};
-    default: return {1, 8, CV_8UC1};
+    case ImageColumn::kColor:
+      return {3, 8, CV_8UC3};
+    case ImageColumn::kDepth:
+      return {1, 16, CV_16UC1};
+    default:
+      return {1, 8, CV_8UC1};
   }
 }
 
@@ -62,50 +65,65 @@ std::string Dataset::Where(size_t index) const {
   return fmt::format("dataset '{}', data.csv row {} (line {})", dir_, index, index + 2);
 }
 
-Status Dataset::ParseCsv(const std::string& text) {
-  std::vector<std::string_view> lines = SplitLines(text);
-  if (lines.empty()) return InvalidArgumentError(fmt::format("dataset '{}': data.csv is empty", dir_));
-  ASSIGN_OR_RETURN(std::vector<std::string> header, ParseCsvLine(lines[0]));
+StatusOr<Dataset::Columns> Dataset::ParseHeader(std::string_view line) const {
+  ASSIGN_OR_RETURN(std::vector<std::string> header, ParseCsvLine(line));
   if (header.size() < kImageColumns) {
     return InvalidArgumentError(fmt::format(
         "dataset '{}': data.csv header has {} columns, want at least 5 (color, depth, path, "
-        "mu, nu)", dir_, header.size()));
+        "mu, nu)",
+        dir_, header.size()));
   }
-  int actions_col = -1, collision_col = -1, done_col = -1;
+  Columns columns;
+  columns.count = header.size();
   for (size_t c = kImageColumns; c < header.size(); ++c) {
-    if (header[c] == "actions") actions_col = static_cast<int>(c);
-    if (header[c] == "collision") collision_col = static_cast<int>(c);
-    if (header[c] == "done") done_col = static_cast<int>(c);
+    if (header[c] == "actions") columns.actions = static_cast<int>(c);
+    if (header[c] == "collision") columns.collision = static_cast<int>(c);
+    if (header[c] == "done") columns.done = static_cast<int>(c);
   }
-  if ((actions_col < 0) != (collision_col < 0) || (actions_col < 0) != (done_col < 0)) {
-    return InvalidArgumentError(fmt::format(
-        "dataset '{}': data.csv has some but not all of the BADGR columns actions, "
-        "collision, done", dir_));
+  if ((columns.actions < 0) != (columns.collision < 0) ||
+      (columns.actions < 0) != (columns.done < 0)) {
+    return InvalidArgumentError(
+        fmt::format("dataset '{}': data.csv has some but not all of the BADGR columns actions, "
+                    "collision, done",
+                    dir_));
   }
-  has_actions_ = actions_col >= 0;
+  return columns;
+}
+
+Status Dataset::ParseRow(std::string_view line, const Columns& columns) {
+  const size_t index = rows_.size();
+  StatusOr<std::vector<std::string>> fields = ParseCsvLine(line);
+  if (!fields.ok()) return fields.status().WithContext(Where(index));
+  if (fields->size() != columns.count) {
+    return InvalidArgumentError(fmt::format("{}: {} fields, the header has {}", Where(index),
+                                            fields->size(), columns.count));
+  }
+  Row row;
+  for (int c = 0; c < kImageColumns; ++c) row.files[c] = (*fields)[c];
+  if (columns.actions >= 0) {
+    auto actions = ParseActions((*fields)[columns.actions]);
+    if (!actions.ok()) return actions.status().WithContext(Where(index) + ": actions");
+    row.actions = *std::move(actions);
+    auto collision = ParseFlags((*fields)[columns.collision], row.actions.size());
+    if (!collision.ok()) return collision.status().WithContext(Where(index) + ": collision");
+    row.collision = *std::move(collision);
+    auto done = ParseFlags((*fields)[columns.done], row.actions.size());
+    if (!done.ok()) return done.status().WithContext(Where(index) + ": done");
+    row.done = *std::move(done);
+  }
+  rows_.push_back(std::move(row));
+  return OkStatus();
+}
+
+Status Dataset::ParseCsv(const std::string& text) {
+  std::vector<std::string_view> lines = SplitLines(text);
+  if (lines.empty()) {
+    return InvalidArgumentError(fmt::format("dataset '{}': data.csv is empty", dir_));
+  }
+  ASSIGN_OR_RETURN(const Columns columns, ParseHeader(lines[0]));
+  has_actions_ = columns.actions >= 0;
   for (size_t l = 1; l < lines.size(); ++l) {
-    if (lines[l].empty()) continue;
-    const size_t index = rows_.size();
-    StatusOr<std::vector<std::string>> fields = ParseCsvLine(lines[l]);
-    if (!fields.ok()) return fields.status().WithContext(Where(index));
-    if (fields->size() != header.size()) {
-      return InvalidArgumentError(fmt::format("{}: {} fields, the header has {}", Where(index),
-                                              fields->size(), header.size()));
-    }
-    Row row;
-    for (int c = 0; c < kImageColumns; ++c) row.files[c] = (*fields)[c];
-    if (has_actions_) {
-      auto actions = ParseActions((*fields)[actions_col]);
-      if (!actions.ok()) return actions.status().WithContext(Where(index) + ": actions");
-      row.actions = *std::move(actions);
-      auto collision = ParseFlags((*fields)[collision_col], row.actions.size());
-      if (!collision.ok()) return collision.status().WithContext(Where(index) + ": collision");
-      row.collision = *std::move(collision);
-      auto done = ParseFlags((*fields)[done_col], row.actions.size());
-      if (!done.ok()) return done.status().WithContext(Where(index) + ": done");
-      row.done = *std::move(done);
-    }
-    rows_.push_back(std::move(row));
+    if (!lines[l].empty()) RETURN_IF_ERROR(ParseRow(lines[l], columns));
   }
   return OkStatus();
 }
@@ -115,8 +133,8 @@ Status Dataset::CheckHeaders(size_t index) {
   for (int c = 0; c < kImageColumns; ++c) {
     const auto column = static_cast<ImageColumn>(c);
     const std::string path = base::JoinPath(dir_, row.files[c]);
-    const std::string what = fmt::format("{}: {} '{}'", Where(index), ImageColumnName(column),
-                                         row.files[c]);
+    const std::string what =
+        fmt::format("{}: {} '{}'", Where(index), ImageColumnName(column), row.files[c]);
     if (!IsPng(path)) {
       if (!base::PathExists(path)) return NotFoundError(what + ": file does not exist");
       continue;  // Other formats are checked when decoded.
@@ -125,9 +143,9 @@ Status Dataset::CheckHeaders(size_t index) {
     if (!h.ok()) return h.status().WithContext(what);
     const PixelFormat want = WantedFormat(column);
     if (h->bit_depth != want.bit_depth || h->channels() != want.channels) {
-      return InvalidArgumentError(fmt::format(
-          "{}: {}-bit with {} channel(s), want {}-bit with {}", what, h->bit_depth,
-          h->channels(), want.bit_depth, want.channels));
+      return InvalidArgumentError(fmt::format("{}: {}-bit with {} channel(s), want {}-bit with {}",
+                                              what, h->bit_depth, h->channels(), want.bit_depth,
+                                              want.channels));
     }
     if (height_ == 0 && width_ == 0) {
       height_ = static_cast<int>(h->height);
@@ -157,9 +175,9 @@ StatusOr<cv::Mat> Dataset::LoadImage(size_t index, ImageColumn column) const {
   }
   const PixelFormat want = WantedFormat(column);
   if (image.type() != want.cv_type) {
-    return InvalidArgumentError(fmt::format(
-        "{}: {}-bit with {} channel(s), want {}-bit with {}", what,
-        image.elemSize1() * 8, image.channels(), want.bit_depth, want.channels));
+    return InvalidArgumentError(fmt::format("{}: {}-bit with {} channel(s), want {}-bit with {}",
+                                            what, image.elemSize1() * 8, image.channels(),
+                                            want.bit_depth, want.channels));
   }
   return image;
 }
@@ -172,10 +190,10 @@ StatusOr<Sample> Dataset::Get(size_t index) const {
   for (int c = 0; c < kImageColumns; ++c) {
     ASSIGN_OR_RETURN(*targets[c], LoadImage(index, static_cast<ImageColumn>(c)));
     if (targets[c]->size() != s.color.size()) {
-      return InvalidArgumentError(fmt::format(
-          "{}: {} '{}' is {}x{} pixels, the colour image is {}x{}", Where(index),
-          ImageColumnName(static_cast<ImageColumn>(c)), rows_[index].files[c],
-          targets[c]->rows, targets[c]->cols, s.color.rows, s.color.cols));
+      return InvalidArgumentError(
+          fmt::format("{}: {} '{}' is {}x{} pixels, the colour image is {}x{}", Where(index),
+                      ImageColumnName(static_cast<ImageColumn>(c)), rows_[index].files[c],
+                      targets[c]->rows, targets[c]->cols, s.color.rows, s.color.cols));
     }
   }
   const Row& row = rows_[index];

@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "common/data/sample.h"
@@ -60,8 +61,15 @@ class Dataset final : public SampleSource {
     std::vector<uint8_t> collision;
     std::vector<uint8_t> done;
   };
+  // Where the BADGR columns are in data.csv (-1 when absent) and how many columns it has.
+  struct Columns {
+    size_t count = 0;
+    int actions = -1, collision = -1, done = -1;
+  };
   Dataset(std::string dir, const DatasetOptions& options);
   Status ParseCsv(const std::string& text);
+  StatusOr<Columns> ParseHeader(std::string_view line) const;
+  Status ParseRow(std::string_view line, const Columns& columns);
   Status CheckHeaders(size_t index);
   StatusOr<cv::Mat> LoadImage(size_t index, ImageColumn column) const;
   std::string Where(size_t index) const;

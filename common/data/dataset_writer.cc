@@ -21,8 +21,8 @@ StatusOr<std::unique_ptr<DatasetWriter>> DatasetWriter::Create(const std::string
     return InvalidArgumentError(fmt::format("png compression {} is not in 0..9", png_compression));
   }
   for (int c = 0; c < kImageColumns; ++c) {
-    RETURN_IF_ERROR(base::MakeDirectories(
-        base::JoinPath(dir, ImageColumnName(static_cast<ImageColumn>(c)))));
+    RETURN_IF_ERROR(
+        base::MakeDirectories(base::JoinPath(dir, ImageColumnName(static_cast<ImageColumn>(c)))));
   }
   return std::unique_ptr<DatasetWriter>(new DatasetWriter(dir, png_compression));
 }
@@ -34,16 +34,16 @@ Status DatasetWriter::Validate(const Sample& s) const {
   for (int c = 0; c < kImageColumns; ++c) {
     if (images[c]->type() != types[c] || images[c]->size() != s.color.size() ||
         images[c]->empty()) {
-      return InvalidArgumentError(fmt::format(
-          "{}: {} image is {}x{} of type {}, want {}x{} of type {}", what,
-          ImageColumnName(static_cast<ImageColumn>(c)), images[c]->rows, images[c]->cols,
-          images[c]->type(), s.color.rows, s.color.cols, types[c]));
+      return InvalidArgumentError(
+          fmt::format("{}: {} image is {}x{} of type {}, want {}x{} of type {}", what,
+                      ImageColumnName(static_cast<ImageColumn>(c)), images[c]->rows,
+                      images[c]->cols, images[c]->type(), s.color.rows, s.color.cols, types[c]));
     }
   }
   if (!rows_.empty() && s.has_actions() != has_actions_) {
-    return InvalidArgumentError(fmt::format(
-        "{}: {} actions, earlier samples {}", what, s.has_actions() ? "has" : "lacks",
-        has_actions_ ? "have them" : "do not"));
+    return InvalidArgumentError(fmt::format("{}: {} actions, earlier samples {}", what,
+                                            s.has_actions() ? "has" : "lacks",
+                                            has_actions_ ? "have them" : "do not"));
   }
   if (s.has_actions()) {
     // Round-trips through the text form, which is exactly the validation Open() applies.
@@ -66,8 +66,7 @@ Status DatasetWriter::Append(const Sample& s) {
   const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, png_compression_};
   std::vector<std::string> row;
   for (int c = 0; c < kImageColumns; ++c) {
-    const std::string rel =
-        base::JoinPath(ImageColumnName(static_cast<ImageColumn>(c)), name);
+    const std::string rel = base::JoinPath(ImageColumnName(static_cast<ImageColumn>(c)), name);
     const std::string path = base::JoinPath(dir_, rel);
     bool ok = false;
     try {

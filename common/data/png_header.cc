@@ -18,11 +18,16 @@ uint32_t BigEndian32(const unsigned char* p) {
 
 int PngHeader::channels() const {
   switch (color_type) {
-    case 0: return 1;
-    case 2: return 3;
-    case 4: return 2;
-    case 6: return 4;
-    default: return 0;
+    case 0:
+      return 1;
+    case 2:
+      return 3;
+    case 4:
+      return 2;
+    case 6:
+      return 4;
+    default:
+      return 0;
   }
 }
 

@@ -114,14 +114,14 @@ std::vector<float> DepthGroup(const cv::Mat& depth_mm) {
 
 StatusOr<std::vector<float>> ImageStatsEmbedder::Embed(const data::Sample& s) {
   if (s.color.type() != CV_8UC3 || s.color.empty()) {
-    return InvalidArgumentError(fmt::format(
-        "imagestats: colour image must be 8-bit BGR, got type {} of {}x{}", s.color.type(),
-        s.color.rows, s.color.cols));
+    return InvalidArgumentError(
+        fmt::format("imagestats: colour image must be 8-bit BGR, got type {} of {}x{}",
+                    s.color.type(), s.color.rows, s.color.cols));
   }
   if (s.depth.type() != CV_16UC1 || s.depth.size() != s.color.size()) {
-    return InvalidArgumentError(fmt::format(
-        "imagestats: depth must be 16-bit {}x{}, got type {} of {}x{}", s.color.rows,
-        s.color.cols, s.depth.type(), s.depth.rows, s.depth.cols));
+    return InvalidArgumentError(
+        fmt::format("imagestats: depth must be 16-bit {}x{}, got type {} of {}x{}", s.color.rows,
+                    s.color.cols, s.depth.type(), s.depth.rows, s.depth.cols));
   }
   cv::Mat hsv, grey;
   cv::cvtColor(s.color, hsv, cv::COLOR_BGR2HSV);

@@ -16,9 +16,10 @@ StatusOr<std::unique_ptr<OnnxEmbedder>> OnnxEmbedder::Load(const std::string& pa
   try {
     net = cv::dnn::readNetFromONNX(path);
   } catch (const std::exception& e) {
-    return InvalidArgumentError(fmt::format(
-        "ONNX embedder '{}': OpenCV cannot load it (export it with "
-        "tools/scripts/export_resnet18_onnx.py): {}", path, e.what()));
+    return InvalidArgumentError(
+        fmt::format("ONNX embedder '{}': OpenCV cannot load it (export it with "
+                    "tools/scripts/export_resnet18_onnx.py): {}",
+                    path, e.what()));
   }
   if (net.empty()) return InvalidArgumentError(fmt::format("ONNX embedder '{}': empty net", path));
   net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
@@ -60,8 +61,8 @@ StatusOr<std::vector<float>> OnnxEmbedder::Forward(const cv::Mat& blob) {
   }
   if (out.total() != static_cast<size_t>(kDim) || out.type() != CV_32F) {
     return InvalidArgumentError(fmt::format(
-        "ONNX embedder '{}': output has {} values, want {} (a ResNet-18 without classifier)",
-        path_, out.total(), kDim));
+        "ONNX embedder '{}': output has {} values, want {} (a ResNet-18 without classifier)", path_,
+        out.total(), kDim));
   }
   const float* p = out.ptr<float>();
   return std::vector<float>(p, p + kDim);
@@ -69,8 +70,8 @@ StatusOr<std::vector<float>> OnnxEmbedder::Forward(const cv::Mat& blob) {
 
 StatusOr<std::vector<float>> OnnxEmbedder::Embed(const data::Sample& sample) {
   if (sample.color.type() != CV_8UC3 || sample.color.empty()) {
-    return InvalidArgumentError(
-        fmt::format("{}: colour image must be 8-bit BGR, got type {}", name(), sample.color.type()));
+    return InvalidArgumentError(fmt::format("{}: colour image must be 8-bit BGR, got type {}",
+                                            name(), sample.color.type()));
   }
   return Forward(Preprocess(sample.color));
 }

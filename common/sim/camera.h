@@ -27,11 +27,11 @@ struct CameraSpec {
   int height = 96;
   float hfov_deg = 120.0f;
   float height_m = 0.37f;
-  float pitch_deg = 12.0f;         // Down from the horizon.
-  float forward_offset_m = 0.25f;  // From the robot centre to the lens.
-  float max_range_m = 20.0f;       // Depth beyond this reads 0 ("no return").
+  float pitch_deg = 12.0f;            // Down from the horizon.
+  float forward_offset_m = 0.25f;     // From the robot centre to the lens.
+  float max_range_m = 20.0f;          // Depth beyond this reads 0 ("no return").
   float depth_noise_per_m2 = 0.004f;  // Sigma of depth noise = this * z^2 (metres).
-  float dropout = 0.01f;           // Share of depth pixels with no return.
+  float dropout = 0.01f;              // Share of depth pixels with no return.
 };
 
 class Camera {

@@ -32,8 +32,8 @@ struct Band {
 };
 
 Band RandomBand(Rng& rng, float half_width, float amp) {
-  return {U(rng, 0, kPi), U(rng, -18, 18), U(rng, 0, amp), U(rng, 4, 9), U(rng, 0, 6.3),
-          half_width};
+  return {U(rng, 0, kPi), U(rng, -18, 18), U(rng, 0, amp),
+          U(rng, 4, 9),   U(rng, 0, 6.3),  half_width};
 }
 
 // Calls fn(x, y) -> TerrainId for every cell.
@@ -99,7 +99,8 @@ void BuildForest(World& w, Rng& rng) {
   Band trails[3] = {RandomBand(rng, 0.9f, 4), RandomBand(rng, 0.8f, 4), RandomBand(rng, 0.7f, 3)};
   const float undergrowth = U(rng, 0.47, 0.55);
   PaintCells(w, [&](float x, float y) {
-    for (const Band& b : trails) if (b.Contains(x, y)) return TerrainId::kDirt;
+    for (const Band& b : trails)
+      if (b.Contains(x, y)) return TerrainId::kDirt;
     if (FractalNoise(x / 5, y / 5, 3, seed + 1) > 0.7f) return TerrainId::kMud;
     if (FractalNoise(x / 6, y / 6, 3, seed) > undergrowth) return TerrainId::kUndergrowth;
     return TerrainId::kLeafLitter;
@@ -108,8 +109,8 @@ void BuildForest(World& w, Rng& rng) {
   for (int i = 0; i < 220; ++i) {
     cv::Vec2f p = RandomPoint(rng);
     if (w.TerrainAt(p[0], p[1]) == TerrainId::kDirt) continue;
-    obs.push_back(Cylinder(ObstacleKind::kTreeTrunk, p[0], p[1], U(rng, 0.12, 0.35),
-                           U(rng, 6, 12), Jitter(rng, {0.16f, 0.22f, 0.28f}, 0.25f)));
+    obs.push_back(Cylinder(ObstacleKind::kTreeTrunk, p[0], p[1], U(rng, 0.12, 0.35), U(rng, 6, 12),
+                           Jitter(rng, {0.16f, 0.22f, 0.28f}, 0.25f)));
   }
   for (int i = 0; i < 160; ++i) {
     cv::Vec2f p = RandomPoint(rng);
@@ -146,7 +147,8 @@ void BuildPark(World& w, Rng& rng) {
   cv::Vec3f pits[3];
   for (auto& pit : pits) pit = cv::Vec3f(U(rng, -20, 20), U(rng, -20, 20), U(rng, 3, 6));
   PaintCells(w, [&](float x, float y) {
-    for (const Band& b : walks) if (b.Contains(x, y)) return TerrainId::kConcrete;
+    for (const Band& b : walks)
+      if (b.Contains(x, y)) return TerrainId::kConcrete;
     if (dirt.Contains(x, y)) return TerrainId::kDirt;
     for (const auto& pit : pits) {
       if (std::hypot(x - pit[0], y - pit[1]) < pit[2]) return TerrainId::kSand;
@@ -157,8 +159,8 @@ void BuildPark(World& w, Rng& rng) {
   for (int i = 0; i < 40; ++i) {
     cv::Vec2f p = RandomPoint(rng);
     if (w.TerrainAt(p[0], p[1]) != TerrainId::kGrass) continue;
-    obs.push_back(Cylinder(ObstacleKind::kTreeTrunk, p[0], p[1], U(rng, 0.2, 0.45),
-                           U(rng, 5, 9), Jitter(rng, {0.18f, 0.25f, 0.32f}, 0.2f)));
+    obs.push_back(Cylinder(ObstacleKind::kTreeTrunk, p[0], p[1], U(rng, 0.2, 0.45), U(rng, 5, 9),
+                           Jitter(rng, {0.18f, 0.25f, 0.32f}, 0.2f)));
   }
   for (int i = 0; i < 25; ++i) {
     cv::Vec2f p = RandomPoint(rng);
@@ -204,7 +206,7 @@ void BuildParking(World& w, Rng& rng) {
     return TerrainId::kAsphalt;
   });
   auto& obs = w.obstacles();
-  static const cv::Vec3f kPaints[] = {{0.1f, 0.1f, 0.6f},   {0.55f, 0.25f, 0.1f},
+  static const cv::Vec3f kPaints[] = {{0.1f, 0.1f, 0.6f},    {0.55f, 0.25f, 0.1f},
                                       {0.85f, 0.86f, 0.86f}, {0.06f, 0.06f, 0.07f},
                                       {0.6f, 0.6f, 0.62f},   {0.15f, 0.3f, 0.15f}};
   for (float y0 = -kHalfSizeM; y0 < kHalfSizeM; y0 += row_pitch) {
@@ -219,14 +221,14 @@ void BuildParking(World& w, Rng& rng) {
                              Jitter(rng, {0.40f, 0.40f, 0.42f}, 0.1f)));
     }
     if (rng.Bernoulli(0.6)) {
-      obs.push_back(Cylinder(ObstacleKind::kFireHydrant, U(rng, -28, 28), y0 + 2.6f, 0.15f,
-                             0.7f, Jitter(rng, {0.10f, 0.55f, 0.85f}, 0.1f)));
+      obs.push_back(Cylinder(ObstacleKind::kFireHydrant, U(rng, -28, 28), y0 + 2.6f, 0.15f, 0.7f,
+                             Jitter(rng, {0.10f, 0.55f, 0.85f}, 0.1f)));
     }
   }
   for (int k = 0; k < 3; ++k) {
     cv::Vec2f p = RandomPoint(rng);
-    obs.push_back(Box(ObstacleKind::kWall, p[0], p[1], U(rng, 5, 10), 0.15f, 2.5f,
-                      U(rng, 0, kPi), Jitter(rng, {0.55f, 0.56f, 0.58f}, 0.1f)));
+    obs.push_back(Box(ObstacleKind::kWall, p[0], p[1], U(rng, 5, 10), 0.15f, 2.5f, U(rng, 0, kPi),
+                      Jitter(rng, {0.55f, 0.56f, 0.58f}, 0.1f)));
   }
   Lighting& l = w.lighting();
   l.sun_azimuth_rad = U(rng, -kPi, kPi);
@@ -241,9 +243,12 @@ void BuildParking(World& w, Rng& rng) {
 
 const char* EnvironmentName(Environment environment) {
   switch (environment) {
-    case Environment::kForest: return "forest";
-    case Environment::kPark: return "park";
-    case Environment::kParking: return "parking";
+    case Environment::kForest:
+      return "forest";
+    case Environment::kPark:
+      return "park";
+    case Environment::kParking:
+      return "parking";
   }
   return "?";
 }
@@ -263,12 +268,18 @@ std::span<const Environment> AllEnvironments() {
 }
 
 std::unique_ptr<World> BuildWorld(Environment environment, Rng& rng) {
-  auto world = std::make_unique<World>(EnvironmentName(environment), kHalfSizeM, kCellM,
-                                       rng.Next());
+  auto world =
+      std::make_unique<World>(EnvironmentName(environment), kHalfSizeM, kCellM, rng.Next());
   switch (environment) {
-    case Environment::kForest: BuildForest(*world, rng); break;
-    case Environment::kPark: BuildPark(*world, rng); break;
-    case Environment::kParking: BuildParking(*world, rng); break;
+    case Environment::kForest:
+      BuildForest(*world, rng);
+      break;
+    case Environment::kPark:
+      BuildPark(*world, rng);
+      break;
+    case Environment::kParking:
+      BuildParking(*world, rng);
+      break;
   }
   return world;
 }

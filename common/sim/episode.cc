@@ -46,8 +46,8 @@ Episode DriveEpisode(const World& world, const RobotSpec& robot, const DriveOpti
   RobotState state;
   state.pose = FreePose(world, robot, rng);
   e.states.push_back(state);
-  const int target = rng.Bernoulli(options.aim_probability) ? PickTarget(world, state.pose, rng)
-                                                           : -1;
+  const int target =
+      rng.Bernoulli(options.aim_probability) ? PickTarget(world, state.pose, rng) : -1;
   float omega = static_cast<float>(rng.Uniform(-0.5, 0.5));
   float v = static_cast<float>(rng.Uniform(0.75, 1.25));
   for (int step = 0; step < options.max_steps; ++step) {

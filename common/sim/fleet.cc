@@ -21,8 +21,8 @@ Status ValidateFleetSpec(const FleetSpec& s) {
         fmt::format("fleet of {} + {} robots: want 1..999 robots in all", s.robots, s.new_robots));
   }
   if (s.samples_min < 1 || s.samples_max < s.samples_min) {
-    return InvalidArgumentError(fmt::format("samples range [{}, {}] is empty or below 1",
-                                            s.samples_min, s.samples_max));
+    return InvalidArgumentError(
+        fmt::format("samples range [{}, {}] is empty or below 1", s.samples_min, s.samples_max));
   }
   if (s.height < 16 || s.width < 16 || s.height > 2048 || s.width > 2048) {
     return InvalidArgumentError(
@@ -122,8 +122,7 @@ StatusOr<FleetReport> WriteFleet(const std::string& out_dir, const FleetSpec& sp
       base::WriteFileAtomically(base::JoinPath(out_dir, "fleet.json"), FleetJson(spec, robots)));
   FleetReport report;
   report.samples = total;
-  report.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report.frames_per_s = report.seconds > 0 ? total / report.seconds : 0;
   return report;
 }

@@ -28,8 +28,8 @@
 namespace fedec::sim {
 
 struct FleetSpec {
-  int robots = 9;       // Robots that train from the start.
-  int new_robots = 2;   // Robots that join later.
+  int robots = 9;      // Robots that train from the start.
+  int new_robots = 2;  // Robots that join later.
   int samples_min = 450;
   int samples_max = 1000;
   int height = 96;

@@ -41,8 +41,8 @@ WayfastLabels PaintWayfastLabels(const World& world, const RobotSpec& robot, con
     const Pose2D& a = future[i].pose;
     if (future[i + 1].collided) {
       const float reach = robot.radius_m + 0.35f;
-      stopped.push_back({{a.x, a.y},
-                         {a.x + reach * std::cos(a.yaw), a.y + reach * std::sin(a.yaw)}});
+      stopped.push_back(
+          {{a.x, a.y}, {a.x + reach * std::cos(a.yaw), a.y + reach * std::sin(a.yaw)}});
       hit_obstacle = future[i + 1].obstacle;
       break;
     }
@@ -72,8 +72,8 @@ WayfastLabels PaintWayfastLabels(const World& world, const RobotSpec& robot, con
       }
       bool zero = false, on_path = false;
       if (kind == Hit::Kind::kObstacle) {
-        zero = frame.obstacle.at<int32_t>(r, c) == hit_obstacle &&
-               q[2] <= robot.height_m + 0.1f && NearAny(p, stopped, half_track + 0.1f);
+        zero = frame.obstacle.at<int32_t>(r, c) == hit_obstacle && q[2] <= robot.height_m + 0.1f &&
+               NearAny(p, stopped, half_track + 0.1f);
       } else {
         zero = NearAny(p, stopped, half_track);
         on_path = !zero && NearAny(p, moving, half_track);

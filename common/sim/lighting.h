@@ -20,9 +20,9 @@ struct Lighting {
   float sun_elevation_rad = 0.7f;  // Above the horizon.
   float brightness = 1.0f;         // Scale of all light; 1 = a clear midday.
   float color_temperature_k = 6500.0f;
-  float ambient = 0.35f;           // Share of light that does not depend on the normal.
+  float ambient = 0.35f;  // Share of light that does not depend on the normal.
   SkyKind sky = SkyKind::kOpen;
-  float canopy_shade = 0.0f;       // Depth of the dappled shade under a canopy, [0, 1].
+  float canopy_shade = 0.0f;  // Depth of the dappled shade under a canopy, [0, 1].
 
   // Unit vector towards the sun.
   cv::Vec3f SunDirection() const {

@@ -38,7 +38,7 @@ const char* ObstacleKindName(ObstacleKind kind);
 enum class Shape : uint8_t { kCylinder, kBox, kEllipsoid, kBar };
 
 struct RayHit {
-  float t;          // Distance along the (unit) ray.
+  float t;           // Distance along the (unit) ray.
   cv::Vec3f normal;  // Outward unit normal at the hit, world frame.
 };
 
@@ -56,8 +56,7 @@ struct Obstacle {
   // The radius of a vertical cylinder about (x, y) that contains the obstacle.
   float BoundRadius() const;
   // The first hit of the ray origin + t * dir, 0 < t < max_t. REQUIRES: |dir| = 1.
-  std::optional<RayHit> Intersect(const cv::Vec3f& origin, const cv::Vec3f& dir,
-                                  float max_t) const;
+  std::optional<RayHit> Intersect(const cv::Vec3f& origin, const cv::Vec3f& dir, float max_t) const;
   // True if a robot body (a disc of `radius` about (x, y), from the ground up to
   // `height`) overlaps the obstacle.
   bool TouchesBody(float x, float y, float radius, float height) const;

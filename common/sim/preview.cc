@@ -34,8 +34,8 @@ cv::Mat LabelTile(const data::Sample& s) {
     for (int c = 0; c < tile.cols; ++c) {
       if (s.path.at<uint8_t>(r, c) == 0) continue;
       const int mu = s.mu.at<uint8_t>(r, c);
-      tile.at<cv::Vec3b>(r, c) = cv::Vec3b(0, static_cast<uint8_t>(mu),
-                                           static_cast<uint8_t>(255 - mu));
+      tile.at<cv::Vec3b>(r, c) =
+          cv::Vec3b(0, static_cast<uint8_t>(mu), static_cast<uint8_t>(255 - mu));
     }
   }
   return tile;

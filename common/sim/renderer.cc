@@ -70,8 +70,7 @@ cv::Vec3f ShadeHit(const World& world, const Hit& hit) {
   cv::Vec3f albedo;
   if (hit.kind == Hit::Kind::kGround) {
     const float detail = std::clamp(1.0f - hit.t / 10.0f, 0.0f, 1.0f);
-    albedo = TerrainAlbedo(hit.terrain, hit.point[0], hit.point[1], detail,
-                           world.texture_seed());
+    albedo = TerrainAlbedo(hit.terrain, hit.point[0], hit.point[1], detail, world.texture_seed());
   } else {
     const Obstacle& o = world.obstacles()[hit.obstacle];
     const float grain = o.kind == ObstacleKind::kBush ? 0.5f : 0.18f;
@@ -123,11 +122,11 @@ Frame Render(const World& world, const Camera& camera, const Pose2D& pose, Rng& 
         px[k] = static_cast<uint8_t>(std::clamp(v * 255.0f + 0.5f, 0.0f, 255.0f));
       }
       if (depth_m > 0) {
-        depth_m += static_cast<float>(spec.depth_noise_per_m2 * rng.Triangular()) * depth_m *
-                   depth_m;
+        depth_m +=
+            static_cast<float>(spec.depth_noise_per_m2 * rng.Triangular()) * depth_m * depth_m;
       }
-      const bool no_return = depth_m <= 0 || depth_m > spec.max_range_m ||
-                             rng.Bernoulli(spec.dropout);
+      const bool no_return =
+          depth_m <= 0 || depth_m > spec.max_range_m || rng.Bernoulli(spec.dropout);
       f.depth.at<uint16_t>(r, c) =
           no_return ? 0 : static_cast<uint16_t>(std::min(depth_m * 1000.0f + 0.5f, 65535.0f));
       f.hit_kind.at<uint8_t>(r, c) = static_cast<uint8_t>(hit.kind);

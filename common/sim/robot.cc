@@ -4,8 +4,8 @@
 
 namespace fedec::sim {
 
-RobotState StepRobot(const World& world, const RobotSpec& spec, const RobotState& state,
-                     float v, float omega) {
+RobotState StepRobot(const World& world, const RobotSpec& spec, const RobotState& state, float v,
+                     float omega) {
   if (state.collided) return state;
   const TerrainSpec& ground = Terrain(world.TerrainAt(state.pose.x, state.pose.y));
   RobotState next = state;

@@ -30,8 +30,8 @@ struct RobotState {
 };
 
 // One integration step of length spec.dt_s under command (v m/s, omega rad/s).
-RobotState StepRobot(const World& world, const RobotSpec& spec, const RobotState& state,
-                     float v, float omega);
+RobotState StepRobot(const World& world, const RobotSpec& spec, const RobotState& state, float v,
+                     float omega);
 
 }  // namespace fedec::sim
 

@@ -36,9 +36,8 @@ SynthSample RobotDataGenerator::Next() {
 
   SynthSample out;
   const size_t first = static_cast<size_t>(step) * substeps;
-  const size_t last =
-      std::min(episode_.states.size(), first + static_cast<size_t>(options_.path_steps) *
-                                                   substeps + 1);
+  const size_t last = std::min(episode_.states.size(),
+                               first + static_cast<size_t>(options_.path_steps) * substeps + 1);
   out.future.assign(episode_.states.begin() + static_cast<long>(first),
                     episode_.states.begin() + static_cast<long>(last));
   out.pose = episode_.states[first].pose;

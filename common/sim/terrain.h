@@ -39,10 +39,10 @@ struct TerrainSpec {
   cv::Vec3f bgr;            // Mean albedo, B, G, R in [0, 1].
   cv::Vec3f bgr_secondary;  // Second colour the texture mixes in.
   TextureKind texture;
-  float feature_m;          // Size of the texture's coarse features.
-  float grain;              // Amplitude of the fine per-2-cm grain.
-  float mu;                 // Traction of linear motion, in [0, 1].
-  float nu;                 // Traction of rotation, in [0, 1].
+  float feature_m;  // Size of the texture's coarse features.
+  float grain;      // Amplitude of the fine per-2-cm grain.
+  float mu;         // Traction of linear motion, in [0, 1].
+  float nu;         // Traction of rotation, in [0, 1].
 };
 
 const TerrainSpec& Terrain(TerrainId id);
@@ -54,9 +54,7 @@ std::span<const TerrainSpec> AllTerrains();
 cv::Vec3f TerrainAlbedo(TerrainId id, float x, float y, float detail, uint64_t seed);
 
 // The label byte of a traction value: round(255 * value).
-inline uint8_t TractionByte(float value) {
-  return static_cast<uint8_t>(value * 255.0f + 0.5f);
-}
+inline uint8_t TractionByte(float value) { return static_cast<uint8_t>(value * 255.0f + 0.5f); }
 
 }  // namespace fedec::sim
 

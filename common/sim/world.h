@@ -25,10 +25,10 @@ namespace fedec::sim {
 struct Hit {
   enum class Kind { kSky, kGround, kObstacle };
   Kind kind = Kind::kSky;
-  float t = 0;            // Distance along the ray.
-  int obstacle = -1;      // Index into obstacles() for kObstacle.
-  cv::Vec3f point;        // World point hit.
-  cv::Vec3f normal;       // Unit normal (ground: +z).
+  float t = 0;                            // Distance along the ray.
+  int obstacle = -1;                      // Index into obstacles() for kObstacle.
+  cv::Vec3f point;                        // World point hit.
+  cv::Vec3f normal;                       // Unit normal (ground: +z).
   TerrainId terrain = TerrainId::kGrass;  // The terrain under `point` (ground hits).
 };
 

@@ -30,8 +30,7 @@ int RunEmbed(int argc, char** argv) {
       /*with_config_file=*/false);
   schema.String("data", &data_dir, "dataset folder holding data.csv (required)");
   schema.String("embedder", &spec, "imagestats (built in) or onnx:PATH (a ResNet-18 ONNX file)");
-  schema.Int("max_samples", &max_samples, 0, INT64_MAX,
-             "embed only the first N samples (0 = all)");
+  schema.Int("max_samples", &max_samples, 0, INT64_MAX, "embed only the first N samples (0 = all)");
   schema.String("json", &json_path,
                 "also write {embedding, samples, embedder, dim} as JSON to this file");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
@@ -56,12 +55,12 @@ int RunEmbed(int argc, char** argv) {
       if (done == total) std::fprintf(stderr, "\n");
     }
   };
-  StatusOr<std::vector<float>> mean = embed::MeanEmbedding(
-      **dataset, **embedder, static_cast<size_t>(max_samples), progress);
+  StatusOr<std::vector<float>> mean =
+      embed::MeanEmbedding(**dataset, **embedder, static_cast<size_t>(max_samples), progress);
   if (!mean.ok()) return Fail(mean.status());
-  const size_t samples =
-      max_samples > 0 ? std::min((*dataset)->size(), static_cast<size_t>(max_samples))
-                      : (*dataset)->size();
+  const size_t samples = max_samples > 0
+                             ? std::min((*dataset)->size(), static_cast<size_t>(max_samples))
+                             : (*dataset)->size();
   std::printf("embedder %s, %zu samples, %zu dims:\n", (*embedder)->name().c_str(), samples,
               mean->size());
   for (size_t k = 0; k < mean->size(); ++k) {

@@ -28,10 +28,9 @@ int Fail(const Status& s) {
   return 1;
 }
 
-}  // namespace
-
-int RunSynth(int argc, char** argv) {
-  SynthFlags f;
+// Parses the flags into `f`. Returns -1 to go on, or the exit code (--help, bad usage).
+int ParseSynthFlags(int argc, char** argv, SynthFlags* out) {
+  SynthFlags& f = *out;
   base::ConfigSchema schema(
       "fedec synth",
       "Render a synthetic robot fleet: one WayFAST-format dataset folder per robot (with "
@@ -67,6 +66,26 @@ int RunSynth(int argc, char** argv) {
     std::fprintf(stderr, "fedec synth: %s\n", s.ToString().c_str());
     return 2;
   }
+  return -1;
+}
+
+Status WriteJson(const SynthFlags& f, const sim::FleetReport& report, size_t robots) {
+  nlohmann::json j = {{"out", f.out},
+                      {"robots", robots},
+                      {"samples", report.samples},
+                      {"seconds", report.seconds},
+                      {"frames_per_s", report.frames_per_s},
+                      {"threads", f.threads},
+                      {"seed", f.fleet.seed},
+                      {"fleet_json", base::JoinPath(f.out, "fleet.json")}};
+  return base::WriteFileAtomically(f.json_path, j.dump(2) + "\n");
+}
+
+}  // namespace
+
+int RunSynth(int argc, char** argv) {
+  SynthFlags f;
+  if (const int rc = ParseSynthFlags(argc, argv, &f); rc >= 0) return rc;
   if (!f.preview.empty()) {
     if (Status s = sim::WriteContactSheet(f.preview, f.fleet, f.preview_frames); !s.ok()) {
       return Fail(s);
@@ -94,17 +113,7 @@ int RunSynth(int argc, char** argv) {
               report->samples, static_cast<int>(robots.size()), f.out.c_str(), report->seconds,
               report->frames_per_s, f.threads);
   if (!f.json_path.empty()) {
-    nlohmann::json j = {{"out", f.out},
-                        {"robots", robots.size()},
-                        {"samples", report->samples},
-                        {"seconds", report->seconds},
-                        {"frames_per_s", report->frames_per_s},
-                        {"threads", f.threads},
-                        {"seed", f.fleet.seed},
-                        {"fleet_json", base::JoinPath(f.out, "fleet.json")}};
-    if (Status s = base::WriteFileAtomically(f.json_path, j.dump(2) + "\n"); !s.ok()) {
-      return Fail(s);
-    }
+    if (Status s = WriteJson(f, *report, robots.size()); !s.ok()) return Fail(s);
   }
   return 0;
 }

@@ -6,8 +6,8 @@ namespace fedec::data {
 namespace {
 
 TEST(BadgrFields, ActionsRoundTripExactly) {
-  std::vector<std::array<float, 2>> actions = {{1.0f, 0.0f}, {0.7512345f, -0.3125f},
-                                               {1.25f, 1.2e-5f}};
+  std::vector<std::array<float, 2>> actions = {
+      {1.0f, 0.0f}, {0.7512345f, -0.3125f}, {1.25f, 1.2e-5f}};
   std::string text = FormatActions(actions);
   EXPECT_EQ(text, "1:0;0.7512345:-0.3125;1.25:1.2e-05");
   auto parsed = ParseActions(text);

@@ -26,9 +26,7 @@ TEST(Csv, RejectsUnterminatedQuote) {
   EXPECT_NE(fields.status().message().find("unterminated"), std::string::npos);
 }
 
-TEST(Csv, RejectsTextAfterClosingQuote) {
-  EXPECT_FALSE(ParseCsvLine("\"a\"b,c").ok());
-}
+TEST(Csv, RejectsTextAfterClosingQuote) { EXPECT_FALSE(ParseCsvLine("\"a\"b,c").ok()); }
 
 TEST(Csv, SplitLinesAcceptsCrLfAndNoFinalNewline) {
   auto lines = SplitLines("h1,h2\r\nx,y\nz,w");

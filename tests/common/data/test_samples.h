@@ -36,8 +36,8 @@ inline Sample MakeSample(int seed, bool with_actions, int h = 12, int w = 16) {
     }
   }
   if (with_actions) {
-    s.actions = {{1.0f, 0.0f},  {1.25f, -0.5f}, {0.75f, 1.0f}, {1.0f, 0.0f},
-                 {1.0f, 0.0f},  {1.0f, 0.0f},   {1.0f, 0.0f},  {1.0f, 0.0f}};
+    s.actions = {{1.0f, 0.0f}, {1.25f, -0.5f}, {0.75f, 1.0f}, {1.0f, 0.0f},
+                 {1.0f, 0.0f}, {1.0f, 0.0f},   {1.0f, 0.0f},  {1.0f, 0.0f}};
     s.actions[0][1] = 0.1f * static_cast<float>(seed % 7);
     s.collision = {0, 0, 0, 1, 1, 1, 1, 1};
     s.done = {0, 0, 0, 0, 0, 0, 0, 0};

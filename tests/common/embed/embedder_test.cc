@@ -73,9 +73,7 @@ TEST(MakeEmbedder, KnowsImagestatsAndRejectsUnknownSpecs) {
   EXPECT_NE(missing.status().message().find("/nonexistent/model.onnx"), std::string::npos);
 }
 
-TEST(EmbeddingDistance, IsEuclidean) {
-  EXPECT_FLOAT_EQ(EmbeddingDistance({0, 3}, {4, 0}), 5.0f);
-}
+TEST(EmbeddingDistance, IsEuclidean) { EXPECT_FLOAT_EQ(EmbeddingDistance({0, 3}, {4, 0}), 5.0f); }
 
 }  // namespace
 }  // namespace fedec::embed

@@ -42,7 +42,8 @@ const std::vector<Robot>& DefaultFleetSamples() {
       options.seed = r.seed;  // The same robots `fedec synth` writes.
       sim::RobotDataGenerator generator(options);
       Robot robot{r.environment, {}};
-      for (int i = 0; i < kSamplesPerRobot; ++i) robot.data.samples.push_back(generator.Next().sample);
+      for (int i = 0; i < kSamplesPerRobot; ++i)
+        robot.data.samples.push_back(generator.Next().sample);
       robots->push_back(std::move(robot));
     }
     return robots;
@@ -51,8 +52,8 @@ const std::vector<Robot>& DefaultFleetSamples() {
 }
 
 struct Separation {
-  double ratio;     // min(distance between environments) / max(distance within one).
-  int nn_agree;     // Robots whose nearest other robot is in the same environment.
+  double ratio;  // min(distance between environments) / max(distance within one).
+  int nn_agree;  // Robots whose nearest other robot is in the same environment.
   int robots;
 };
 
@@ -90,11 +91,12 @@ Separation Measure(Embedder& embedder, size_t samples_per_robot) {
     out.nn_agree += nearest_same;
   }
   out.ratio = between / within;
-  std::printf("%s, %zu samples a robot: largest within-environment distance %.4g, smallest "
-              "between-environment distance %.4g, ratio %.2f; nearest neighbour in the same "
-              "environment for %d of %d robots\n",
-              embedder.name().c_str(), samples_per_robot, within, between, out.ratio,
-              out.nn_agree, out.robots);
+  std::printf(
+      "%s, %zu samples a robot: largest within-environment distance %.4g, smallest "
+      "between-environment distance %.4g, ratio %.2f; nearest neighbour in the same "
+      "environment for %d of %d robots\n",
+      embedder.name().c_str(), samples_per_robot, within, between, out.ratio, out.nn_agree,
+      out.robots);
   return out;
 }
 
@@ -106,8 +108,8 @@ TEST(Separation, ImageStatsSeparatesTheEnvironmentsOfTheDefaultFleet) {
 }
 
 TEST(Separation, RandomWeightOnnxResNetFindsEachRobotsEnvironmentAsNearestNeighbour) {
-  auto embedder = OnnxEmbedder::Load(std::string(FEDEC_SOURCE_DIR) +
-                                     "/tests/data/embed/resnet18_grid.onnx");
+  auto embedder =
+      OnnxEmbedder::Load(std::string(FEDEC_SOURCE_DIR) + "/tests/data/embed/resnet18_grid.onnx");
   ASSERT_TRUE(embedder.ok()) << embedder.status();
   // The committed network has random weights (no ImageNet weights can be downloaded
   // here), and OpenCV needs ~0.1 s an image, so this is the weaker check: the environments

@@ -73,8 +73,8 @@ TEST(Fleet, WritesReadableDatasetsAndFleetJsonIdenticallyForAnyThreadCount) {
     EXPECT_EQ(static_cast<int>((*dataset)->size()), r["samples"].get<int>());
     EXPECT_TRUE((*dataset)->has_actions());
     EXPECT_EQ((*dataset)->height(), 48);
-    for (const char* file : {"/data.csv", "/color/000002.png", "/depth/000001.png",
-                             "/mu/000000.png"}) {
+    for (const char* file :
+         {"/data.csv", "/color/000002.png", "/depth/000001.png", "/mu/000000.png"}) {
       EXPECT_EQ(base::ReadFile(dir + file).value(),
                 base::ReadFile(two + "/" + r["dir"].get<std::string>() + file).value())
           << file;

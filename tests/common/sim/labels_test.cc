@@ -47,8 +47,8 @@ void CheckLabelsAgreeWithWorld(Environment env, uint64_t seed, int samples, Labe
         const Hit hit = world.CastRay(origin, camera.Ray(s.pose, r, c), kRenderRangeM);
         ASSERT_NE(hit.kind, Hit::Kind::kSky) << "path pixel on the sky at " << r << "," << c;
         if (mu != 0) {
-          ASSERT_EQ(hit.kind, Hit::Kind::kGround) << EnvironmentName(env) << " sample " << i
-                                                  << " pixel " << r << "," << c;
+          ASSERT_EQ(hit.kind, Hit::Kind::kGround)
+              << EnvironmentName(env) << " sample " << i << " pixel " << r << "," << c;
           const TerrainSpec& t = Terrain(world.TerrainAt(hit.point[0], hit.point[1]));
           ASSERT_EQ(mu, TractionByte(t.mu)) << t.name << " at " << r << "," << c;
           ASSERT_EQ(nu, TractionByte(t.nu)) << t.name;
@@ -78,9 +78,10 @@ TEST(Labels, PathPixelsAgreeWithTheWorldInEveryEnvironment) {
     CheckLabelsAgreeWithWorld(env, 11 + static_cast<uint64_t>(env), 60, &tally);
     if (HasFatalFailure()) return;
   }
-  std::printf("labels: %d samples, %d with a path, %d with a collision ahead, %d path pixels, "
-              "%d of them zero\n", tally.samples, tally.with_path, tally.with_collision,
-              tally.path_pixels, tally.zero_pixels);
+  std::printf(
+      "labels: %d samples, %d with a path, %d with a collision ahead, %d path pixels, "
+      "%d of them zero\n",
+      tally.samples, tally.with_path, tally.with_collision, tally.path_pixels, tally.zero_pixels);
   // The checks above must have had something to check.
   EXPECT_GT(tally.with_path, tally.samples * 3 / 4);
   EXPECT_GT(tally.with_collision, tally.samples / 20);
@@ -165,10 +166,11 @@ TEST(Labels, GreenVegetationLooksAlikeButMeansOppositeThingsInForestAndPark) {
   const GreenPathStats park = GreenPath(Environment::kPark, TerrainId::kGrass);
   ASSERT_GT(forest.pixels, 1000);
   ASSERT_GT(park.pixels, 1000);
-  std::printf("green path pixels: forest undergrowth BGR (%.0f %.0f %.0f) mu %.0f/255, park "
-              "grass BGR (%.0f %.0f %.0f) mu %.0f/255\n",
-              forest.mean_bgr[0], forest.mean_bgr[1], forest.mean_bgr[2], forest.mean_mu,
-              park.mean_bgr[0], park.mean_bgr[1], park.mean_bgr[2], park.mean_mu);
+  std::printf(
+      "green path pixels: forest undergrowth BGR (%.0f %.0f %.0f) mu %.0f/255, park "
+      "grass BGR (%.0f %.0f %.0f) mu %.0f/255\n",
+      forest.mean_bgr[0], forest.mean_bgr[1], forest.mean_bgr[2], forest.mean_mu, park.mean_bgr[0],
+      park.mean_bgr[1], park.mean_bgr[2], park.mean_mu);
   // Both green (G the largest channel) ...
   EXPECT_GT(forest.mean_bgr[1], forest.mean_bgr[2]);
   EXPECT_GT(park.mean_bgr[1], park.mean_bgr[2]);
