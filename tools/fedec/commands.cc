@@ -19,6 +19,8 @@ std::span<const Command> AllCommands() {
       {"status", "show a live fedec-server's rounds, robots, clusters and bytes", RunStatus},
       {"bench mpc", "time the navigation MPC per control step (CHOLMOD vs dense LU)",
        RunBenchMpc},
+      {"bench train", "time training steps of a model preset (median step, samples/s)",
+       RunBenchTrain},
   };
   return kCommands;
 }
