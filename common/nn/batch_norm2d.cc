@@ -1,5 +1,6 @@
 #include "common/nn/batch_norm2d.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/base/check.h"
@@ -48,21 +49,20 @@ const Tensor& BatchNorm2d::Forward(const Tensor& x) {
     for (int64_t c = begin; c < end; ++c) {
       float mean, inv_std;
       if (training_) {
+        // Eigen's reductions are vectorised (a plain float loop is not, without
+        // -ffast-math) and sum in a fixed order.
         double sum = 0.0;
         for (int i = 0; i < n; ++i) {
-          const float* p = x.data() + (i * channels_ + c) * hw;
-          float s = 0.0f;
-          for (long j = 0; j < hw; ++j) s += p[j];
-          sum += s;
+          sum += Eigen::Map<const Eigen::VectorXf>(x.data() + (i * channels_ + c) * hw, hw).sum();
         }
         const double m = sum / static_cast<double>(count);
         double sq = 0.0;
+        const float mf = static_cast<float>(m);
         for (int i = 0; i < n; ++i) {
-          const float* p = x.data() + (i * channels_ + c) * hw;
-          const float mf = static_cast<float>(m);
-          float s = 0.0f;
-          for (long j = 0; j < hw; ++j) s += (p[j] - mf) * (p[j] - mf);
-          sq += s;
+          sq += (Eigen::Map<const Eigen::VectorXf>(x.data() + (i * channels_ + c) * hw, hw).array() -
+                 mf)
+                    .square()
+                    .sum();
         }
         const double var = sq / static_cast<double>(count);
         mean = static_cast<float>(m);
@@ -105,19 +105,21 @@ const Tensor& BatchNorm2d::Backward(const Tensor& dy) {
     for (int64_t c = begin; c < end; ++c) {
       const float mean = mean_[static_cast<size_t>(c)];
       const float inv_std = inv_std_[static_cast<size_t>(c)];
-      // With the fused ReLU, the gradient through it is dy where y > 0.
+      // With the fused ReLU, the gradient through it is dy where y > 0; it is written
+      // into dx first, then reduced with Eigen's vectorised sums.
       double sum_dy = 0.0, sum_dy_xhat = 0.0;
       for (int i = 0; i < n; ++i) {
         const long off = (i * channels_ + c) * hw;
-        const float *p = x.data() + off, *g = dy.data() + off, *q = y_.data() + off;
-        float s1 = 0.0f, s2 = 0.0f;
-        for (long j = 0; j < hw; ++j) {
-          const float d = (!fused_relu_ || q[j] > 0.0f) ? g[j] : 0.0f;
-          s1 += d;
-          s2 += d * (p[j] - mean);
+        const float *g = dy.data() + off, *q = y_.data() + off;
+        float* r = dx_.data() + off;
+        if (fused_relu_) {
+          for (long j = 0; j < hw; ++j) r[j] = q[j] > 0.0f ? g[j] : 0.0f;
+        } else {
+          std::copy(g, g + hw, r);
         }
-        sum_dy += s1;
-        sum_dy_xhat += s2;
+        Eigen::Map<const Eigen::ArrayXf> d(r, hw), xv(x.data() + off, hw);
+        sum_dy += d.sum();
+        sum_dy_xhat += (d * (xv - mean)).sum();
       }
       sum_dy_xhat *= inv_std;
       weight.grad[c] += static_cast<float>(sum_dy_xhat);
@@ -128,15 +130,14 @@ const Tensor& BatchNorm2d::Backward(const Tensor& dy) {
       const float mean_dy = forward_was_training_ ? static_cast<float>(sum_dy / count) : 0.0f;
       const float mean_dyx =
           forward_was_training_ ? static_cast<float>(sum_dy_xhat / count) : 0.0f;
+      const float a = k * mean_dyx * inv_std;
+      const float b = k * (mean * mean_dyx * inv_std - mean_dy);
       for (int i = 0; i < n; ++i) {
         const long off = (i * channels_ + c) * hw;
-        const float *p = x.data() + off, *g = dy.data() + off, *q = y_.data() + off;
+        const float* p = x.data() + off;
         float* r = dx_.data() + off;
-        for (long j = 0; j < hw; ++j) {
-          const float d = (!fused_relu_ || q[j] > 0.0f) ? g[j] : 0.0f;
-          const float xhat = (p[j] - mean) * inv_std;
-          r[j] = k * (d - mean_dy - xhat * mean_dyx);
-        }
+        // k * (d - mean_dy - (p - mean) * inv_std * mean_dyx), with d already in r.
+        for (long j = 0; j < hw; ++j) r[j] = k * r[j] - a * p[j] + b;
       }
     }
   });

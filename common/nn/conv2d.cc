@@ -15,6 +15,18 @@ void EnsureThreadBuffers(std::vector<Tensor>* buffers) {
   }
 }
 
+// Output rows per block: the block's column matrix holds about kBlockFloats values
+// (~512 KB), so it stays in the core's L2 cache between Im2Col and the GEMM.
+constexpr long kBlockFloats = 1 << 17;
+
+int RowsPerBlock(long ckk, int wo, int ho) {
+  const long rows = std::max<long>(1, kBlockFloats / std::max<long>(1, ckk * wo));
+  return static_cast<int>(std::min<long>(rows, ho));
+}
+
+using StridedMapCM = Eigen::Map<MatrixCM, Eigen::Unaligned, Eigen::OuterStride<>>;
+using ConstStridedMapCM = Eigen::Map<const MatrixCM, Eigen::Unaligned, Eigen::OuterStride<>>;
+
 }  // namespace
 
 Conv2d::Conv2d(const std::string& name, const Conv2dOptions& options) : options_(options) {
@@ -67,16 +79,26 @@ const Tensor& Conv2d::Forward(const Tensor& x) {
   EnsureThreadBuffers(&col_);
   const bool direct = Direct();
   ConstMapCM w(weight.value.data(), ckk, cout);
+  const int block_rows = RowsPerBlock(ckk, wo, ho);
   ParallelFor(n, [&](int64_t begin, int64_t end, int t) {
     Tensor& col = col_[static_cast<size_t>(t)];
-    if (!direct) col.Resize({static_cast<int>(ckk), static_cast<int>(hw)});
+    if (!direct) col.Resize({static_cast<int>(ckk), block_rows * wo});
     for (int64_t i = begin; i < end; ++i) {
       const float* xi = x.data() + i * in_plane;
-      if (!direct) Im2Col(g, xi, col.data());
-      ConstMapCM c(direct ? xi : col.data(), hw, ckk);
-      MapCM y(y_.data() + i * hw * cout, hw, cout);
-      y.noalias() = c * w;
+      float* yi = y_.data() + i * hw * cout;
+      if (direct) {
+        MapCM(yi, hw, cout).noalias() = ConstMapCM(xi, hw, ckk) * w;
+      } else {
+        for (int r0 = 0; r0 < ho; r0 += block_rows) {
+          const int r1 = std::min(ho, r0 + block_rows);
+          const long m = static_cast<long>(r1 - r0) * wo;
+          Im2ColRows(g, xi, r0, r1, col.data());
+          StridedMapCM y(yi + static_cast<long>(r0) * wo, m, cout, Eigen::OuterStride<>(hw));
+          y.noalias() = ConstMapCM(col.data(), m, ckk) * w;
+        }
+      }
       if (options_.bias) {
+        MapCM y(yi, hw, cout);
         for (int o = 0; o < cout; ++o) y.col(o).array() += bias.value[o];
       }
     }
@@ -102,6 +124,8 @@ const Tensor& Conv2d::Backward(const Tensor& dy) {
   EnsureThreadBuffers(&db_);
   const int threads = static_cast<int>(std::min<int64_t>(NumThreads(), n));
   ConstMapCM w(weight.value.data(), ckk, cout);
+  const int ho = g.out_height(), wo = g.out_width();
+  const int block_rows = RowsPerBlock(ckk, wo, ho);
   ParallelFor(n, [&](int64_t begin, int64_t end, int t) {
     Tensor& col = col_[static_cast<size_t>(t)];
     Tensor& dcol = dcol_[static_cast<size_t>(t)];
@@ -110,27 +134,32 @@ const Tensor& Conv2d::Backward(const Tensor& dy) {
     dw_t.ResizeZero({static_cast<int>(ckk), cout});
     db_t.ResizeZero({cout});
     MapCM dw(dw_t.data(), ckk, cout);
-    if (!direct) col.Resize({static_cast<int>(ckk), static_cast<int>(hw)});
-    if (!direct && needs_input_grad_) dcol.Resize({static_cast<int>(ckk), static_cast<int>(hw)});
+    if (!direct) col.Resize({static_cast<int>(ckk), block_rows * wo});
+    if (!direct && needs_input_grad_) dcol.Resize({static_cast<int>(ckk), block_rows * wo});
     for (int64_t i = begin; i < end; ++i) {
       const float* xi = x.data() + i * in_plane;
-      ConstMapCM d(dy.data() + i * hw * cout, hw, cout);
-      if (!direct) Im2Col(g, xi, col.data());
-      ConstMapCM c(direct ? xi : col.data(), hw, ckk);
-      dw.noalias() += c.transpose() * d;
+      const float* dyi = dy.data() + i * hw * cout;
       if (options_.bias) {
+        ConstMapCM d(dyi, hw, cout);
         for (int o = 0; o < cout; ++o) db_t[o] += d.col(o).sum();
       }
-      if (!needs_input_grad_) continue;
-      float* dxi = dx_.data() + i * in_plane;
+      float* dxi = needs_input_grad_ ? dx_.data() + i * in_plane : nullptr;
       if (direct) {
-        MapCM dxm(dxi, hw, ckk);
-        dxm.noalias() = d * w.transpose();
-      } else {
-        MapCM dc(dcol.data(), hw, ckk);
-        dc.noalias() = d * w.transpose();
-        std::fill(dxi, dxi + in_plane, 0.0f);
-        Col2ImAdd(g, dcol.data(), dxi);
+        ConstMapCM d(dyi, hw, cout);
+        dw.noalias() += ConstMapCM(xi, hw, ckk).transpose() * d;
+        if (dxi != nullptr) MapCM(dxi, hw, ckk).noalias() = d * w.transpose();
+        continue;
+      }
+      if (dxi != nullptr) std::fill(dxi, dxi + in_plane, 0.0f);
+      for (int r0 = 0; r0 < ho; r0 += block_rows) {
+        const int r1 = std::min(ho, r0 + block_rows);
+        const long m = static_cast<long>(r1 - r0) * wo;
+        ConstStridedMapCM d(dyi + static_cast<long>(r0) * wo, m, cout, Eigen::OuterStride<>(hw));
+        Im2ColRows(g, xi, r0, r1, col.data());
+        dw.noalias() += ConstMapCM(col.data(), m, ckk).transpose() * d;
+        if (dxi == nullptr) continue;
+        MapCM(dcol.data(), m, ckk).noalias() = d * w.transpose();
+        Col2ImAddRows(g, dcol.data(), r0, r1, dxi);
       }
     }
   });

@@ -27,9 +27,18 @@ struct ConvGeometry {
 // Writes the column matrix of `image` into `col` (C*K*K*Ho*Wo floats).
 void Im2Col(const ConvGeometry& g, const float* image, float* col);
 
+// The same for output rows [row_begin, row_end) only: `col` is row-major
+// [C*K*K, (row_end - row_begin)*Wo]. Convolutions work in such row blocks so that the
+// column matrix stays in cache. REQUIRES: 0 <= row_begin <= row_end <= Ho.
+void Im2ColRows(const ConvGeometry& g, const float* image, int row_begin, int row_end,
+                float* col);
+
 // Adds the column matrix back into `image` (C*H*W floats), the adjoint of Im2Col.
 // The caller zeroes `image` first if it wants only this contribution.
 void Col2ImAdd(const ConvGeometry& g, const float* col, float* image);
+// The adjoint of Im2ColRows.
+void Col2ImAddRows(const ConvGeometry& g, const float* col, int row_begin, int row_end,
+                   float* image);
 
 }  // namespace fedec::nn
 
