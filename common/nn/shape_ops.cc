@@ -119,6 +119,10 @@ void ResizeNearest(const Tensor& x, int out_h, int out_w, Tensor* y) {
 
 void ResizeNearestBackward(const Tensor& dy, int in_h, int in_w, Tensor* dx) {
   const int out_h = dy.dim(2), out_w = dy.dim(3);
+  if (out_h == in_h && out_w == in_w) {
+    dx->CopyFrom(dy);
+    return;
+  }
   dx->ResizeZero({dy.dim(0), dy.dim(1), in_h, in_w});
   const long planes = static_cast<long>(dy.dim(0)) * dy.dim(1);
   for (long p = 0; p < planes; ++p) {
