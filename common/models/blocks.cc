@@ -1,6 +1,7 @@
 #include "common/models/blocks.h"
 
 #include "common/base/check.h"
+#include "common/nn/shape_ops.h"
 
 namespace fedec::models {
 
@@ -54,17 +55,27 @@ const Tensor& BasicBlock::Forward(const Tensor& x) {
   const Tensor& shortcut = down_conv_ ? down_bn_->Forward(down_conv_->Forward(x)) : x;
   CHECK(main.shape() == shortcut.shape());
   y_.Resize(main.shape());
-  for (int64_t i = 0; i < y_.size(); ++i) y_[i] = std::max(0.0f, main[i] + shortcut[i]);
+  const float* __restrict a = main.data();
+  const float* __restrict b = shortcut.data();
+  float* __restrict y = y_.data();
+  const int64_t n = y_.size();
+  for (int64_t i = 0; i < n; ++i) y[i] = std::max(0.0f, a[i] + b[i]);
   return y_;
 }
 
 const Tensor& BasicBlock::Backward(const Tensor& dy) {
   dmain_.Resize(dy.shape());
-  for (int64_t i = 0; i < dy.size(); ++i) dmain_[i] = y_[i] > 0.0f ? dy[i] : 0.0f;
+  {
+    const float* __restrict y = y_.data();
+    const float* __restrict g = dy.data();
+    float* __restrict d = dmain_.data();
+    const int64_t n = dy.size();
+    for (int64_t i = 0; i < n; ++i) d[i] = y[i] > 0.0f ? g[i] : 0.0f;
+  }
   const Tensor& dx_main = c1_.Backward(b1_.Backward(c2_.Backward(b2_.Backward(dmain_))));
   dx_.CopyFrom(dx_main);
   const Tensor& dx_short = down_conv_ ? down_conv_->Backward(down_bn_->Backward(dmain_)) : dmain_;
-  for (int64_t i = 0; i < dx_.size(); ++i) dx_[i] += dx_short[i];
+  nn::AddInto(dx_short, &dx_);
   return dx_;
 }
 

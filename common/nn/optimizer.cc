@@ -50,10 +50,10 @@ void Adam::Step() {
       static_cast<float>(std::sqrt(1.0 - std::pow(static_cast<double>(o.beta2), t)));
   const float step_size = o.lr / bc1;
   for (size_t k = 0; k < params_.size(); ++k) {
-    float* p = params_[k]->value.data();
-    const float* g = params_[k]->grad.data();
-    float* m = m_[k].data();
-    float* v = v_[k].data();
+    float* __restrict p = params_[k]->value.data();
+    const float* __restrict g = params_[k]->grad.data();
+    float* __restrict m = m_[k].data();
+    float* __restrict v = v_[k].data();
     ForRange(params_[k]->value.size(), [&](int64_t begin, int64_t end) {
       for (int64_t i = begin; i < end; ++i) {
         const float gi = g[i] + o.weight_decay * p[i];
@@ -74,9 +74,9 @@ Sgd::Sgd(std::vector<Parameter*> params, const SgdOptions& options)
 void Sgd::Step() {
   const SgdOptions o = options_;
   for (size_t k = 0; k < params_.size(); ++k) {
-    float* p = params_[k]->value.data();
-    const float* g = params_[k]->grad.data();
-    float* b = buf_[k].data();
+    float* __restrict p = params_[k]->value.data();
+    const float* __restrict g = params_[k]->grad.data();
+    float* __restrict b = buf_[k].data();
     const bool first = first_;
     ForRange(params_[k]->value.size(), [&](int64_t begin, int64_t end) {
       for (int64_t i = begin; i < end; ++i) {

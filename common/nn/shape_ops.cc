@@ -158,12 +158,20 @@ void GlobalAvgPoolBackward(const Tensor& dy, int h, int w, Tensor* dx) {
 void Add(const Tensor& a, const Tensor& b, Tensor* y) {
   CHECK(a.shape() == b.shape()) << ShapeString(a.shape()) << " + " << ShapeString(b.shape());
   if (y != &a && y != &b) y->Resize(a.shape());
-  for (int64_t i = 0; i < a.size(); ++i) (*y)[i] = a[i] + b[i];
+  const float* pa = a.data();
+  const float* pb = b.data();
+  float* py = y->data();
+  const int64_t n = a.size();
+  for (int64_t i = 0; i < n; ++i) py[i] = pa[i] + pb[i];
 }
 
 void AddInto(const Tensor& src, Tensor* dst) {
   CHECK_EQ(src.size(), dst->size());
-  for (int64_t i = 0; i < src.size(); ++i) (*dst)[i] += src[i];
+  CHECK(src.data() != dst->data());
+  const float* __restrict s = src.data();
+  float* __restrict d = dst->data();
+  const int64_t n = src.size();
+  for (int64_t i = 0; i < n; ++i) d[i] += s[i];
 }
 
 }  // namespace fedec::nn
