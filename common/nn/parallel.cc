@@ -12,7 +12,11 @@ namespace {
 
 constexpr int kSpinIterations = 4000;
 
-inline void CpuRelax() { __builtin_ia32_pause(); }
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
 
 thread_local bool t_in_parallel = false;
 
