@@ -119,6 +119,10 @@ void ResizeNearest(const Tensor& x, int out_h, int out_w, Tensor* y) {
 
 void ResizeNearestBackward(const Tensor& dy, int in_h, int in_w, Tensor* dx) {
   const int out_h = dy.dim(2), out_w = dy.dim(3);
+  if (out_h == in_h && out_w == in_w) {
+    dx->CopyFrom(dy);
+    return;
+  }
   dx->ResizeZero({dy.dim(0), dy.dim(1), in_h, in_w});
   const long planes = static_cast<long>(dy.dim(0)) * dy.dim(1);
   for (long p = 0; p < planes; ++p) {
@@ -154,12 +158,20 @@ void GlobalAvgPoolBackward(const Tensor& dy, int h, int w, Tensor* dx) {
 void Add(const Tensor& a, const Tensor& b, Tensor* y) {
   CHECK(a.shape() == b.shape()) << ShapeString(a.shape()) << " + " << ShapeString(b.shape());
   if (y != &a && y != &b) y->Resize(a.shape());
-  for (int64_t i = 0; i < a.size(); ++i) (*y)[i] = a[i] + b[i];
+  const float* pa = a.data();
+  const float* pb = b.data();
+  float* py = y->data();
+  const int64_t n = a.size();
+  for (int64_t i = 0; i < n; ++i) py[i] = pa[i] + pb[i];
 }
 
 void AddInto(const Tensor& src, Tensor* dst) {
   CHECK_EQ(src.size(), dst->size());
-  for (int64_t i = 0; i < src.size(); ++i) (*dst)[i] += src[i];
+  CHECK(src.data() != dst->data());
+  const float* __restrict s = src.data();
+  float* __restrict d = dst->data();
+  const int64_t n = src.size();
+  for (int64_t i = 0; i < n; ++i) d[i] += s[i];
 }
 
 }  // namespace fedec::nn
