@@ -1,5 +1,6 @@
 #include "robot/nav/ground_projection.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -47,8 +48,10 @@ ProjectionStats ProjectToGround(std::span<const float> traversability,
   CHECK_EQ(traversability.size(), pixels);
   CHECK_EQ(depth_m.size(), pixels);
   const GridSpec& spec = map->spec();
-  std::vector<double> sum(static_cast<size_t>(spec.cols) * spec.rows, 0.0);
-  std::vector<int> count(sum.size(), 0);
+  const size_t cells = static_cast<size_t>(spec.cols) * spec.rows;
+  std::vector<double> ground_sum(cells, 0.0);
+  std::vector<int> ground_count(cells, 0);
+  std::vector<double> elevated_min(cells, 2.0);  // > 1: none.
   ProjectionStats stats;
   for (int v = 0; v < camera.height; ++v) {
     for (int u = 0; u < camera.width; ++u) {
@@ -67,16 +70,26 @@ ProjectionStats ProjectToGround(std::span<const float> traversability,
         continue;
       }
       const size_t cell = static_cast<size_t>(row) * spec.cols + col;
-      sum[cell] += mu;
-      ++count[cell];
+      if (p.z() > options.ground_height_m) {
+        elevated_min[cell] = std::min(elevated_min[cell], mu);
+        ++stats.elevated_pixels;
+      } else {
+        ground_sum[cell] += mu;
+        ++ground_count[cell];
+      }
       ++stats.pixels_used;
     }
   }
   for (int row = 0; row < spec.rows; ++row) {
     for (int col = 0; col < spec.cols; ++col) {
       const size_t cell = static_cast<size_t>(row) * spec.cols + col;
-      if (count[cell] == 0) continue;
-      map->SetCell(col, row, sum[cell] / count[cell]);
+      const bool elevated = elevated_min[cell] <= 1.0;
+      if (ground_count[cell] == 0 && !elevated) continue;
+      double value = ground_count[cell] ? ground_sum[cell] / ground_count[cell] : 1.0;
+      if (elevated) value = std::min(value, elevated_min[cell]);
+      if (map->elevated(col, row)) value = std::min(value, map->cell(col, row));
+      map->SetCell(col, row, value);
+      if (elevated) map->MarkElevated(col, row);
       ++stats.cells_updated;
     }
   }

@@ -12,10 +12,15 @@
 // `mount` on the body, pitched down by `pitch_down_rad`. World: the ENU frame of
 // TraversabilityMap, the robot at (x, y) with heading psi.
 //
-// Fusion: the cells hit by this image take the mean of the pixels falling into them (the
-// newest view wins, as the scene in view is the best evidence about it); other cells keep
-// what they had. Points higher than `max_point_height_m` above the ground (canopy the robot
-// passes under) and depths outside [min_depth_m, max_depth_m] are skipped.
+// Fusion. Ground points (at most `ground_height_m` up) and elevated points (above that, up
+// to `max_point_height_m`; higher ones are canopy the robot passes under and are skipped, as
+// are depths outside [min_depth_m, max_depth_m]) are kept apart, because a thin obstacle
+// (a low branch, a pole) is a few pixels among many ground pixels seen under and around it:
+// averaging them would dilute it away. A cell hit by this image takes the mean of its ground
+// pixels (the newest view wins: the scene in view is the best evidence about it), lowered
+// to the lowest prediction of its elevated points; a cell that ever had elevated points
+// keeps its lowest value (obstacles do not move, and seeing the ground under a branch does
+// not remove the branch). Cells not hit keep what they had.
 //
 // Thread-safety: pure functions over their arguments.
 #ifndef FEDEC_ROBOT_NAV_GROUND_PROJECTION_H_
@@ -54,6 +59,7 @@ struct CameraMount {
 struct ProjectionOptions {
   double min_depth_m = 0.2;
   double max_depth_m = 12.0;
+  double ground_height_m = 0.1;
   double max_point_height_m = 1.0;
 };
 
@@ -62,6 +68,7 @@ struct ProjectionStats {
   int pixels_used = 0;
   int pixels_skipped = 0;  // No depth, out of range, too high, or off the grid.
   int cells_updated = 0;
+  int elevated_pixels = 0;
 };
 
 // The ground point (world x, y) and its height above the ground seen by pixel (u, v) at

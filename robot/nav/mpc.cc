@@ -231,25 +231,41 @@ std::vector<ControlSequence> Mpc::InitialGuesses(const MpcRequest& request,
       ArcCandidates(options_.horizon_steps, options_.limits, options_.arc_fractions);
   guesses.push_back(TowardGoal(request.start, cost.goal(), options_.horizon_steps, options_.limits,
                                options_.traction, options_.dt_s));
+  if (request.cost_to_go != nullptr) {
+    // Down the cost-to-go's steepest descent, re-aimed at every step.
+    ControlSequence downhill(options_.horizon_steps);
+    State s = request.start;
+    for (Control& u : downhill) {
+      const FieldSample f = request.cost_to_go->Sample(s.x_m, s.y_m);
+      const double bearing = std::atan2(-f.gradient.y(), -f.gradient.x());
+      u = Clamp({options_.limits.v_max_m_per_s, 2.0 * WrapAngle(bearing - s.heading_rad)},
+                options_.limits);
+      s = Step(s, u, options_.traction, options_.dt_s);
+    }
+    guesses.push_back(std::move(downhill));
+  }
   return guesses;
 }
 
 Eigen::VectorXd Mpc::CostGradient(const MpcRequest& request, const ControlSequence& u) const {
   CHECK_EQ(static_cast<int>(u.size()), options_.horizon_steps);
-  const TrajectoryCost cost(options_.weights, request.goal_m, request.map, options_.horizon_steps);
+  const TrajectoryCost cost(options_.weights, request.goal_m, request.map, options_.horizon_steps,
+                            request.cost_to_go);
   Linearization lin;
   Linearize(request, cost, u, Rollout(request.start, u, options_.traction, options_.dt_s), &lin);
   return lin.reduced_gradient;
 }
 
 double Mpc::Cost(const MpcRequest& request, const ControlSequence& u) const {
-  const TrajectoryCost cost(options_.weights, request.goal_m, request.map, options_.horizon_steps);
+  const TrajectoryCost cost(options_.weights, request.goal_m, request.map, options_.horizon_steps,
+                            request.cost_to_go);
   return cost.Total(Rollout(request.start, u, options_.traction, options_.dt_s), u,
                     request.current);
 }
 
 StatusOr<MpcPlan> Mpc::Plan(const MpcRequest& request) {
-  const TrajectoryCost cost(options_.weights, request.goal_m, request.map, options_.horizon_steps);
+  const TrajectoryCost cost(options_.weights, request.goal_m, request.map, options_.horizon_steps,
+                            request.cost_to_go);
   std::vector<ControlSequence> starts;
   const bool warm = previous_.has_value();
   if (warm) starts.push_back(ShiftedByOneStep(*previous_));

@@ -79,6 +79,7 @@ struct MpcRequest {
   Control current;         // The control being applied now (u_{-1} of the smoothness term).
   Eigen::Vector2d goal_m;  // In the local ENU frame.
   const TraversabilityMap* map = nullptr;  // Null: no traversability term.
+  const CostToGo* cost_to_go = nullptr;    // Null: the straight-line goal distance.
 };
 
 struct MpcPlan {

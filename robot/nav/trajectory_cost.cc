@@ -23,8 +23,13 @@ void AddTerm(double w, double f, const Eigen::Vector2d& df, StateTerm* out) {
 }  // namespace
 
 TrajectoryCost::TrajectoryCost(const CostWeights& weights, Eigen::Vector2d goal_m,
-                               const TraversabilityMap* map, int horizon_steps)
-    : weights_(weights), goal_(goal_m), map_(map), horizon_steps_(horizon_steps) {
+                               const TraversabilityMap* map, int horizon_steps,
+                               const CostToGo* cost_to_go)
+    : weights_(weights),
+      goal_(goal_m),
+      map_(map),
+      horizon_steps_(horizon_steps),
+      cost_to_go_(cost_to_go) {
   CHECK_GT(horizon_steps, 0);
   CHECK_GT(weights.goal_smoothing_m, 0.0);
 }
@@ -32,14 +37,24 @@ TrajectoryCost::TrajectoryCost(const CostWeights& weights, Eigen::Vector2d goal_
 StateTerm TrajectoryCost::StateTerms(int k, const State& s) const {
   DCHECK(k >= 1 && k <= horizon_steps_);
   StateTerm term;
-  const Eigen::Vector2d d = Eigen::Vector2d(s.x_m, s.y_m) - goal_;
-  const double c = weights_.goal_smoothing_m;
-  const double root = std::sqrt(d.squaredNorm() + c * c);
   const double w_goal = weights_.goal + (k == horizon_steps_ ? weights_.goal_terminal : 0.0);
-  AddTerm(w_goal, root - c, d / root, &term);
+  if (cost_to_go_ != nullptr) {
+    const FieldSample f = cost_to_go_->Sample(s.x_m, s.y_m);
+    AddTerm(w_goal, f.value, f.gradient, &term);
+  } else {
+    const Eigen::Vector2d d = Eigen::Vector2d(s.x_m, s.y_m) - goal_;
+    const double c = weights_.goal_smoothing_m;
+    const double root = std::sqrt(d.squaredNorm() + c * c);
+    AddTerm(w_goal, root - c, d / root, &term);
+  }
   if (map_ != nullptr) {
     const MuSample m = map_->Sample(s.x_m, s.y_m);
     AddTerm(weights_.traversability, 1.0 - m.mu, -m.gradient_per_m, &term);
+    const double tau = weights_.obstacle_mu, below = tau - m.mu;
+    if (below > 0) {
+      AddTerm(weights_.obstacle, below * below / (tau * tau),
+              -2 * below / (tau * tau) * m.gradient_per_m, &term);
+    }
   }
   return term;
 }

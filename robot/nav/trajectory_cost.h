@@ -5,6 +5,7 @@
 //
 //   F = sum_{k=1..N} w_goal_k h(p_k)                           goal distance
 //     + sum_{k=1..N} w_trav (1 - mu_hat(p_k))                  traversability
+//     + sum_{k=1..N} w_obs max(0, tau - mu_hat(p_k))^2 / tau^2 obstacles
 //     + sum_{k=0..N-1} w_v v_k^2 + w_omega omega_k^2          control effort
 //     + sum_{k=0..N-1} w_dv (v_k - v_{k-1})^2 + w_domega (...)^2   smoothness
 //
@@ -12,7 +13,11 @@
 // w_goal + w_goal_terminal at k = N, and h(p) = sqrt(|p - g|^2 + c^2) - c is the
 // distance to the goal g smoothed within c of it (so that the pull toward the goal does not
 // grow with its distance, and the trade against traversability is the same 50 m or 5 m
-// away from it).
+// away from it). With a CostToGo, h is its value instead: the cost of the cheapest way to
+// the goal over the whole map, so that detours longer than the horizon are downhill too.
+// The obstacle term is zero above mu_hat = tau (0.15) and rises to w_obs (50) at 0: a wall
+// the goal's pull cannot buy its way through, while slow ground (mu 0.2-0.3) costs only
+// through the traversability term.
 //
 // Curvature: each non-quadratic term w f(p) >= 0 is written as a residual
 // r = sqrt(w f(p) + eps), which keeps its gradient exact (d r^2 = w df) and gives the PSD
@@ -26,6 +31,7 @@
 
 #include "Eigen/Core"
 #include "robot/nav/control_sequence.h"
+#include "robot/nav/cost_to_go.h"
 #include "robot/nav/traversability_map.h"
 
 namespace fedec::robot::nav {
@@ -35,6 +41,8 @@ struct CostWeights {
   double goal_terminal = 5.0;  // Extra on the last state.
   double goal_smoothing_m = 0.5;
   double traversability = 4.0;  // Per step, on (1 - mu_hat).
+  double obstacle = 50.0;       // Per step, at mu_hat = 0.
+  double obstacle_mu = 0.15;    // tau: where the obstacle term starts.
   double effort_v = 0.05;
   double effort_omega = 0.05;
   double smooth_v = 0.5;
@@ -50,9 +58,10 @@ struct StateTerm {
 
 class TrajectoryCost {
  public:
-  // `map` may be null: no traversability term (open ground everywhere).
+  // `map` may be null: no traversability term (open ground everywhere). `cost_to_go` may be
+  // null: the straight-line goal distance. Both must outlive the cost.
   TrajectoryCost(const CostWeights& weights, Eigen::Vector2d goal_m, const TraversabilityMap* map,
-                 int horizon_steps);
+                 int horizon_steps, const CostToGo* cost_to_go = nullptr);
 
   // The terms of state s_k, k in [1, N] (k == N adds the terminal weight).
   StateTerm StateTerms(int k, const State& s) const;
@@ -79,6 +88,7 @@ class TrajectoryCost {
   Eigen::Vector2d goal_;
   const TraversabilityMap* map_;
   int horizon_steps_;
+  const CostToGo* cost_to_go_;
 };
 
 }  // namespace fedec::robot::nav

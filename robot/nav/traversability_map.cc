@@ -27,7 +27,7 @@ void TraversabilityMap::SetCell(int col, int row, double mu) {
   CHECK(col >= 0 && col < spec_.cols && row >= 0 && row < spec_.rows)
       << "cell (" << col << ", " << row << ")";
   values_[Index(col, row)] = std::clamp(mu, 0.0, 1.0);
-  observed_[Index(col, row)] = 1;
+  observed_[Index(col, row)] |= 1;
 }
 
 bool TraversabilityMap::CellOf(double x_m, double y_m, int* col, int* row) const {
@@ -77,6 +77,28 @@ void TraversabilityMap::FillDisk(double x_m, double y_m, double radius_m, double
       }
     }
   }
+}
+
+TraversabilityMap TraversabilityMap::Crop(double x_m, double y_m, double half_size_m) const {
+  const double res = spec_.resolution_m;
+  const int c0 =
+      std::max(0, static_cast<int>(std::floor((x_m - half_size_m - spec_.origin_x_m) / res)));
+  const int r0 =
+      std::max(0, static_cast<int>(std::floor((y_m - half_size_m - spec_.origin_y_m) / res)));
+  const int c1 = std::min(
+      spec_.cols, static_cast<int>(std::ceil((x_m + half_size_m - spec_.origin_x_m) / res)));
+  const int r1 = std::min(
+      spec_.rows, static_cast<int>(std::ceil((y_m + half_size_m - spec_.origin_y_m) / res)));
+  CHECK(c0 < c1 && r0 < r1) << "window at (" << x_m << ", " << y_m << ") misses the grid";
+  GridSpec window{spec_.origin_x_m + c0 * res, spec_.origin_y_m + r0 * res, res, c1 - c0, r1 - r0};
+  TraversabilityMap out(window, unknown_mu_);
+  for (int r = r0; r < r1; ++r) {
+    for (int c = c0; c < c1; ++c) {
+      if (observed(c, r)) out.SetCell(c - c0, r - r0, cell(c, r));
+      if (elevated(c, r)) out.MarkElevated(c - c0, r - r0);
+    }
+  }
+  return out;
 }
 
 TraversabilityMap TraversabilityMap::Inflated(double radius_m, double blur_m) const {

@@ -45,9 +45,13 @@ class TraversabilityMap {
 
   // The stored value of a cell; REQUIRES: the cell is on the grid.
   double cell(int col, int row) const { return values_[Index(col, row)]; }
-  bool observed(int col, int row) const { return observed_[Index(col, row)] != 0; }
+  bool observed(int col, int row) const { return (observed_[Index(col, row)] & 1) != 0; }
   // Stores mu (clamped to [0, 1]) and marks the cell observed.
   void SetCell(int col, int row, double mu);
+  // Whether something above the ground was seen in the cell (ground_projection.h keeps such
+  // cells at their lowest value). REQUIRES: the cell is on the grid.
+  bool elevated(int col, int row) const { return (observed_[Index(col, row)] & 2) != 0; }
+  void MarkElevated(int col, int row) { observed_[Index(col, row)] |= 2; }
 
   // The cell containing a point; false when the point is off the grid.
   bool CellOf(double x_m, double y_m, int* col, int* row) const;
@@ -58,6 +62,12 @@ class TraversabilityMap {
 
   // Sets every cell whose centre lies within radius_m of (x, y) to mu.
   void FillDisk(double x_m, double y_m, double radius_m, double mu);
+
+  // The cells within half_size_m of (x, y) (a square window aligned with this grid's cells,
+  // clipped to it), values and observed flags kept. The planner reads a window around the
+  // robot so that inflating it costs the same however big the world is.
+  // REQUIRES: the window overlaps the grid.
+  TraversabilityMap Crop(double x_m, double y_m, double half_size_m) const;
 
   // The map the planner should read: each cell takes the lowest mu within `radius_m` of its
   // centre (so that the robot's centre keeps its half-width away from bad ground), then a
@@ -72,7 +82,7 @@ class TraversabilityMap {
   GridSpec spec_;
   double unknown_mu_;
   std::vector<double> values_;
-  std::vector<unsigned char> observed_;
+  std::vector<unsigned char> observed_;  // Bit 0: observed; bit 1: elevated.
 };
 
 }  // namespace fedec::robot::nav

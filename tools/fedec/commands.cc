@@ -18,6 +18,7 @@ std::span<const Command> AllCommands() {
       {"keygen", "issue or revoke a robot's pre-shared key", RunKeygen},
       {"bench mpc", "time the navigation MPC per control step (CHOLMOD vs dense LU)",
        RunBenchMpc},
+      {"nav", "closed-loop navigation trials to GPS goals in a synthetic world", RunNav},
   };
   return kCommands;
 }

@@ -25,6 +25,7 @@ int RunBlobInfo(int argc, char** argv);
 int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);
 int RunBenchMpc(int argc, char** argv);
+int RunNav(int argc, char** argv);
 
 }  // namespace fedec::tools
 

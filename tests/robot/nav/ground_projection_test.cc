@@ -1,5 +1,6 @@
 #include "robot/nav/ground_projection.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -110,6 +111,48 @@ TEST(GroundProjection, SkipsPointsTooHighAndDepthsOutOfRange) {
   EXPECT_EQ(stats.pixels_used, 1);
   EXPECT_EQ(stats.cells_updated, 1);
   EXPECT_EQ(stats.pixels_skipped, 64 * 48 - 1);
+}
+
+// One pixel just above the horizon sees a thin obstacle 2 m ahead (0.4 m up); one below it
+// sees the ground 1.95 m ahead; a 0.5 m grid puts both in one cell.
+TEST(GroundProjection, ElevatedEvidenceIsNotAveragedAwayNorErasedByLaterGround) {
+  const PinholeCamera cam = Camera();
+  GridSpec spec{
+      .origin_x_m = -5.25, .origin_y_m = -5.25, .resolution_m = 0.5, .cols = 21, .rows = 21};
+  TraversabilityMap map(spec);
+  std::vector<float> depth(cam.width * cam.height, 0.0f), mu(cam.width * cam.height, 0.9f);
+  const int branch = 23 * 64 + 31, ground = 27 * 64 + 31;
+  depth[branch] = 2.0f;
+  mu[branch] = 0.0f;
+  depth[ground] = static_cast<float>(kHeight * cam.fy / (27 - cam.cy));
+  ProjectionStats stats =
+      ProjectToGround(mu, depth, cam, CameraMount{}, {0, 0, 0}, ProjectionOptions{}, &map);
+  EXPECT_EQ(stats.pixels_used, 2);
+  EXPECT_EQ(stats.elevated_pixels, 1);
+  EXPECT_EQ(stats.cells_updated, 1);
+  int col = 0, row = 0;
+  ASSERT_TRUE(map.CellOf(2.0, 0.03, &col, &row));
+  EXPECT_EQ(map.cell(col, row), 0.0);  // Not (0 + 0.9) / 2.
+  EXPECT_TRUE(map.elevated(col, row));
+  // A later view sees only the ground under the branch: the branch stays.
+  depth[branch] = 0.0f;
+  ProjectToGround(mu, depth, cam, CameraMount{}, {0, 0, 0}, ProjectionOptions{}, &map);
+  EXPECT_EQ(map.cell(col, row), 0.0);
+}
+
+TEST(GroundProjection, NewestGroundViewReplacesOlderGround) {
+  const PinholeCamera cam = Camera();
+  GridSpec spec{.origin_x_m = -5, .origin_y_m = -5, .resolution_m = 0.1, .cols = 100, .rows = 100};
+  TraversabilityMap map(spec);
+  std::vector<float> depth = FlatGroundDepth(cam);
+  std::vector<float> mu(cam.width * cam.height, 0.9f);
+  ProjectToGround(mu, depth, cam, CameraMount{}, {0, 0, 0}, ProjectionOptions{}, &map);
+  std::fill(mu.begin(), mu.end(), 0.4f);
+  ProjectToGround(mu, depth, cam, CameraMount{}, {0, 0, 0}, ProjectionOptions{}, &map);
+  int col = 0, row = 0;
+  ASSERT_TRUE(map.CellOf(0.290886, 0.495957, &col, &row));
+  EXPECT_NEAR(map.cell(col, row), 0.4, 1e-6);
+  EXPECT_FALSE(map.elevated(col, row));
 }
 
 }  // namespace

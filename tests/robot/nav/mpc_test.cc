@@ -83,6 +83,36 @@ TEST(Mpc, DrivesAroundALowMuDiskOnTheLineWithoutEnteringIt) {
   EXPECT_GT(t.closest_to_obstacle_m, 1.0);
 }
 
+TEST(Mpc, CostToGoLeadsAroundAWallWiderThanTheHorizon) {
+  // A wall 8 m wide across the line at x = 5: the way round is 4 m to the side, beyond the
+  // 2.5 m the MPC sees.
+  GridSpec spec{.origin_x_m = -3, .origin_y_m = -8, .resolution_m = 0.1, .cols = 160, .rows = 160};
+  TraversabilityMap raw(spec, 1.0);
+  for (int r = 0; r < spec.rows; ++r) {
+    for (int c = 0; c < spec.cols; ++c) {
+      const Eigen::Vector2d p = raw.CellCenter(c, r);
+      raw.SetCell(c, r, std::abs(p.x() - 5) < 0.2 && std::abs(p.y()) < 4 ? 0.0 : 1.0);
+    }
+  }
+  const TraversabilityMap map = raw.Inflated(0.3, 0.3);
+  const CostToGo guide(raw, {10, 0}, CostToGoOptions{});
+  Mpc mpc(MpcOptions{});
+  State s{0, 0.3, 0};
+  Control current;
+  bool reached = false;
+  double lowest_mu = 1;
+  for (int step = 0; step < 400 && !reached; ++step) {
+    StatusOr<MpcPlan> plan = mpc.Plan({s, current, {10, 0}, &map, &guide});
+    ASSERT_TRUE(plan.ok());
+    current = plan->first;
+    s = Step(s, current, mpc.options().traction, mpc.options().dt_s);
+    lowest_mu = std::min(lowest_mu, raw.Sample(s.x_m, s.y_m).mu);
+    reached = (Eigen::Vector2d(s.x_m, s.y_m) - Eigen::Vector2d(10, 0)).norm() < kReachedM;
+  }
+  EXPECT_TRUE(reached);
+  EXPECT_EQ(lowest_mu, 1.0);  // Never on the wall.
+}
+
 TEST(Mpc, SparseKktSolveMatchesADenseSolveOfTheSameSystem) {
   const TraversabilityMap map = ObstacleOnTheLine();
   Mpc mpc(MpcOptions{});

@@ -74,5 +74,18 @@ TEST(TraversabilityMap, InflatedErodesLowMuOutwardByTheRadius) {
   EXPECT_LT(edge, 1.0);
 }
 
+TEST(TraversabilityMap, CropKeepsValuesAndPositionsOfTheWindow) {
+  TraversabilityMap map(SmallGrid(), 0.3);
+  map.SetCell(3, 2, 0.9);
+  const TraversabilityMap crop = map.Crop(0.9, 3.1, 0.6);
+  EXPECT_LT(crop.spec().cols, map.spec().cols);
+  const Eigen::Vector2d c = map.CellCenter(3, 2);
+  EXPECT_NEAR(crop.Sample(c.x(), c.y()).mu, 0.9, 1e-12);
+  int col = 0, row = 0;
+  ASSERT_TRUE(crop.CellOf(c.x(), c.y(), &col, &row));
+  EXPECT_TRUE(crop.observed(col, row));
+  EXPECT_NEAR(crop.Sample(5.0, 5.0).mu, 0.3, 1e-12);  // Off the window: the prior.
+}
+
 }  // namespace
 }  // namespace fedec::robot::nav

@@ -1,0 +1,72 @@
+// NavTrial: one closed-loop navigation run to a GPS goal in the synthetic world, the unit
+// of the paper's Table III: render the camera, predict per-pixel traversability (the
+// oracle or a model), project it onto the ground map, plan with the MPC, drive the sim
+// robot (its own mu/nu of the terrain under it, its collisions) for one planning step,
+// until the robot is within `reached_m` of the goal, touches an obstacle, or runs out of
+// time. The MPC reads the map around the robot, inflated by its radius, and is guided by a
+// cost-to-go over everything seen so far (cost_to_go.h).
+//
+// Thread-safety: RunTrial is a pure function of its arguments (the world is read-only).
+#ifndef FEDEC_ROBOT_NAV_NAV_TRIAL_H_
+#define FEDEC_ROBOT_NAV_NAV_TRIAL_H_
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "common/base/statusor.h"
+#include "common/sim/camera.h"
+#include "common/sim/renderer.h"
+#include "common/sim/robot.h"
+#include "common/sim/world.h"
+#include "robot/nav/cost_to_go.h"
+#include "robot/nav/geodesy.h"
+#include "robot/nav/mpc.h"
+
+namespace fedec::robot::nav {
+
+enum class TrialOutcome { kReached, kCollision, kTimeout };
+const char* TrialOutcomeName(TrialOutcome outcome);
+
+struct TrialSpec {
+  sim::Pose2D start;
+  GeodeticPoint goal;   // The GPS goal.
+  GeodeticPoint datum;  // The GPS position of the world's origin (x east, y north).
+  double timeout_s = 120;
+};
+
+struct NavTrialOptions {
+  MpcOptions mpc;
+  sim::CameraSpec camera;
+  sim::RobotSpec robot;
+  double reached_m = 1.5;
+  double map_resolution_m = 0.1;
+  double window_half_m = 6.0;  // Of the map window the planner reads around the robot.
+  double inflate_m = 0.3;      // The robot's radius.
+  double blur_m = 0.3;
+  CostToGoOptions cost_to_go;  // The global guidance, over everything seen so far.
+  int guide_every_steps = 5;   // Recomputed this often (0.5 s).
+};
+
+// Per-pixel traversability (row-major, the frame's size, NaN = no prediction) of a frame.
+using TraversabilityPredictor = std::function<StatusOr<std::vector<float>>(const sim::Frame&)>;
+
+struct TrialResult {
+  TrialOutcome outcome = TrialOutcome::kTimeout;
+  Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  // The goal in the world frame.
+  std::vector<sim::Pose2D> path;                     // After each planning step.
+  int steps = 0;
+  double time_s = 0;  // Simulated.
+  double path_m = 0;
+  std::vector<double> plan_ms;  // Wall time of each Plan call.
+  std::vector<int> plan_iterations;
+};
+
+// REQUIRES: options.mpc.dt_s is a whole multiple of options.robot.dt_s.
+StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
+                               const NavTrialOptions& options,
+                               const TraversabilityPredictor& predict, uint64_t render_seed);
+
+}  // namespace fedec::robot::nav
+
+#endif  // FEDEC_ROBOT_NAV_NAV_TRIAL_H_

@@ -1,0 +1,56 @@
+#include "robot/nav/cost_to_go.h"
+
+#include <cmath>
+
+#include "gtest/gtest.h"
+
+namespace fedec::robot::nav {
+namespace {
+
+TraversabilityMap Open(double mu) {
+  GridSpec spec{.origin_x_m = -5, .origin_y_m = -5, .resolution_m = 0.1, .cols = 100, .rows = 100};
+  TraversabilityMap map(spec);
+  for (int r = 0; r < spec.rows; ++r) {
+    for (int c = 0; c < spec.cols; ++c) map.SetCell(c, r, mu);
+  }
+  return map;
+}
+
+TEST(CostToGo, OnOpenGroundIsTheOctileDistance) {
+  const CostToGo field(Open(1.0), {2.25, 0.25}, CostToGoOptions{});
+  EXPECT_NEAR(field.Sample(2.25, 0.25).value, 0.0, 1e-9);
+  EXPECT_NEAR(field.Sample(-2.75, 0.25).value, 5.0, 1e-9);  // Cell centres on a row.
+  // 8 cells across and 3 up: 3 diagonal steps of 0.5 m and 5 straight ones.
+  EXPECT_NEAR(field.Sample(-1.75, -1.25).value, 3 * 0.5 * std::sqrt(2.0) + 5 * 0.5, 1e-9);
+  const FieldSample s = field.Sample(-2.6, 0.3);
+  EXPECT_LT(s.gradient.x(), -0.9);  // Falls toward the goal (+x).
+}
+
+TEST(CostToGo, SlowGroundCostsMorePerMetre) {
+  CostToGoOptions options;
+  options.traversability_per_m = 4.0;
+  const CostToGo field(Open(0.5), {2.25, 0.25}, options);
+  EXPECT_NEAR(field.Sample(-2.75, 0.25).value, 5.0 * (1 + 4.0 * 0.5), 1e-9);
+}
+
+TEST(CostToGo, GoesAroundAWallAndStaysFiniteBehindIt) {
+  TraversabilityMap map = Open(1.0);
+  for (int r = 0; r < 100; ++r) {
+    const Eigen::Vector2d p = map.CellCenter(50, r);
+    if (std::abs(p.y()) < 3.0) {
+      for (int c = 48; c <= 52; ++c) map.SetCell(c, r, 0.0);  // A wall at x = 0, |y| < 3.
+    }
+  }
+  const CostToGo field(map, {3.0, 0.0}, CostToGoOptions{});
+  const double behind = field.Sample(-3.0, 0.0).value;
+  EXPECT_GT(behind, 2 * std::hypot(3.0, 3.0));  // Around the end of the wall, not through.
+  EXPECT_LT(behind, 2 * std::hypot(3.0, 3.5) + 2.0);
+  // Behind the wall above its middle, the way is along it toward its +y end.
+  const FieldSample s = field.Sample(-1.6, 1.0);
+  EXPECT_LT(s.gradient.y(), 0.0);
+  EXPECT_TRUE(std::isfinite(field.Sample(0.0, 0.0).value));   // Inside the wall.
+  EXPECT_TRUE(std::isfinite(field.Sample(40.0, 0.0).value));  // Off the grid.
+}
+
+}  // namespace
+}  // namespace fedec::robot::nav
