@@ -16,8 +16,11 @@ std::span<const Command> AllCommands() {
       {"blob info", "print what a weight blob holds", RunBlobInfo},
       {"blob convert", "re-encode a weight blob with another codec", RunBlobConvert},
       {"keygen", "issue or revoke a robot's pre-shared key", RunKeygen},
+      {"status", "show a live fedec-server's rounds, robots, clusters and bytes", RunStatus},
       {"bench mpc", "time the navigation MPC per control step (CHOLMOD vs dense LU)",
        RunBenchMpc},
+      {"bench train", "time training steps of a model preset (median step, samples/s)",
+       RunBenchTrain},
       {"nav", "closed-loop navigation trials to GPS goals in a synthetic world", RunNav},
   };
   return kCommands;

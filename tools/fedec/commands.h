@@ -24,7 +24,9 @@ int RunBenchAggregate(int argc, char** argv);
 int RunBlobInfo(int argc, char** argv);
 int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);
+int RunStatus(int argc, char** argv);
 int RunBenchMpc(int argc, char** argv);
+int RunBenchTrain(int argc, char** argv);
 int RunNav(int argc, char** argv);
 
 }  // namespace fedec::tools
