@@ -25,6 +25,7 @@ std::span<const Command> AllCommands() {
        RunBenchMpc},
       {"bench train", "time training steps of a model preset (median step, samples/s)",
        RunBenchTrain},
+      {"nav", "closed-loop navigation trials to GPS goals in a synthetic world", RunNav},
   };
   return kCommands;
 }

@@ -29,6 +29,7 @@ int RunBenchThrottle(int argc, char** argv);
 int RunStatus(int argc, char** argv);
 int RunBenchMpc(int argc, char** argv);
 int RunBenchTrain(int argc, char** argv);
+int RunNav(int argc, char** argv);
 
 }  // namespace fedec::tools
 
