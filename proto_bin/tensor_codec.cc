@@ -103,7 +103,7 @@ EncodedTensor EncodeTensor(TensorCodec codec, const std::vector<float>& values, 
   switch (codec) {
     case TensorCodec::kFp32: {
       std::string data(n * 4, '\0');
-      std::memcpy(data.data(), values.data(), n * 4);  // The format is little-endian, as x86.
+      if (n > 0) std::memcpy(data.data(), values.data(), n * 4);  // Little-endian, as x86.
       static_assert(std::endian::native == std::endian::little);
       out.data = MaybeShuffle(std::move(data), 4, shuffled);
       break;
@@ -190,7 +190,7 @@ StatusOr<std::vector<float>> DecodeTensor(TensorCodec codec, std::string_view pa
   ByteReader p(params);
   if (codec == TensorCodec::kFp32) {
     std::string raw = MaybeUnshuffle(data, 4, shuffled);
-    std::memcpy(values.data(), raw.data(), numel * 4);
+    if (numel > 0) std::memcpy(values.data(), raw.data(), numel * 4);
   } else if (codec == TensorCodec::kFp16) {
     std::string raw = MaybeUnshuffle(data, 2, shuffled);
     ByteReader r(raw);

@@ -21,7 +21,8 @@ foreach(target ${FEDEC_FUZZ_TARGETS})
 
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     add_executable(${target}_fuzz ${target}_fuzz.cc ${FEDEC_FUZZ_PROTO_SOURCES})
-    target_compile_options(${target}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -g
+    target_compile_options(${target}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined
+                                                  -fno-sanitize-recover=undefined -g
                                                   -fno-omit-frame-pointer)
     target_link_options(${target}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${target}_fuzz PRIVATE fedec::base fedec::tensor ZLIB::ZLIB
