@@ -263,9 +263,8 @@ double Mpc::Cost(const MpcRequest& request, const ControlSequence& u) const {
                     request.current);
 }
 
-StatusOr<MpcPlan> Mpc::Plan(const MpcRequest& request) {
-  const TrajectoryCost cost(options_.weights, request.goal_m, request.map, options_.horizon_steps,
-                            request.cost_to_go);
+std::vector<ControlSequence> Mpc::Starts(const MpcRequest& request,
+                                         const TrajectoryCost& cost) const {
   std::vector<ControlSequence> starts;
   const bool warm = previous_.has_value();
   if (warm) starts.push_back(ShiftedByOneStep(*previous_));
@@ -281,8 +280,16 @@ StatusOr<MpcPlan> Mpc::Plan(const MpcRequest& request) {
             [&](int a, int b) { return guess_cost[a] < guess_cost[b]; });
   const int sampled = std::max(options_.sampled_starts_refined, warm ? 0 : 1);
   for (int i = 0; i < sampled && i < static_cast<int>(order.size()); ++i) {
-    starts.push_back(guesses[order[i]]);
+    starts.push_back(std::move(guesses[order[i]]));
   }
+  return starts;
+}
+
+StatusOr<MpcPlan> Mpc::Plan(const MpcRequest& request) {
+  const TrajectoryCost cost(options_.weights, request.goal_m, request.map, options_.horizon_steps,
+                            request.cost_to_go);
+  const bool warm = previous_.has_value();
+  std::vector<ControlSequence> starts = Starts(request, cost);
   MpcPlan plan;
   std::optional<Refined> best;
   for (size_t i = 0; i < starts.size(); ++i) {

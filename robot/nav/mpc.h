@@ -137,6 +137,8 @@ class Mpc {
   void AssembleKkt(const TrajectoryCost& cost, const Linearization& lin,
                    const std::vector<bool>& active, double damping);
   Status SolveKkt();
+  // The warm start (if any) and the best-scoring initial guesses, in that order.
+  std::vector<ControlSequence> Starts(const MpcRequest& request, const TrajectoryCost& cost) const;
   std::vector<ControlSequence> InitialGuesses(const MpcRequest& request,
                                               const TrajectoryCost& cost) const;
 
