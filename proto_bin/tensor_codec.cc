@@ -146,7 +146,10 @@ EncodedTensor EncodeTensor(TensorCodec codec, const std::vector<float>& values, 
 uint64_t ParamsBytes(TensorCodec codec, int64_t dim0) {
   switch (codec) {
     case TensorCodec::kInt8: return 8;
-    case TensorCodec::kInt8PerChannel: return 8 * static_cast<uint64_t>(std::max<int64_t>(dim0, 0));
+    case TensorCodec::kInt8PerChannel:
+      // Saturates instead of wrapping, so that a hostile dims[0] reads as "truncated".
+      if (dim0 < 0 || static_cast<uint64_t>(dim0) > (UINT64_MAX >> 3)) return UINT64_MAX;
+      return 8 * static_cast<uint64_t>(dim0);
     case TensorCodec::kSparseFp32:
     case TensorCodec::kSparseFp16: return 8;
     default: return 0;
@@ -187,6 +190,7 @@ StatusOr<std::vector<float>> DecodeTensor(TensorCodec codec, std::string_view pa
                                           std::string_view data, uint64_t numel, int64_t dim0,
                                           bool shuffled) {
   std::vector<float> values(numel, 0.0f);
+  if (numel == 0) return values;  // Nothing to read (and dims[0] may be anything).
   ByteReader p(params);
   if (codec == TensorCodec::kFp32) {
     std::string raw = MaybeUnshuffle(data, 4, shuffled);

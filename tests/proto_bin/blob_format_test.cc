@@ -211,6 +211,13 @@ TEST_F(MalformedBlob, NonFiniteInt8Scale) {
                                          "0100000000000000" "00000000" "0000807f"
                                          "0100000000000000" "05")));
 }
+TEST_F(MalformedBlob, PerChannelDim0WhoseParamsLengthWouldOverflowIsRejectedQuickly) {
+  // dims [2^61, 0]: numel 0, and 8 * dims[0] wraps to 0 in u64 (found by the fuzzer, where
+  // it looped over 2^61 channels).
+  ExpectRejected(WithBody(testing::Unhex("01000000" "0100" "77" "01" "03" "02"
+                                         "0000000000000020" "0000000000000000"
+                                         "0000000000000000")));
+}
 TEST_F(MalformedBlob, DuplicateTensorNames) {
   std::string record = testing::Unhex("0100" "77" "01" "00" "00" "0400000000000000" "0000803f");
   ExpectRejected(WithBody(testing::Unhex("02000000") + record + record));
