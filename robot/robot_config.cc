@@ -54,6 +54,17 @@ void RegisterRobotConfig(base::ConfigSchema& schema, RobotConfig* c) {
               "update codec on the wire")
       .Bool("join", &c->join,
             "new robot: send the embedding only and install the cluster model, no training")
+      .Int("init_seed", &c->init_seed, 0, 1 << 30,
+           "seed of the initial model; every robot of a fleet must use the same one")
+      .Double("learning_rate", &c->learning_rate, 1e-7, 1, "Adam learning rate")
+      .Double("val_fraction", &c->val_fraction, 0.01, 0.9,
+              "share of the local data held out to evaluate models on")
+      .Int("chunk_kib", &c->chunk_kib, 4, 4096,
+           "upload chunk size; a broken connection re-sends at most one chunk")
+      .Double("topk_density", &c->topk_density, 1e-4, 1,
+              "share of each tensor's entries the topk codec sends")
+      .Double("io_timeout_s", &c->io_timeout_s, 1, 3600,
+              "a connection silent for this long is given up and retried")
       .Choice("log_level", &c->log_level, {"debug", "info", "warning", "error"},
               "least severe log level printed");
 }

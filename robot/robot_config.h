@@ -26,6 +26,12 @@ struct RobotConfig {
   double upload_mbps = 12;
   std::string codec = "int8";
   bool join = false;
+  int init_seed = 1;
+  double learning_rate = 1e-4;
+  double val_fraction = 0.2;
+  int chunk_kib = 256;
+  double topk_density = 0.01;
+  double io_timeout_s = 30;
   std::string log_level = "info";
 };
 

@@ -44,7 +44,7 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
       .Choice("model", &c->model, {"wayfast", "wayfast-lite", "badgr", "badgr-lite"},
               "model preset every robot trains; uploads of another layout are refused")
       .Int("embedding_dim", &c->embedding_dim, 1, 512,
-           "length of the robots' mean embeddings (512 for onnx:resnet18)")
+           "length of the robots' mean embeddings (65 for imagestats, 512 for onnx:resnet18)")
       .Double("max_model_l2_norm", &c->max_model_l2_norm, 0, 1e12,
               "an uploaded model whose L2 norm exceeds this is refused; 0 = no bound")
       .Double("max_delta_l2_norm", &c->max_delta_l2_norm, 0, 1e12,

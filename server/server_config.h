@@ -23,7 +23,7 @@ struct ServerConfig {
   std::string eps = "auto";  // A positive number, or "auto" (from the k-distance curve).
   int min_pts = 2;
   std::string model = "wayfast-lite";
-  int embedding_dim = 512;
+  int embedding_dim = 65;  // imagestats; 512 for onnx:resnet18.
   double max_model_l2_norm = 1e5;
   double max_delta_l2_norm = 0;
   double clip_delta_l2_norm = 0;

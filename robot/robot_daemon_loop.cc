@@ -1,0 +1,131 @@
+// RobotDaemon: the round loop, the upload of pending updates and the join path.
+#include <variant>
+
+#include "common/base/shutdown.h"
+#include "common/data/split.h"
+#include "fmt/format.h"
+#include "robot/robot_daemon.h"
+#include "robot/update_encoder.h"
+#include "robot/uploader.h"
+
+namespace fedec::robot {
+
+Status RobotDaemon::PrepareUpload() {
+  ASSIGN_OR_RETURN(std::unique_ptr<data::Dataset> dataset, OpenData());
+  RETURN_IF_ERROR(TrainLocally(*dataset, config_.local_epochs));
+  ASSIGN_OR_RETURN(std::vector<float> embedding, embed::MeanEmbedding(*dataset, *embedder_));
+  data::SplitIndices split = data::SplitDataset(*dataset, config_.val_fraction, 7);
+  UpdateCodecOptions codec{config_.codec, config_.topk_density};
+  PendingUpload pending;
+  pending.round = state_.last_closed_round + 1;
+  pending.num_samples = static_cast<int64_t>(split.train.size());
+  pending.embedding = std::move(embedding);
+  ASSIGN_OR_RETURN(pending.blob, EncodeUpdate(model_->ToModelState(), state_.base,
+                                              state_.base_round, codec, &state_.residual));
+  state_.pending = std::move(pending);
+  // Durable before the first byte leaves: a restart resumes this very upload.
+  return Save();
+}
+
+Status RobotDaemon::UploadPending() {
+  PendingUpload& pending = *state_.pending;
+  base::Logger log = log_.With("round", pending.round);
+  ASSIGN_OR_RETURN(proto::ClientSession session, ConnectPatiently());
+  const uint32_t chunk = static_cast<uint32_t>(config_.chunk_kib) * 1024;
+  StatusOr<UploadReport> report = Upload(session, config_.id, pending, chunk,
+                                         [this](int64_t) { notifier_->MaybePingWatchdog(); });
+  if (report.status().code() == StatusCode::kOutOfRange ||
+      report.status().code() == StatusCode::kInvalidArgument) {
+    // The round closed without us, or the server refused the update: drop it and
+    // resynchronise (a refused delta goes out as a full model next time).
+    log.Warning("update dropped: {}", report.status().message());
+    if (report.status().code() == StatusCode::kInvalidArgument) {
+      state_.base.reset();
+      state_.base_round = 0;
+    }
+    state_.pending.reset();
+    RETURN_IF_ERROR(Save());
+    // A refusal repeats until something changes (a config, a model): back off first.
+    if (report.status().code() == StatusCode::kInvalidArgument) return report.status();
+    return OkStatus();
+  }
+  RETURN_IF_ERROR(report.status());
+  double mbps = report->seconds > 0 ? report->bytes_sent * 8 / report->seconds / 1e6 : 0;
+  log.Info("uploaded {} bytes in {:.2f} s ({:.2f} Mbit/s){}", pending.blob.size(),
+           report->seconds, mbps,
+           report->resumed_from > 0 ? fmt::format(", resumed at byte {}", report->resumed_from)
+                                    : std::string());
+  notifier_->SetStatus(fmt::format("round {}: uploaded, waiting for the cluster model",
+                                   pending.round));
+  ASSIGN_OR_RETURN(proto::ModelMsg model, RequestModel(session, pending.round - 1));
+  const bool participated = static_cast<int64_t>(model.round) == pending.round;
+  state_.pending.reset();
+  RETURN_IF_ERROR(Install(model, participated));
+  state_.rounds_done += 1;
+  RETURN_IF_ERROR(Save());
+  EvaluateAndLog(model.cluster_id == proto::kNoiseCluster ? "local model" : "cluster model");
+  return OkStatus();
+}
+
+Status RobotDaemon::RunRound() {
+  if (!state_.pending) {
+    ASSIGN_OR_RETURN(proto::ClientSession session, ConnectPatiently());
+    ASSIGN_OR_RETURN(proto::ModelMsg latest, RequestModel(session, state_.last_closed_round));
+    session.Close();
+    RETURN_IF_ERROR(Install(latest, /*participated=*/false));
+    RETURN_IF_ERROR(PrepareUpload());
+  }
+  return UploadPending();
+}
+
+Status RobotDaemon::RunJoin() {
+  ASSIGN_OR_RETURN(std::unique_ptr<data::Dataset> dataset, OpenData());
+  ASSIGN_OR_RETURN(std::vector<float> embedding, embed::MeanEmbedding(*dataset, *embedder_));
+  while (!base::ShutdownRequested()) {
+    ASSIGN_OR_RETURN(proto::ClientSession session, ConnectPatiently());
+    RETURN_IF_ERROR(session.Send(proto::Join{dataset->size(), embedding}));
+    ASSIGN_OR_RETURN(proto::Message reply, session.Receive());
+    if (auto* model = std::get_if<proto::ModelMsg>(&reply)) {
+      RETURN_IF_ERROR(Install(*model, /*participated=*/false));
+      RETURN_IF_ERROR(Save());
+      EvaluateAndLog(model->cluster_id == proto::kNoiseCluster ? "no cluster: initial model"
+                                                               : "joined cluster model");
+      return OkStatus();
+    }
+    Status error = std::holds_alternative<proto::Error>(reply)
+                       ? ServerErrorToStatus(std::get<proto::Error>(reply))
+                       : UnavailableError("unexpected reply to JOIN");
+    if (error.code() != StatusCode::kNotFound) return error;
+    log_.Info("no cluster exists yet; asking again later");
+    clock_->SleepFor(backoff_.NextDelay());
+  }
+  return OkStatus();
+}
+
+Status RobotDaemon::Run(base::ServiceNotifier* notifier) {
+  notifier_ = notifier;
+  notifier->Ready(fmt::format("robot {}: {} rounds done", config_.id, state_.rounds_done));
+  if (config_.join) return RunJoin();
+  while (!base::ShutdownRequested()) {
+    if (config_.rounds > 0 && state_.rounds_done >= config_.rounds) {
+      log_.Info("{} rounds done; stopping", state_.rounds_done);
+      break;
+    }
+    Status s = RunRound();
+    if (s.code() == StatusCode::kCancelled) break;
+    if (s.code() == StatusCode::kUnauthenticated || s.code() == StatusCode::kDataLoss ||
+        s.code() == StatusCode::kFailedPrecondition) {
+      return s;  // A refused key, a corrupt state or a version skew: retrying cannot help.
+    }
+    if (!s.ok()) {
+      std::chrono::nanoseconds delay = backoff_.NextDelay();
+      log_.Warning("round failed ({}); retrying in {:.1f} s", s.ToString(),
+                   std::chrono::duration<double>(delay).count());
+      clock_->SleepFor(delay);
+    }
+  }
+  notifier->Stopping("stopping");
+  return OkStatus();
+}
+
+}  // namespace fedec::robot
