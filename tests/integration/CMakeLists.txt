@@ -8,6 +8,12 @@ fedec_add_test(NAME daemon_process_test SOURCES daemon_process_test.cc
 
 # The real fedec-server on loopback (needs the binary built first).
 fedec_add_test(NAME server_daemon_test SOURCES server_daemon_test.cc
-               DEPS fedec_test_daemon fedec::proto nlohmann_json::nlohmann_json
+               DEPS fedec_test_daemon fedec::proto fedec::models nlohmann_json::nlohmann_json
                TIMEOUT 120)
 add_dependencies(server_daemon_test fedec-server)
+
+# The whole federation: fedec synth, keygen, fedec-server and fedec-robot processes.
+fedec_add_test(NAME federation_e2e_test SOURCES federation_e2e_test.cc
+               DEPS fedec_test_daemon fedec::proto nlohmann_json::nlohmann_json
+               TIMEOUT 600)
+add_dependencies(federation_e2e_test fedec-server fedec-robot fedec)

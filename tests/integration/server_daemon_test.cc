@@ -2,7 +2,10 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <limits>
+
 #include "common/base/files.h"
+#include "common/models/presets.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
@@ -101,6 +104,39 @@ TEST_F(ServerDaemonTest, UploadOfAWrongLayoutIsRefusedOverTheWire) {
   ASSERT_TRUE(std::holds_alternative<proto::Error>(*reply));
   EXPECT_EQ(std::get<proto::Error>(*reply).code, proto::ErrorCode::kRejectedUpdate);
   EXPECT_THAT(std::get<proto::Error>(*reply).text, HasSubstr("r1"));
+}
+
+TEST_F(ServerDaemonTest, UpdateHoldingANanIsRefusedAndNeverCounted) {
+  StatusOr<DaemonProcess> server = StartServer();
+  ASSERT_TRUE(server.ok());
+  ASSERT_TRUE(server->WaitForNotify("READY=1", milliseconds(20000)).ok()) << server->LogTail();
+  StatusOr<proto::ClientSession> session = Connect("r1", robot_keys_["r1"]);
+  ASSERT_TRUE(session.ok()) << session.status();
+  // The preset's own layout, with one NaN.
+  auto model = models::MakeModel("badgr-lite", 1);
+  ASSERT_TRUE(model.ok());
+  tensor::ModelState state = (*model)->ToModelState();
+  state.tensors[3].values[5] = std::numeric_limits<float>::quiet_NaN();
+  std::string blob = proto::EncodeBlob(state, proto::BlobKind::kFull, 0);
+  proto::UploadBegin begin{1, "r1", 10, {1, 0, 0, 0}, proto::Sha256Of(blob), blob.size(),
+                           1 << 20};
+  ASSERT_TRUE(session->Send(begin).ok());
+  StatusOr<proto::Message> ack = session->Receive();
+  ASSERT_TRUE(ack.ok() && std::holds_alternative<proto::ChunkAck>(*ack));
+  StatusOr<proto::Message> reply = UnknownError("no chunk sent");
+  for (uint64_t offset = 0; offset < blob.size(); offset += 1 << 20) {
+    ASSERT_TRUE(session->Send(proto::UploadChunk{1, offset, blob.substr(offset, 1 << 20)}).ok());
+    reply = session->Receive();
+    ASSERT_TRUE(reply.ok()) << reply.status();
+  }
+  ASSERT_TRUE(std::holds_alternative<proto::Error>(*reply));
+  EXPECT_EQ(std::get<proto::Error>(*reply).code, proto::ErrorCode::kRejectedUpdate);
+  EXPECT_THAT(std::get<proto::Error>(*reply).text, HasSubstr("nan"));
+  ASSERT_TRUE(session->Send(proto::StatusRequest{}).ok());
+  StatusOr<proto::Message> status = session->Receive();
+  ASSERT_TRUE(status.ok() && std::holds_alternative<proto::StatusReply>(*status));
+  EXPECT_EQ(nlohmann::json::parse(std::get<proto::StatusReply>(*status).json)["uploads_in_round"],
+            0);
 }
 
 }  // namespace
