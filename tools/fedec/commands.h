@@ -27,6 +27,7 @@ int RunKeygen(int argc, char** argv);
 int RunStatus(int argc, char** argv);
 int RunBenchMpc(int argc, char** argv);
 int RunBenchTrain(int argc, char** argv);
+int RunNav(int argc, char** argv);
 
 }  // namespace fedec::tools
 
