@@ -24,6 +24,8 @@ int RunBenchAggregate(int argc, char** argv);
 int RunBlobInfo(int argc, char** argv);
 int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);
+int RunBenchCodecs(int argc, char** argv);
+int RunBenchThrottle(int argc, char** argv);
 int RunStatus(int argc, char** argv);
 int RunBenchMpc(int argc, char** argv);
 int RunBenchTrain(int argc, char** argv);
