@@ -209,5 +209,35 @@ TEST_F(FederationE2eTest, RobotKilledMidUploadResumesReSendingAtMostOneChunk) {
   EXPECT_EQ(ServerStatus()["latest_closed_round"], 1);
 }
 
+TEST_F(FederationE2eTest, RoundClosesAtItsDeadlineWithoutARobotKilledMidUpload) {
+  std::vector<std::string> six = FirstSix();
+  StatusOr<DaemonProcess> server = StartServer(3, 2, 8);
+  ASSERT_TRUE(server.ok());
+  ASSERT_TRUE(server->WaitForNotify("READY=1", milliseconds(30000)).ok()) << server->LogTail();
+  StatusOr<DaemonProcess> victim =
+      StartRobot(six[0], {"--rounds", "1", "--upload-mbps", "0.2", "--chunk-kib", "16"});
+  ASSERT_TRUE(victim.ok());
+  bool started = false;
+  for (int tries = 0; tries < 600 && !started; ++tries) {
+    std::this_thread::sleep_for(milliseconds(100));
+    nlohmann::json status = ServerStatus();  // Kept alive: the loop refers into it.
+    for (const auto& r : status["robots"]) started |= r["bytes_received"].get<int64_t>() > 0;
+  }
+  ASSERT_TRUE(started) << server->LogTail() << victim->LogTail();
+  victim->Signal(SIGKILL);
+  ASSERT_TRUE(victim->WaitForExit(milliseconds(10000)).ok());
+  std::vector<DaemonProcess> others;
+  for (int i = 1; i < 3; ++i) others.push_back(std::move(*StartRobot(six[i], {"--rounds", "1"})));
+  for (auto& r : others) ExpectCleanExit(r);  // They get their models at the deadline.
+  nlohmann::json status = ServerStatus();
+  EXPECT_EQ(status["latest_closed_round"], 1) << server->LogTail();
+  for (const auto& r : status["robots"]) {
+    if (r["id"] == six[0]) {
+      EXPECT_TRUE(r["cluster"].is_null()) << "not aggregated";
+    }
+  }
+  EXPECT_THAT(server->LogTail(100000), HasSubstr("closing (deadline_quorum): 2 uploads"));
+}
+
 }  // namespace
 }  // namespace fedec::testing
