@@ -1,19 +1,85 @@
 #!/usr/bin/env bash
-# The main job on built-in defaults: builds fedec, then runs what fedec can do so far.
-# It prints only results that were computed in this run.
+# The main job on built-in defaults: builds fedec, writes the paper's default fleet (9
+# robots in forest, park and parking, plus 2 that join later), starts fedec-server and 9
+# fedec-robot daemons on loopback with 12 Mbit/s uplinks, runs the federation for a few
+# rounds, lets the 2 late robots join, and prints what happened. Every figure it prints
+# is computed in this run.
+#
+#   deploy/demo.sh                       # defaults below
+#   FEDEC_DEMO_ROUNDS=5 FEDEC_DEMO_MODEL=wayfast-lite deploy/demo.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${FEDEC_BUILD_DIR:-$root/build}"
+out="${FEDEC_DEMO_OUT:-$root/out/demo}"
+model="${FEDEC_DEMO_MODEL:-badgr-lite}"
+rounds="${FEDEC_DEMO_ROUNDS:-3}"
+epochs="${FEDEC_DEMO_EPOCHS:-1}"
+codec="${FEDEC_DEMO_CODEC:-int8}"
+port="${FEDEC_DEMO_PORT:-7470}"
+
 "$root/deploy/bootstrap.sh"
-bin="$build_dir"
+fedec="$build_dir/tools/fedec/fedec"
+start=$(date +%s)
+rm -rf "$out"
+mkdir -p "$out/logs"
 
 echo
-echo "== fedec, as built =="
-"$bin/tools/fedec/fedec" version
+echo "== 1. the fleet: fedec synth (9 robots + 2 that join later) =="
+"$fedec" synth --out "$out/fleet" --seed 1 | tail -n 13
+
 echo
-echo "== the daemons' configuration (defaults, as deploy/config documents them) =="
-"$bin/server/fedec-server" --print-config | grep -v '^#' | grep -v '^$'
+echo "== 2. keys: fedec keygen for every robot =="
+robots=$(sed -n 's/.*"id": "\(robot-[0-9]*\)".*/\1/p' "$out/fleet/fleet.json")
+late=$(grep -B4 '"joins_later": true' "$out/fleet/fleet.json" | sed -n 's/.*"id": "\(robot-[0-9]*\)".*/\1/p')
+for r in $robots; do
+  "$fedec" keygen --robot "$r" --server-keys "$out/keys.toml" --out "$out/$r.key" > /dev/null
+done
+echo "$(echo "$robots" | wc -w) robot keys in $out/keys.toml"
+
 echo
-echo "Not built yet, so not run: the synthetic fleet, training, the federation of"
-echo "fedec-server with 9 fedec-robot daemons, and the Local/Central/FedAvg/Fed-EC report."
-echo "They arrive with the issues for the NN engine, the data, the protocol and the daemons."
+echo "== 3. the federation: fedec-server + 9 fedec-robot daemons, $rounds rounds of $model =="
+"$build_dir/server/fedec-server" --listen "127.0.0.1:$port" --state-dir "$out/server" \
+  --keys "$out/keys.toml" --model "$model" --expected-robots 9 --min-robots 6 \
+  --round-deadline-s 600 > "$out/logs/server.log" 2>&1 &
+server_pid=$!
+trap 'kill $server_pid 2>/dev/null || true; kill $(jobs -p) 2>/dev/null || true' EXIT
+sleep 1
+pids=()
+for r in $robots; do
+  if echo "$late" | grep -qx "$r"; then continue; fi
+  "$build_dir/robot/fedec-robot" --id "$r" --key-file "$out/$r.key" --server "127.0.0.1:$port" \
+    --data "$out/fleet/$r" --state-dir "$out/robots/$r" --model "$model" \
+    --local-epochs "$epochs" --rounds "$rounds" --upload-mbps 12 --codec "$codec" \
+    > "$out/logs/$r.log" 2>&1 &
+  pids+=($!)
+done
+for pid in "${pids[@]}"; do wait "$pid"; done
+grep -E "closing|aggregated" "$out/logs/server.log" | sed 's/^.*\] //'
+
+echo
+echo "== 4. the late robots join: embedding only, no training =="
+for r in $late; do
+  "$build_dir/robot/fedec-robot" --id "$r" --key-file "$out/$r.key" --server "127.0.0.1:$port" \
+    --data "$out/fleet/$r" --state-dir "$out/robots/$r" --model "$model" --join \
+    > "$out/logs/$r.log" 2>&1
+  echo "$r: $(grep -oE 'joined: .*' "$out/logs/$r.log" | tail -1 || true)"
+done
+
+echo
+echo "== 5. results =="
+"$fedec" status --server "127.0.0.1:$port" --key-file "$out/$(echo "$robots" | head -1).key" \
+  --json "$out/status.json" > /dev/null
+printf "%-10s %-9s %-8s %-14s %s\n" robot env cluster uploaded_bytes "last validation loss (null cluster = noise; late robots upload nothing)"
+for r in $robots; do
+  env=$(grep -A2 "\"dir\": \"$r\"" "$out/fleet/fleet.json" | sed -n 's/.*"environment": "\(.*\)".*/\1/p' || true)
+  cluster=$(grep -A1 "\"cluster\"" "$out/status.json" | grep -B1 "\"$r\"" | sed -n 's/.*"cluster": \(.*\),/\1/p' || true)
+  bytes=$(grep -B3 "\"id\": \"$r\"" "$out/status.json" | sed -n 's/.*"bytes_received": \([0-9]*\).*/\1/p' || true)
+  loss=$(grep -oE '(cluster|local|joined cluster|no cluster: initial) model: validation loss [0-9.]+' "$out/logs/$r.log" | tail -1 || true)
+  printf "%-10s %-9s %-8s %-14s %s\n" "$r" "$env" "${cluster:--}" "${bytes:-0}" "${loss:--}"
+done
+echo
+echo "Logs: $out/logs/; server state: $out/server; status: $out/status.json"
+echo "Run time: $(( $(date +%s) - start )) s"
+echo
+echo "Not built yet, so not run: the Local / Central / FedAvg / Fed-EC comparison and its"
+echo "report (fedec experiment), and the upload benchmark against raw data (fedec bench upload)."

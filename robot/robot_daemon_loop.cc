@@ -87,6 +87,9 @@ Status RobotDaemon::RunJoin() {
     ASSIGN_OR_RETURN(proto::Message reply, session.Receive());
     if (auto* model = std::get_if<proto::ModelMsg>(&reply)) {
       RETURN_IF_ERROR(Install(*model, /*participated=*/false));
+      log_.Info("joined: {}", model->cluster_id == proto::kNoiseCluster
+                                  ? std::string("no cluster near, keeping the initial model")
+                                  : fmt::format("cluster {}", model->cluster_id));
       RETURN_IF_ERROR(Save());
       EvaluateAndLog(model->cluster_id == proto::kNoiseCluster ? "no cluster: initial model"
                                                                : "joined cluster model");
