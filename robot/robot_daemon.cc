@@ -10,7 +10,7 @@
 #include "fmt/format.h"
 #include "proto_bin/blob_format.h"
 #include "robot/update_encoder.h"
-#include "robot/uploader.h"
+#include "robot/server_error.h"
 
 namespace fedec::robot {
 namespace {

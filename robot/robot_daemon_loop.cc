@@ -6,7 +6,8 @@
 #include "fmt/format.h"
 #include "robot/robot_daemon.h"
 #include "robot/update_encoder.h"
-#include "robot/uploader.h"
+#include "proto_bin/upload.h"
+#include "robot/server_error.h"
 
 namespace fedec::robot {
 
@@ -32,29 +33,40 @@ Status RobotDaemon::UploadPending() {
   base::Logger log = log_.With("round", pending.round);
   ASSIGN_OR_RETURN(proto::ClientSession session, ConnectPatiently());
   const uint32_t chunk = static_cast<uint32_t>(config_.chunk_kib) * 1024;
-  StatusOr<UploadReport> report = Upload(session, config_.id, pending, chunk,
-                                         [this](int64_t) { notifier_->MaybePingWatchdog(); });
-  if (report.status().code() == StatusCode::kOutOfRange ||
-      report.status().code() == StatusCode::kInvalidArgument) {
+  proto::UploadBegin begin =
+      proto::MakeUploadBegin(static_cast<uint64_t>(pending.round), config_.id,
+                             static_cast<uint64_t>(pending.num_samples), pending.embedding,
+                             pending.blob, chunk);
+  const auto start = std::chrono::steady_clock::now();
+  StatusOr<proto::UploadResult> report = proto::SendUpload(
+      session, begin, pending.blob, [this](uint64_t, uint64_t) { notifier_->MaybePingWatchdog(); });
+  // SendUpload reports STALE_ROUND as FAILED_PRECONDITION, REJECTED_UPDATE as
+  // INVALID_ARGUMENT.
+  const bool stale = report.status().code() == StatusCode::kFailedPrecondition;
+  const bool refused = report.status().code() == StatusCode::kInvalidArgument;
+  if (stale || refused) {
     // The round closed without us, or the server refused the update: drop it and
     // resynchronise (a refused delta goes out as a full model next time).
     log.Warning("update dropped: {}", report.status().message());
-    if (report.status().code() == StatusCode::kInvalidArgument) {
+    if (refused) {
       state_.base.reset();
       state_.base_round = 0;
     }
     state_.pending.reset();
     RETURN_IF_ERROR(Save());
     // A refusal repeats until something changes (a config, a model): back off first.
-    if (report.status().code() == StatusCode::kInvalidArgument) return report.status();
+    if (refused) return report.status();
     return OkStatus();
   }
   RETURN_IF_ERROR(report.status());
-  double mbps = report->seconds > 0 ? report->bytes_sent * 8 / report->seconds / 1e6 : 0;
-  log.Info("uploaded {} bytes in {:.2f} s ({:.2f} Mbit/s){}", pending.blob.size(),
-           report->seconds, mbps,
-           report->resumed_from > 0 ? fmt::format(", resumed at byte {}", report->resumed_from)
-                                    : std::string());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double mbps = seconds > 0 ? report->sent_bytes * 8 / seconds / 1e6 : 0;
+  log.Info("uploaded {} bytes in {:.2f} s ({:.2f} Mbit/s){}", pending.blob.size(), seconds,
+           mbps,
+           report->resumed_from_bytes > 0
+               ? fmt::format(", resumed at byte {}", report->resumed_from_bytes)
+               : std::string());
   notifier_->SetStatus(fmt::format("round {}: uploaded, waiting for the cluster model",
                                    pending.round));
   ASSIGN_OR_RETURN(proto::ModelMsg model, RequestModel(session, pending.round - 1));
