@@ -5,7 +5,8 @@
 // The update: no trained model is needed. base = the preset freshly initialised (PyTorch
 // default init, seed 1); local = base + Gaussian noise with a per-tensor standard deviation
 // of update_scale x the tensor's RMS (BN statistics included), a stand-in for what local
-// epochs do to a model. The JSON says so ("update": "synthetic ...").
+// epochs do to a model. The JSON says so ("update": "synthetic ..."). With --train-steps
+// N the update is instead N real Adam steps of the model on an in-memory batch.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,8 @@
 #include <string>
 
 #include "common/base/config.h"
+#include "common/nn/optimizer.h"
+#include "tools/fedec/synthetic_batch.h"
 #include "common/base/files.h"
 #include "common/models/presets.h"
 #include "nlohmann/json.hpp"
@@ -94,6 +97,7 @@ Measured Measure(const std::string& what, const ModelState& state, const ModelSt
 int RunBenchCodecs(int argc, char** argv) {
   std::string model = "wayfast", json_path;
   double update_scale = 0.01, density = 0.01;
+  int train_steps = 0;
   base::ConfigSchema schema("fedec bench codecs",
                             "Bytes on the wire of a model update under each weight-blob codec.",
                             /*with_config_file=*/false);
@@ -101,6 +105,9 @@ int RunBenchCodecs(int argc, char** argv) {
   schema.Double("update_scale", &update_scale, 1e-6, 1.0,
                 "update noise per tensor, as a fraction of the tensor's RMS");
   schema.Double("density", &density, 1e-5, 1.0, "top-k: fraction of each tensor's entries sent");
+  schema.Int("train_steps", &train_steps, 0, 10000,
+             "if > 0, the update is this many real Adam steps (lr 1e-4, batch 2 of a "
+             "synthetic batch) instead of Gaussian noise");
   schema.Int("zlib_level", &g_zlib_level, 0, 9, "zlib level of every blob body");
   schema.String("json", &json_path, "write the results as JSON to this file");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
@@ -110,8 +117,28 @@ int RunBenchCodecs(int argc, char** argv) {
   StatusOr<std::unique_ptr<models::Model>> net = models::MakeModel(model, 1);
   if (!net.ok()) return std::fprintf(stderr, "fedec bench codecs: %s\n", net.status().ToString().c_str()), 1;
   const ModelState base = (*net)->ToModelState();
+  ModelState local;
+  if (train_steps > 0) {
+    // A trained update: Adam steps of the real training loop on an in-memory batch.
+    const models::PresetInfo preset = *models::FindPreset(model);
+    const models::Batch batch = MakeSyntheticBatch(preset, 2, 3);
+    models::Model& m = **net;
+    m.SetTraining(true);
+    nn::Adam adam(m.parameters(), {.lr = 1e-4f, .weight_decay = 1e-5f});
+    nn::Tensor grad;
+    for (int step = 0; step < train_steps; ++step) {
+      m.ZeroGrad();
+      const nn::Tensor& out = m.Forward(batch);
+      m.Loss(batch, out, &grad);
+      m.Backward(grad);
+      adam.Step();
+      std::fprintf(stderr, "training step %d/%d\r", step + 1, train_steps);
+    }
+    local = m.ToModelState();
+  } else {
+    local = Perturb(base, update_scale, 2);
+  }
   net->reset();
-  const ModelState local = Perturb(base, update_scale, 2);
   const ModelState delta = *proto::ComputeDelta(local, base);
   std::fprintf(stderr, "model %s: %lld values; encoding ...\n", model.c_str(),
                static_cast<long long>(base.TotalElements()));
@@ -139,8 +166,13 @@ int RunBenchCodecs(int argc, char** argv) {
                         {"params", base.ParameterElements()},
                         {"zlib_level", g_zlib_level},
                         {"values", base.TotalElements()},
-                        {"update", "synthetic: fresh init (seed 1) + Gaussian noise of " +
-                                       std::to_string(update_scale) + " x per-tensor RMS"},
+                        {"update", train_steps > 0
+                                       ? "trained: fresh init (seed 1) + " +
+                                             std::to_string(train_steps) +
+                                             " Adam steps (lr 1e-4) on a synthetic batch of 2"
+                                       : "synthetic: fresh init (seed 1) + Gaussian noise of " +
+                                             std::to_string(update_scale) +
+                                             " x per-tensor RMS"},
                         {"fp32_raw_bytes", base.TotalElements() * 4},
                         {"fp32_blob_bytes", rows[0].bytes},
                         {"codecs", nlohmann::json::array()}};

@@ -15,40 +15,10 @@
 #include "common/nn/random.h"
 #include "nlohmann/json.hpp"
 #include "tools/fedec/commands.h"
+#include "tools/fedec/synthetic_batch.h"
 
 namespace fedec::tools {
 namespace {
-
-// The peer's make_batch in distribution (normal inputs, uniform mu, a 25 % path,
-// uniform actions, 20 % cumulative collisions), from a fixed seed.
-models::Batch MakeBatch(const models::PresetInfo& p, int batch) {
-  nn::Rng rng(0);
-  auto fill = [&](nn::Tensor* t, const nn::Shape& shape, auto draw) {
-    t->Resize(shape);
-    for (int64_t i = 0; i < t->size(); ++i) (*t)[i] = draw();
-  };
-  models::Batch b;
-  fill(&b.image, {batch, 3, p.height, p.width}, [&] { return rng.Normal(); });
-  if (p.kind == models::ModelKind::kWayfast) {
-    const nn::Shape map = {batch, 1, p.height, p.width};
-    fill(&b.depth, map, [&] { return rng.Normal(); });
-    fill(&b.label, map, [&] { return rng.Uniform(); });
-    fill(&b.mask, map, [&] { return rng.Uniform() < 0.25f ? 1.0f : 0.0f; });
-  } else {
-    fill(&b.actions, {batch, p.horizon, 2}, [&] { return rng.Uniform(-1.0f, 1.0f); });
-    b.label.ResizeZero({batch, p.horizon});
-    b.mask.Resize({batch, p.horizon});
-    b.mask.Fill(1.0f);
-    for (int i = 0; i < batch; ++i) {
-      float collided = 0.0f;
-      for (int t = 0; t < p.horizon; ++t) {
-        if (rng.Uniform() < 0.2f) collided = 1.0f;
-        b.label[i * p.horizon + t] = collided;
-      }
-    }
-  }
-  return b;
-}
 
 }  // namespace
 
@@ -86,7 +56,7 @@ int RunBenchTrain(int argc, char** argv) {
   }
   models::Model& model = **made;
   model.SetTraining(true);
-  const models::Batch b = MakeBatch(*info, batch);
+  const models::Batch b = MakeSyntheticBatch(*info, batch, 0);
   nn::Adam adam(model.parameters(), {.lr = 1e-4f, .weight_decay = 1e-5f});
   nn::Tensor grad;
   std::vector<double> times_ms;
