@@ -10,7 +10,6 @@
 #include "fmt/format.h"
 #include "proto_bin/blob_format.h"
 #include "robot/update_encoder.h"
-#include "robot/server_error.h"
 
 namespace fedec::robot {
 namespace {
@@ -87,7 +86,7 @@ StatusOr<proto::ClientSession> RobotDaemon::ConnectPatiently() {
                  session.status().message(), std::chrono::duration<double>(delay).count());
     if (!config_.join) {
       ASSIGN_OR_RETURN(std::unique_ptr<data::Dataset> dataset, OpenData());
-      RETURN_IF_ERROR(TrainLocally(*dataset, 1));
+      RETURN_IF_ERROR(TrainLocally(*dataset, 1).status());
     }
     notifier_->MaybePingWatchdog();
     clock_->SleepFor(delay);
@@ -101,7 +100,7 @@ StatusOr<proto::ModelMsg> RobotDaemon::RequestModel(proto::ClientSession& sessio
   while (!base::ShutdownRequested()) {
     ASSIGN_OR_RETURN(proto::Message message, session.Receive());
     if (auto* model = std::get_if<proto::ModelMsg>(&message)) return std::move(*model);
-    if (auto* error = std::get_if<proto::Error>(&message)) return ServerErrorToStatus(*error);
+    if (auto* error = std::get_if<proto::Error>(&message)) return ServerError(*error);
     notifier_->MaybePingWatchdog();  // Heartbeats while the round is still open.
   }
   return CancelledError("shutting down");
@@ -127,7 +126,12 @@ Status RobotDaemon::Install(const proto::ModelMsg& msg, bool participated) {
   return OkStatus();
 }
 
-Status RobotDaemon::TrainLocally(const data::Dataset& dataset, int epochs) {
+Status RobotDaemon::ServerError(const proto::Error& error) {
+  return proto::ErrorCodeToStatus(
+      error.code, fmt::format("server: {}: {}", proto::ErrorCodeName(error.code), error.text));
+}
+
+StatusOr<int64_t> RobotDaemon::TrainLocally(const data::Dataset& dataset, int epochs) {
   data::SplitIndices split = data::SplitDataset(dataset, config_.val_fraction, kSplitSeed);
   data::SubsetSource train(&dataset, split.train);
   models::TrainOptions options;
@@ -144,7 +148,7 @@ Status RobotDaemon::TrainLocally(const data::Dataset& dataset, int epochs) {
   log_.With("round", state_.last_closed_round + 1)
       .Info("trained {} epochs on {} samples: train loss {:.5f} ({:.1f} s/epoch)", epochs,
             report.train_samples, last.train_loss, last.seconds);
-  return OkStatus();
+  return static_cast<int64_t>(split.train.size());
 }
 
 void RobotDaemon::EvaluateAndLog(const std::string& what) {

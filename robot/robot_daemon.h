@@ -53,7 +53,10 @@ class RobotDaemon {
   Status PrepareUpload();
   Status UploadPending();
   StatusOr<std::unique_ptr<data::Dataset>> OpenData() const;
-  Status TrainLocally(const data::Dataset& dataset, int epochs);
+  // Trains on the training split; returns its size (the sample count the update carries).
+  StatusOr<int64_t> TrainLocally(const data::Dataset& dataset, int epochs);
+  // An ERROR frame from the server, as proto::ErrorCodeToStatus maps it.
+  static Status ServerError(const proto::Error& error);
   void EvaluateAndLog(const std::string& what);
   Status Save();
 

@@ -2,24 +2,21 @@
 #include <variant>
 
 #include "common/base/shutdown.h"
-#include "common/data/split.h"
 #include "fmt/format.h"
 #include "robot/robot_daemon.h"
 #include "robot/update_encoder.h"
 #include "proto_bin/upload.h"
-#include "robot/server_error.h"
 
 namespace fedec::robot {
 
 Status RobotDaemon::PrepareUpload() {
   ASSIGN_OR_RETURN(std::unique_ptr<data::Dataset> dataset, OpenData());
-  RETURN_IF_ERROR(TrainLocally(*dataset, config_.local_epochs));
+  ASSIGN_OR_RETURN(int64_t train_samples, TrainLocally(*dataset, config_.local_epochs));
   ASSIGN_OR_RETURN(std::vector<float> embedding, embed::MeanEmbedding(*dataset, *embedder_));
-  data::SplitIndices split = data::SplitDataset(*dataset, config_.val_fraction, 7);
   UpdateCodecOptions codec{config_.codec, config_.topk_density};
   PendingUpload pending;
   pending.round = state_.last_closed_round + 1;
-  pending.num_samples = static_cast<int64_t>(split.train.size());
+  pending.num_samples = train_samples;
   pending.embedding = std::move(embedding);
   ASSIGN_OR_RETURN(pending.blob, EncodeUpdate(model_->ToModelState(), state_.base,
                                               state_.base_round, codec, &state_.residual));
@@ -108,7 +105,7 @@ Status RobotDaemon::RunJoin() {
       return OkStatus();
     }
     Status error = std::holds_alternative<proto::Error>(reply)
-                       ? ServerErrorToStatus(std::get<proto::Error>(reply))
+                       ? ServerError(std::get<proto::Error>(reply))
                        : UnavailableError("unexpected reply to JOIN");
     if (error.code() != StatusCode::kNotFound) return error;
     log_.Info("no cluster exists yet; asking again later");
