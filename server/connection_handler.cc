@@ -44,8 +44,9 @@ struct Dispatcher {
   }
   StatusOr<Next> operator()(const proto::ModelRequest& m) {
     while (!stop.load()) {
+      ModelSendPermit permit;  // Held until the model is sent.
       StatusOr<proto::ModelMsg> model = federation.WaitForModel(
-          session.robot_id(), m.have_round, options.heartbeat_interval);
+          session.robot_id(), m.have_round, options.heartbeat_interval, &permit);
       if (model.status().code() == StatusCode::kDeadlineExceeded) {
         // Still waiting for the round to close: keep the robot's read deadline alive.
         RETURN_IF_ERROR(session.Send(proto::Heartbeat{}));
@@ -56,7 +57,8 @@ struct Dispatcher {
     return Next::kClose;
   }
   StatusOr<Next> operator()(const proto::Join& m) {
-    return Reply(federation.Join(session.robot_id(), m),
+    ModelSendPermit permit;  // Held until the model is sent.
+    return Reply(federation.Join(session.robot_id(), m, &permit),
                  [](const proto::ModelMsg& msg) { return msg; });
   }
   StatusOr<Next> operator()(const proto::StatusRequest&) {
@@ -74,6 +76,26 @@ struct Dispatcher {
     session.Abort(proto::ErrorCode::kProtocol, type + " is not a robot-to-server message");
     return InvalidArgumentError(fmt::format("robot sent {} after the handshake", type));
   }
+};
+
+// Adds a session's new traffic to the metrics (after each message, and at the end).
+class TrafficCounter {
+ public:
+  TrafficCounter(const proto::Session& session, ServerMetrics* metrics)
+      : session_(session), metrics_(metrics) {}
+  ~TrafficCounter() { Flush(); }
+  void Flush() {
+    if (metrics_ == nullptr) return;
+    metrics_->AddBytes(session_.bytes_received() - received_, session_.bytes_sent() - sent_);
+    received_ = session_.bytes_received();
+    sent_ = session_.bytes_sent();
+  }
+
+ private:
+  const proto::Session& session_;
+  ServerMetrics* metrics_;
+  uint64_t received_ = 0;
+  uint64_t sent_ = 0;
 };
 
 }  // namespace
@@ -95,7 +117,9 @@ Status ServeConnection(proto::ServerSession& session, Federation& federation,
   Dispatcher dispatch{session, federation, options, stop,
                       base::Logger().With("robot", session.robot_id()).With("peer", session.peer()),
                       OkStatus()};
+  TrafficCounter traffic(session, options.metrics);
   while (!stop.load()) {
+    traffic.Flush();
     StatusOr<proto::Message> message = session.Receive();
     if (!message.ok()) {
       // A hang-up between messages is the normal end of a robot's visit.

@@ -13,6 +13,7 @@
 #include "common/base/log.h"
 #include "proto_bin/session.h"
 #include "server/federation.h"
+#include "server/metrics.h"
 
 namespace fedec::server {
 
@@ -23,6 +24,8 @@ struct HandlerOptions {
   // A model wait is answered with a HEARTBEAT this often, so that the robot's read
   // deadline does not expire while its round is still open.
   std::chrono::milliseconds heartbeat_interval{5000};
+  // Bytes in and out are counted into it when set (after every message).
+  ServerMetrics* metrics = nullptr;
 };
 
 // Serves `session` until the robot hangs up, a read times out, a protocol error, or

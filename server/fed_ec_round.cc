@@ -1,5 +1,6 @@
 #include "server/fed_ec_round.h"
 
+#include <chrono>
 #include <map>
 #include <memory>
 
@@ -84,9 +85,16 @@ StatusOr<RoundClustering> ClusterRobots(const std::vector<RobotRoundInput>& robo
 StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& robots,
                                          const ModelLoader& load,
                                          const FedEcOptions& options) {
+  using SteadyClock = std::chrono::steady_clock;
+  auto seconds_since = [](SteadyClock::time_point t) {
+    return std::chrono::duration<double>(SteadyClock::now() - t).count();
+  };
   FedEcRoundResult result;
   std::vector<Status> rejections;
+  const auto cluster_start = SteadyClock::now();
   ASSIGN_OR_RETURN(result.clustering, ClusterRobots(robots, options, &rejections));
+  result.cluster_seconds = seconds_since(cluster_start);
+  const auto average_start = SteadyClock::now();
   const RoundClustering& clustering = result.clustering;
   result.robots.resize(robots.size());
   for (size_t i = 0; i < robots.size(); ++i) {
@@ -102,11 +110,12 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
     const int label = clustering.dbscan.labels[v];
     if (label == fl::kNoise) continue;
     ASSIGN_OR_RETURN(LoadedModel loaded, load(i));
+    const tensor::ModelState& base = loaded.base ? *loaded.base : loaded.model;
     Status s = fl::ValidateUpdate(robots[i].robot_id, loaded.model, robots[i].num_samples,
-                                  loaded.base, options.update_limits);
+                                  base, options.update_limits);
     auto& averager = averagers[label];
     if (s.ok() && averager == nullptr) {
-      averager = std::make_unique<fl::WeightedAverager>(loaded.base, options.clip_delta_l2_norm);
+      averager = std::make_unique<fl::WeightedAverager>(base, options.clip_delta_l2_norm);
     }
     if (s.ok()) s = averager->Add(loaded.model, static_cast<double>(robots[i].num_samples));
     if (!s.ok()) {
@@ -125,6 +134,7 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
     c.clipped_updates = averager->clipped_count();
     result.clusters.push_back(std::move(c));
   }
+  result.average_seconds = seconds_since(average_start);
   return result;
 }
 

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -37,9 +38,11 @@ struct RobotRoundInput {
 
 // One robot's uploaded model, decoded to a full model, and the model it trained from
 // (what its delta was taken against): the delta-norm bound is measured between the two.
+// The base is shared (it is a cluster model, the same for many robots); null for a full
+// upload, whose base is unknown, so that the delta bound does not apply.
 struct LoadedModel {
   tensor::ModelState model;
-  tensor::ModelState base;
+  std::shared_ptr<const tensor::ModelState> base;
 };
 using ModelLoader = std::function<StatusOr<LoadedModel>(size_t robot_index)>;
 
@@ -84,6 +87,10 @@ struct FedEcRoundResult {
   std::vector<RobotOutcome> robots;  // One per input, in input order.
   std::vector<ClusterResult> clusters;
   RoundClustering clustering;
+  // Wall time of the two phases (a measurement for metrics, not policy): validating and
+  // clustering the embeddings; loading, validating and averaging the models.
+  double cluster_seconds = 0;
+  double average_seconds = 0;
 };
 
 // Validates the robots' embeddings and sample counts and clusters the valid ones, without

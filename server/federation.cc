@@ -12,7 +12,9 @@ namespace fedec::server {
 
 Federation::Federation(StateStore* store, FederationOptions options, base::Clock* clock)
     : store_(store), options_(std::move(options)), clock_(clock),
-      log_(base::Logger().With("component", "federation")) {}
+      log_(base::Logger().With("component", "federation")),
+      model_send_slots_(std::max(1, options_.max_model_sends)),
+      validation_slots_(std::max(1, options_.max_concurrent_validations)) {}
 
 StatusOr<std::unique_ptr<Federation>> Federation::Create(StateStore* store,
                                                          FederationOptions options,
@@ -31,18 +33,25 @@ int64_t Federation::open_round() const {
 StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
                                           const proto::UploadBegin& begin) {
   if (begin.robot_id != robot) {
+    Count(UploadRejection::kBadManifest);
     return InvalidArgumentError(fmt::format(
         "robot {} sent an upload manifest for robot {}", robot, begin.robot_id));
   }
   if (begin.total_bytes == 0 || begin.total_bytes > options_.max_blob_bytes) {
+    Count(UploadRejection::kBadManifest);
     return InvalidArgumentError(fmt::format("upload from {}: blob of {} bytes outside [1, {}]",
                                             robot, begin.total_bytes,
                                             options_.max_blob_bytes));
   }
-  RETURN_IF_ERROR(fl::ValidateEmbedding(robot, begin.embedding,
-                                        options_.fed_ec.embedding_limits));
+  Status embedding = fl::ValidateEmbedding(robot, begin.embedding,
+                                           options_.fed_ec.embedding_limits);
+  if (!embedding.ok()) {
+    Count(UploadRejection::kBadManifest);
+    return embedding;
+  }
   const int64_t cap = options_.fed_ec.update_limits.max_num_samples;
   if (begin.num_samples < 1 || static_cast<int64_t>(begin.num_samples) > cap) {
+    Count(UploadRejection::kBadManifest);
     return InvalidArgumentError(fmt::format("upload from {}: num_samples {} outside [1, {}]",
                                             robot, begin.num_samples, cap));
   }
@@ -50,6 +59,7 @@ StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
   const int64_t round = static_cast<int64_t>(begin.round);
   UploadVerdict verdict = coordinator_->Classify(robot, round);
   if (verdict == UploadVerdict::kStaleRound || verdict == UploadVerdict::kFutureRound) {
+    Count(UploadRejection::kStaleRound);
     return OutOfRangeError(fmt::format("upload from {} for round {}, but round {} is open",
                                        robot, round, coordinator_->open_round()));
   }
@@ -78,6 +88,7 @@ StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
     std::lock_guard<std::mutex> lock(mu_);
     std::lock_guard<std::mutex> store_lock(store_mu_);
     if (round != coordinator_->open_round()) {
+      Count(UploadRejection::kStaleRound);
       return OutOfRangeError(fmt::format("chunk from {} for round {}, but round {} is open",
                                          robot, round, coordinator_->open_round()));
     }
@@ -88,26 +99,43 @@ StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
     ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
     if (!found) return InternalError(fmt::format("upload of {} vanished", robot));
     if (durable < found->manifest.total_bytes) return durable;
-    RETURN_IF_ERROR(store_->CommitUpload(round, robot));
+    if (Status commit = store_->CommitUpload(round, robot); !commit.ok()) {
+      if (commit.code() == StatusCode::kInvalidArgument) Count(UploadRejection::kChecksum);
+      return commit;
+    }
     record = *found;
     ASSIGN_OR_RETURN(blob, store_->ReadUploadBlob(round, robot));
     latest = latest_;
   }
-  // Decoding and validating a large model takes a while: do it without the state lock.
-  StatusOr<LoadedModel> loaded = LoadUpload(robot, blob, latest);
-  Status valid = loaded.status();
-  if (valid.ok()) {
-    valid = fl::ValidateUpdate(robot, loaded->model, record.manifest.num_samples,
-                               loaded->base, options_.fed_ec.update_limits);
+  // Decoding and validating a large model takes a while: do it without the state lock,
+  // and a few uploads at a time (each holds the blob, the model and its base).
+  Status valid;
+  {
+    validation_slots_.acquire();
+    StatusOr<LoadedModel> loaded = LoadUpload(robot, blob, latest);
+    blob = std::string();
+    valid = loaded.status();
+    if (valid.ok()) {
+      valid = fl::ValidateUpdate(robot, loaded->model, record.manifest.num_samples,
+                                 loaded->base ? *loaded->base : loaded->model,
+                                 options_.fed_ec.update_limits);
+    }
+    validation_slots_.release();
   }
   std::lock_guard<std::mutex> lock(mu_);
   base::Logger log = log_.With("robot", robot).With("round", round);
   if (!valid.ok()) {
+    Count(UploadRejection::kInvalidUpdate);
     log.Warning("upload rejected, not counted: {}", valid.message());
     return InvalidArgumentError(valid.message());
   }
   UploadVerdict verdict = coordinator_->OnUpload(robot, round);
+  if (verdict == UploadVerdict::kAccepted) {
+    if (!first_upload_at_) first_upload_at_ = clock_->Now();
+    if (options_.metrics) options_.metrics->UploadAccepted();
+  }
   if (verdict == UploadVerdict::kStaleRound) {
+    Count(UploadRejection::kStaleRound);
     return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
                                        robot, round));
   }
@@ -130,23 +158,22 @@ StatusOr<LoadedModel> Federation::LoadUpload(const std::string& robot,
                       .WithContext(fmt::format("update from {}", robot)));
   LoadedModel loaded;
   if (blob->kind == proto::BlobKind::kFull) {
-    loaded.model = std::move(blob->state);
-    loaded.base = loaded.model;  // No base known: the delta bound does not apply.
+    loaded.model = std::move(blob->state);  // No base known: the delta bound does not apply.
     return loaded;
   }
-  StatusOr<tensor::ModelState> base =
+  StatusOr<std::shared_ptr<const tensor::ModelState>> base =
       ClusterModelFor(static_cast<int64_t>(blob->base_round), robot, latest);
   if (!base.ok()) {
     return InvalidArgumentError(fmt::format(
         "update from {} is a delta against round {}: {}; send a full model", robot,
         blob->base_round, base.status().message()));
   }
-  ASSIGN_OR_RETURN(loaded.model, proto::ApplyDelta(*base, blob->state));
+  ASSIGN_OR_RETURN(loaded.model, proto::ApplyDelta(**base, blob->state));
   loaded.base = std::move(*base);
   return loaded;
 }
 
-StatusOr<tensor::ModelState> Federation::ClusterModelFor(
+StatusOr<std::shared_ptr<const tensor::ModelState>> Federation::ClusterModelFor(
     int64_t round, const std::string& robot, const std::optional<GenerationInfo>& latest) {
   // Only the latest generation's models are kept in reach: a robot holds the model of
   // the last round it took part in, which is the latest one unless it missed rounds.
@@ -158,13 +185,40 @@ StatusOr<tensor::ModelState> Federation::ClusterModelFor(
   if (assigned == latest->assignments.end() || !assigned->cluster_id) {
     return NotFoundError(fmt::format("robot {} had no cluster in round {}", robot, round));
   }
-  std::string bytes;
-  {
-    std::lock_guard<std::mutex> lock(store_mu_);
-    ASSIGN_OR_RETURN(bytes, store_->ReadClusterModel(latest->generation, *assigned->cluster_id));
+  std::lock_guard<std::mutex> lock(store_mu_);
+  return CachedClusterModel(latest->generation, *assigned->cluster_id);
+}
+
+StatusOr<std::shared_ptr<const std::string>> Federation::CachedClusterBlob(int64_t generation,
+                                                                           int cluster_id) {
+  if (cache_generation_ != generation) {
+    // A new generation: the old models are no longer anyone's base or download.
+    cached_blobs_.clear();
+    cached_models_.clear();
+    cache_generation_ = generation;
   }
-  ASSIGN_OR_RETURN(proto::Blob blob, proto::DecodeBlob(bytes));
-  return std::move(blob.state);
+  auto it = cached_blobs_.find(cluster_id);
+  if (it != cached_blobs_.end()) return it->second;
+  ASSIGN_OR_RETURN(std::string bytes, store_->ReadClusterModel(generation, cluster_id));
+  auto blob = std::make_shared<const std::string>(std::move(bytes));
+  cached_blobs_[cluster_id] = blob;
+  return blob;
+}
+
+StatusOr<std::shared_ptr<const tensor::ModelState>> Federation::CachedClusterModel(
+    int64_t generation, int cluster_id) {
+  ASSIGN_OR_RETURN(std::shared_ptr<const std::string> bytes,
+                   CachedClusterBlob(generation, cluster_id));
+  auto it = cached_models_.find(cluster_id);
+  if (it != cached_models_.end()) return it->second;
+  StatusOr<proto::Blob> blob = proto::DecodeBlob(*bytes);
+  if (!blob.ok()) {
+    return blob.status().WithContext(
+        fmt::format("cluster model {} of generation {}", cluster_id, generation));
+  }
+  auto model = std::make_shared<const tensor::ModelState>(std::move(blob->state));
+  cached_models_[cluster_id] = model;
+  return model;
 }
 
 }  // namespace fedec::server

@@ -16,9 +16,17 @@
 // only ever receives such models after an upload), so the server finds the base as that
 // round's cluster model for the robot. A robot with no such model uploads a full model.
 //
+// Memory is set by the cluster models, not by the number of robots: aggregation streams
+// uploads one at a time (RunFedEcRound); the latest generation's cluster models are kept
+// once, encoded (what is sent) and decoded (the base of delta uploads); at most
+// max_concurrent_validations uploads are decoded at once when they commit, and at most
+// max_model_sends model messages are held for sending (ModelSendPermit), however many
+// robots wait when a round closes.
+//
 // Thread-safety: every public method is thread-safe (a mutex guards the state, a second
-// one the store; model waits block on a condition variable without holding either). Aggregation runs on the
-// thread that calls CloseRoundIfDue, normally the daemon's round thread.
+// one the store and the model cache; model waits block on a condition variable without
+// holding either). Aggregation runs on the thread that calls CloseRoundIfDue, normally
+// the daemon's round thread.
 #ifndef FEDEC_SERVER_FEDERATION_H_
 #define FEDEC_SERVER_FEDERATION_H_
 
@@ -29,7 +37,9 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <semaphore>
 #include <string>
+#include <utility>
 
 #include "common/base/clock.h"
 #include "common/base/log.h"
@@ -37,6 +47,7 @@
 #include "common/tensor/model_state.h"
 #include "proto_bin/message.h"
 #include "server/fed_ec_round.h"
+#include "server/metrics.h"
 #include "server/round_coordinator.h"
 #include "server/state_store.h"
 
@@ -48,6 +59,37 @@ struct FederationOptions {
   // Tensor names and shapes every upload must have (the configured preset's).
   tensor::ModelState layout;
   uint64_t max_blob_bytes = proto::kMaxModelBlobBytes;
+  // Counted into when set; must outlive the federation.
+  ServerMetrics* metrics = nullptr;
+  // Model messages (one cluster model each) held in memory for sending at once.
+  int max_model_sends = 32;
+  // Committed uploads decoded and validated at once (each holds a few models).
+  int max_concurrent_validations = 2;
+};
+
+// The right to hold one model message while it is sent; given back when destroyed.
+// Move-only; an empty permit (default) holds nothing.
+class ModelSendPermit {
+ public:
+  ModelSendPermit() = default;
+  ModelSendPermit(ModelSendPermit&& other) noexcept : slots_(std::exchange(other.slots_, nullptr)) {}
+  ModelSendPermit& operator=(ModelSendPermit&& other) noexcept {
+    if (this != &other) {
+      Release();
+      slots_ = std::exchange(other.slots_, nullptr);
+    }
+    return *this;
+  }
+  ~ModelSendPermit() { Release(); }
+  bool held() const { return slots_ != nullptr; }
+
+ private:
+  friend class Federation;
+  explicit ModelSendPermit(std::counting_semaphore<>* slots) : slots_(slots) {}
+  void Release() {
+    if (slots_ != nullptr) std::exchange(slots_, nullptr)->release();
+  }
+  std::counting_semaphore<>* slots_ = nullptr;
 };
 
 // Counters for `fedec status` and metrics.
@@ -75,10 +117,17 @@ class Federation {
 
   // MODEL_REQUEST: the result of the newest closed round after `have_round`, waiting up
   // to `max_wait` for one: the robot's cluster model, or kNoiseCluster (keep your own).
+  // A message carrying a model comes with a send permit in `*permit` (when not null):
+  // hold it until the message is sent. Waiting for a permit counts against `max_wait`
+  // (DEADLINE_EXCEEDED: ask again).
   StatusOr<proto::ModelMsg> WaitForModel(const std::string& robot, uint64_t have_round,
-                                         std::chrono::milliseconds max_wait);
-  // JOIN: the cluster model of the nearest cluster (by the newest round's embeddings).
-  StatusOr<proto::ModelMsg> Join(const std::string& robot, const proto::Join& join);
+                                         std::chrono::milliseconds max_wait,
+                                         ModelSendPermit* permit = nullptr);
+  // JOIN: the cluster model of the nearest cluster (by the newest round's embeddings),
+  // with a permit as above; UNAVAILABLE when none is free within `max_wait`.
+  StatusOr<proto::ModelMsg> Join(const std::string& robot, const proto::Join& join,
+                                 ModelSendPermit* permit = nullptr,
+                                 std::chrono::milliseconds max_wait = std::chrono::seconds(10));
 
   // Closes the open round if it is due and aggregates it; returns true if it closed one.
   // DATA_LOSS (or any store error) means the daemon must stop.
@@ -99,9 +148,26 @@ class Federation {
   // cluster model of `latest`). Takes store_mu_ for the base; callers must not hold it.
   StatusOr<LoadedModel> LoadUpload(const std::string& robot, const std::string& bytes,
                                    const std::optional<GenerationInfo>& latest);
-  StatusOr<tensor::ModelState> ClusterModelFor(int64_t round, const std::string& robot,
-                                               const std::optional<GenerationInfo>& latest);
-  StatusOr<proto::ModelMsg> ModelMessageFor(const std::string& robot);
+  StatusOr<std::shared_ptr<const tensor::ModelState>> ClusterModelFor(
+      int64_t round, const std::string& robot, const std::optional<GenerationInfo>& latest);
+  // The encoded and the decoded cluster model `cluster_id` of `generation`, read once per
+  // generation. REQUIRES: store_mu_ held.
+  StatusOr<std::shared_ptr<const std::string>> CachedClusterBlob(int64_t generation,
+                                                                 int cluster_id);
+  StatusOr<std::shared_ptr<const tensor::ModelState>> CachedClusterModel(int64_t generation,
+                                                                         int cluster_id);
+  // The robot's cluster model blob in the latest generation (null for noise or a skipped
+  // round), and the round it belongs to. REQUIRES: mu_ held.
+  StatusOr<std::shared_ptr<const std::string>> ModelBlobFor(const std::string& robot,
+                                                            int* cluster_id);
+  // Fills `msg` from `blob`, after taking a permit (within `max_wait`) when asked to.
+  Status AttachBlob(std::shared_ptr<const std::string> blob, ModelSendPermit* permit,
+                    std::chrono::milliseconds max_wait, proto::ModelMsg* msg);
+  void Count(UploadRejection reason) {
+    if (options_.metrics) options_.metrics->UploadRejected(reason);
+  }
+  // The round opens: resets its clock and publishes its number. REQUIRES: mu_ held.
+  void OnRoundOpened();
   Status RebuildJoinIndex(int64_t round);
   void InstallGeneration(const GenerationInfo& generation);
 
@@ -125,6 +191,15 @@ class Federation {
   std::optional<RoundClustering> join_clustering_;
   std::vector<std::string> join_robots_;
   bool shutdown_ = false;
+  std::optional<std::chrono::nanoseconds> first_upload_at_;  // Of the open round.
+
+  // The latest generation's cluster models, guarded by store_mu_.
+  int64_t cache_generation_ = -1;
+  std::map<int, std::shared_ptr<const std::string>> cached_blobs_;
+  std::map<int, std::shared_ptr<const tensor::ModelState>> cached_models_;
+
+  std::counting_semaphore<> model_send_slots_;
+  std::counting_semaphore<> validation_slots_;
 };
 
 }  // namespace fedec::server

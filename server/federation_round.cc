@@ -50,6 +50,8 @@ Status Federation::Recover() {
   std::vector<std::string> robots;
   for (const auto& u : uploads) robots.push_back(u.manifest.robot_id);
   coordinator_ = std::make_unique<RoundCoordinator>(options_.policy, clock_, round, robots);
+  OnRoundOpened();
+  if (!robots.empty()) first_upload_at_ = clock_->Now();  // Its old clock died with the process.
   if (unfinished > 0) {
     // The store refuses uploads to a closed round, so its committed uploads are exactly
     // the ones that counted: aggregate them again.
@@ -111,6 +113,13 @@ StatusOr<bool> Federation::CloseRoundIfDue() {
     latest_closed_round_ = close->round;
     coordinator_->AdvanceToNextRound();
     RETURN_IF_ERROR(store_->OpenRound(coordinator_->open_round()));
+    if (options_.metrics) {
+      RoundFigures figures;
+      figures.aggregated = false;
+      figures.robots = static_cast<int64_t>(close->robots.size());
+      options_.metrics->RoundClosed(figures);
+    }
+    OnRoundOpened();
     changed_.notify_all();
     return true;
   }
@@ -147,6 +156,11 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
     return LoadUpload(inputs[i].robot_id, bytes, latest);
   };
   ASSIGN_OR_RETURN(FedEcRoundResult result, RunFedEcRound(inputs, load, options_.fed_ec));
+  RoundFigures figures;
+  figures.dbscan_s = result.cluster_seconds;
+  figures.aggregation_s = result.average_seconds;
+  figures.robots = static_cast<int64_t>(inputs.size());
+  figures.clusters = static_cast<int64_t>(result.clusters.size());
 
   std::vector<std::string> robots;
   std::vector<int> labels;
@@ -170,7 +184,10 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
     if (r.cluster != kNoCluster) cluster = ids.stable_id[r.cluster];
     stored.assignments.push_back({r.robot_id, cluster});
     base::Logger log = log_.With("robot", r.robot_id).With("round", round);
-    if (!r.rejection.ok()) log.Warning("upload not aggregated: {}", r.rejection.message());
+    if (!r.rejection.ok()) {
+      Count(UploadRejection::kAggregation);
+      log.Warning("upload not aggregated: {}", r.rejection.message());
+    }
   }
   GenerationInfo generation;
   {
@@ -190,6 +207,13 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
     std::lock_guard<std::mutex> store_lock(store_mu_);
     RETURN_IF_ERROR(store_->OpenRound(coordinator_->open_round()));
   }
+  if (options_.metrics) {
+    if (first_upload_at_) {
+      figures.duration_s = std::chrono::duration<double>(clock_->Now() - *first_upload_at_).count();
+    }
+    options_.metrics->RoundClosed(figures);
+  }
+  OnRoundOpened();
   std::string summary;
   for (const auto& c : stored.clusters) {
     int members = 0;
@@ -205,34 +229,52 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
   return true;
 }
 
+void Federation::OnRoundOpened() {
+  first_upload_at_.reset();
+  if (options_.metrics) options_.metrics->SetOpenRound(coordinator_->open_round());
+}
+
 // REQUIRES: mu_ held.
-StatusOr<proto::ModelMsg> Federation::ModelMessageFor(const std::string& robot) {
-  proto::ModelMsg msg;
-  msg.round = static_cast<uint64_t>(latest_closed_round_);
-  msg.cluster_id = proto::kNoiseCluster;
-  if (!latest_ || latest_->round != latest_closed_round_) return msg;  // Skipped round.
+StatusOr<std::shared_ptr<const std::string>> Federation::ModelBlobFor(const std::string& robot,
+                                                                      int* cluster_id) {
+  *cluster_id = proto::kNoiseCluster;
+  if (!latest_ || latest_->round != latest_closed_round_) return nullptr;  // Skipped round.
   for (const auto& a : latest_->assignments) {
     if (a.robot_id != robot || !a.cluster_id) continue;
     std::lock_guard<std::mutex> store_lock(store_mu_);
-    ASSIGN_OR_RETURN(msg.blob, store_->ReadClusterModel(latest_->generation, *a.cluster_id));
-    msg.cluster_id = *a.cluster_id;
+    *cluster_id = *a.cluster_id;
+    return CachedClusterBlob(latest_->generation, *a.cluster_id);
   }
-  return msg;
+  return nullptr;
+}
+
+Status Federation::AttachBlob(std::shared_ptr<const std::string> blob, ModelSendPermit* permit,
+                              std::chrono::milliseconds max_wait, proto::ModelMsg* msg) {
+  if (blob == nullptr) return OkStatus();
+  if (permit != nullptr && !permit->held()) {
+    if (!model_send_slots_.try_acquire_for(max_wait)) {
+      return DeadlineExceededError(fmt::format(
+          "all {} model sends busy", options_.max_model_sends));
+    }
+    *permit = ModelSendPermit(&model_send_slots_);
+  }
+  msg->blob = *blob;
+  return OkStatus();
 }
 
 StatusOr<proto::ModelMsg> Federation::WaitForModel(const std::string& robot,
                                                    uint64_t have_round,
-                                                   std::chrono::milliseconds max_wait) {
+                                                   std::chrono::milliseconds max_wait,
+                                                   ModelSendPermit* permit) {
+  const auto start = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(mu_);
   const int64_t have = static_cast<int64_t>(have_round);
+  proto::ModelMsg msg;
+  msg.round = static_cast<uint64_t>(latest_closed_round_);
+  msg.cluster_id = proto::kNoiseCluster;
   // A robot with nothing in the open round has nothing to wait for: it hears the newest
   // closed round (round 0 when none) and uploads for the next one.
-  if (latest_closed_round_ <= have && !coordinator_->HasUploaded(robot)) {
-    proto::ModelMsg msg;
-    msg.round = static_cast<uint64_t>(latest_closed_round_);
-    msg.cluster_id = proto::kNoiseCluster;
-    return msg;
-  }
+  if (latest_closed_round_ <= have && !coordinator_->HasUploaded(robot)) return msg;
   bool news = changed_.wait_for(lock, max_wait, [&] {
     return shutdown_ || latest_closed_round_ > have;
   });
@@ -240,13 +282,23 @@ StatusOr<proto::ModelMsg> Federation::WaitForModel(const std::string& robot,
   if (!news) {
     return DeadlineExceededError(fmt::format("round {} still open", coordinator_->open_round()));
   }
-  return ModelMessageFor(robot);
+  msg.round = static_cast<uint64_t>(latest_closed_round_);
+  ASSIGN_OR_RETURN(std::shared_ptr<const std::string> blob, ModelBlobFor(robot, &msg.cluster_id));
+  lock.unlock();
+  // Copying the blob and sending it happen outside the lock, a bounded number at a time.
+  auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+      max_wait - (std::chrono::steady_clock::now() - start));
+  RETURN_IF_ERROR(AttachBlob(std::move(blob), permit,
+                             std::max(left, std::chrono::milliseconds(1)), &msg));
+  return msg;
 }
 
-StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto::Join& join) {
+StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto::Join& join,
+                                           ModelSendPermit* permit,
+                                           std::chrono::milliseconds max_wait) {
   RETURN_IF_ERROR(fl::ValidateEmbedding(robot, join.embedding,
                                         options_.fed_ec.embedding_limits));
-  std::lock_guard<std::mutex> lock(mu_);
+  std::unique_lock<std::mutex> lock(mu_);
   if (!join_clustering_ || !latest_) {
     return NotFoundError("no round has been aggregated yet: nothing to join");
   }
@@ -254,6 +306,7 @@ StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto
   proto::ModelMsg msg;
   msg.round = static_cast<uint64_t>(latest_->round);
   msg.cluster_id = proto::kNoiseCluster;
+  std::shared_ptr<const std::string> blob;
   for (size_t p = 0; p < join_robots_.size() && label != kNoCluster; ++p) {
     if (join_clustering_->dbscan.labels[p] != label && !join_clustering_->single_cluster) {
       continue;
@@ -261,13 +314,16 @@ StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto
     auto it = robot_cluster_.find(join_robots_[p]);
     if (it == robot_cluster_.end()) continue;
     std::lock_guard<std::mutex> store_lock(store_mu_);
-    ASSIGN_OR_RETURN(msg.blob, store_->ReadClusterModel(latest_->generation, it->second));
+    ASSIGN_OR_RETURN(blob, CachedClusterBlob(latest_->generation, it->second));
     msg.cluster_id = it->second;
     break;
   }
   log_.With("robot", robot).Info("joined: {}", msg.cluster_id == proto::kNoiseCluster
                                                    ? std::string("no cluster near (noise)")
                                                    : fmt::format("cluster {}", msg.cluster_id));
+  lock.unlock();
+  Status attached = AttachBlob(std::move(blob), permit, max_wait, &msg);
+  if (!attached.ok()) return UnavailableError(attached.message());
   return msg;
 }
 

@@ -21,6 +21,11 @@ Status ValidateEps(std::string_view text) {
   return OkStatus();
 }
 
+Status ValidateMetricsListen(std::string_view text) {
+  if (text.empty()) return OkStatus();
+  return base::ValidateHostPort(text);
+}
+
 }  // namespace
 
 void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
@@ -55,6 +60,13 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
            "largest sample count a robot may claim (it weights the average)")
       .Int("max_connections", &c->max_connections, 1, 1'000'000,
            "connections served at once; more are closed on arrival")
+      .Int("max_model_sends", &c->max_model_sends, 1, 100000,
+           "cluster models being sent at once (each holds about three copies of the model in "
+           "memory); other robots wait their turn, heartbeats keeping them connected")
+      .String("metrics_listen", &c->metrics_listen,
+              "address (HOST:PORT) of the Prometheus /metrics endpoint; keep it on loopback "
+              "or a management network; empty disables it",
+              ValidateMetricsListen)
       .Double("io_timeout_s", &c->io_timeout_s, 0.1, 3600,
               "a connection silent for this long is closed")
       .Double("handshake_timeout_s", &c->handshake_timeout_s, 0.1, 60,

@@ -29,6 +29,8 @@ struct ServerConfig {
   double clip_delta_l2_norm = 0;
   int64_t max_num_samples = 1'000'000;
   int max_connections = 4096;
+  int max_model_sends = 32;
+  std::string metrics_listen = "127.0.0.1:9464";  // Empty: no metrics endpoint.
   double io_timeout_s = 30;
   double handshake_timeout_s = 2;
   std::string log_level = "info";

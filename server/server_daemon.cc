@@ -2,6 +2,7 @@
 
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/base/net_address.h"
@@ -32,6 +33,9 @@ StatusOr<FederationOptions> FederationOptionsFor(const ServerConfig& config) {
   options.fed_ec.update_limits.max_delta_l2_norm = config.max_delta_l2_norm;
   options.fed_ec.update_limits.max_num_samples = config.max_num_samples;
   options.fed_ec.clip_delta_l2_norm = config.clip_delta_l2_norm;
+  options.max_model_sends = config.max_model_sends;
+  options.max_concurrent_validations =
+      static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
   // The layout every upload must match: the preset's tensors (values unused).
   ASSIGN_OR_RETURN(std::unique_ptr<models::Model> model, models::MakeModel(config.model, 0));
   options.layout = model->ToModelState();
@@ -53,15 +57,31 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
   std::unique_ptr<ServerDaemon> d(new ServerDaemon(config, clock));
   ASSIGN_OR_RETURN(d->keys_, proto::ServerKeys::Load(config.keys));
   ASSIGN_OR_RETURN(FederationOptions options, FederationOptionsFor(config));
+  options.metrics = &d->metrics_;
   ASSIGN_OR_RETURN(d->store_, StateStore::Open(config.state_dir));
   ASSIGN_OR_RETURN(d->federation_, Federation::Create(d->store_.get(), options, clock));
   ASSIGN_OR_RETURN(base::HostPort listen, base::ParseHostPort(config.listen));
   ASSIGN_OR_RETURN(d->listener_, net::Listener::Bind(listen));
   d->round_thread_ = std::thread([raw = d.get()] { raw->RoundLoop(); });
+  d->StartMetrics();
   d->log_.Info("listening on {}:{} for {} robots (model {}, {} keys)", listen.host,
                d->listener_.port(), config.expected_robots, config.model,
                d->keys_.entries().size());
   return d;
+}
+
+void ServerDaemon::StartMetrics() {
+  if (config_.metrics_listen.empty()) return;
+  StatusOr<base::HostPort> address = base::ParseHostPort(config_.metrics_listen);
+  StatusOr<std::unique_ptr<MetricsHttpServer>> http =
+      address.ok() ? MetricsHttpServer::Start(*address, [this] { return metrics_.Render(); })
+                   : StatusOr<std::unique_ptr<MetricsHttpServer>>(address.status());
+  if (!http.ok()) {
+    log_.Error("serving without metrics: {}", http.status().ToString());
+    return;
+  }
+  metrics_http_ = std::move(*http);
+  log_.Info("metrics on http://{}:{}/metrics", address->host, metrics_http_->port());
 }
 
 void ServerDaemon::Fail(const Status& status) {
@@ -104,7 +124,10 @@ void ServerDaemon::Serve(net::Socket socket, Connection* connection) {
   HandlerOptions handler_options;
   handler_options.heartbeat_interval =
       std::min(std::chrono::milliseconds(5000), options.io_timeout / 3);
+  handler_options.metrics = &metrics_;
+  metrics_.ConnectionOpened();
   Status ended = ServeConnection(*session, *federation_, handler_options, stop_);
+  metrics_.ConnectionClosed();
   if (ended.code() == StatusCode::kDataLoss) Fail(ended);
   if (!ended.ok() && !stop_.load()) {
     log_.With("robot", session->robot_id()).Info("connection ended: {}", ended.message());

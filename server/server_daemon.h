@@ -2,7 +2,10 @@
 // the listening socket and the threads around them:
 //   - the accept loop (Run, on the caller's thread): accepts connections, starts one
 //     thread per connection (handshake, then ServeConnection), pings the watchdog;
-//   - the round thread: closes and aggregates rounds when they are due.
+//   - the round thread: closes and aggregates rounds when they are due;
+//   - the metrics thread (metrics_listen set): answers GET /metrics (metrics_http.h). An
+//     address that cannot be bound is logged and the daemon serves without metrics: the
+//     observer must not stop the fleet.
 // Shutdown (SIGTERM) stops accepting, wakes waiting connections, closes their sockets,
 // joins every thread and returns; everything acknowledged is already on disk.
 //
@@ -21,6 +24,8 @@
 #include "common/net/socket.h"
 #include "proto_bin/key_files.h"
 #include "server/federation.h"
+#include "server/metrics.h"
+#include "server/metrics_http.h"
 #include "server/server_config.h"
 #include "server/state_store.h"
 
@@ -34,6 +39,8 @@ class ServerDaemon {
   ~ServerDaemon();
 
   uint16_t port() const { return listener_.port(); }
+  // The metrics endpoint's port; 0 when it is off.
+  uint16_t metrics_port() const { return metrics_http_ ? metrics_http_->port() : 0; }
   // Serves until base::ShutdownRequested() or a fatal error; OK on a clean stop.
   Status Run(base::ServiceNotifier* notifier);
 
@@ -46,16 +53,19 @@ class ServerDaemon {
   ServerDaemon(ServerConfig config, base::Clock* clock);
   void Serve(net::Socket socket, Connection* connection);
   void RoundLoop();
+  void StartMetrics();
   void ReapConnections(bool all);
   void Fail(const Status& status);
 
   ServerConfig config_;
   base::Clock* clock_;
   base::Logger log_;
+  ServerMetrics metrics_;  // Before everything that counts into it.
   std::unique_ptr<StateStore> store_;
   std::unique_ptr<Federation> federation_;
   proto::ServerKeys keys_;
   net::Listener listener_;
+  std::unique_ptr<MetricsHttpServer> metrics_http_;
   std::thread round_thread_;
   std::atomic<bool> stop_{false};
   std::mutex connections_mu_;

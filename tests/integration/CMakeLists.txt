@@ -17,3 +17,8 @@ fedec_add_test(NAME federation_e2e_test SOURCES federation_e2e_test.cc
                DEPS fedec_test_daemon fedec::proto nlohmann_json::nlohmann_json
                TIMEOUT 600)
 add_dependencies(federation_e2e_test fedec-server fedec-robot fedec)
+
+# The /metrics endpoint of a live fedec-server, scraped over HTTP.
+fedec_add_test(NAME metrics_endpoint_test SOURCES metrics_endpoint_test.cc
+               DEPS fedec_test_daemon fedec::proto fedec::models fedec::net TIMEOUT 120)
+add_dependencies(metrics_endpoint_test fedec-server)

@@ -38,7 +38,7 @@ class FedEcRoundTest : public ::testing::Test {
   ModelLoader Loader() {
     return [this](size_t i) -> StatusOr<LoadedModel> {
       loaded_.insert(i);
-      return LoadedModel{ModelOf(values_[i]), ModelOf(0)};
+      return LoadedModel{ModelOf(values_[i]), std::make_shared<const tensor::ModelState>(ModelOf(0))};
     };
   }
   FedEcOptions options_;
@@ -117,7 +117,7 @@ TEST_F(FedEcRoundTest, AutoEpsSeparatesTheGroups) {
 TEST_F(FedEcRoundTest, LoaderErrorFailsTheWholeRound) {
   ModelLoader failing = [](size_t i) -> StatusOr<LoadedModel> {
     if (i == 3) return DataLossError("blob r3.bin: sha256 mismatch");
-    return LoadedModel{ModelOf(1), ModelOf(0)};
+    return LoadedModel{ModelOf(1), std::make_shared<const tensor::ModelState>(ModelOf(0))};
   };
   StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, failing, options_);
   EXPECT_EQ(r.status().code(), StatusCode::kDataLoss);
