@@ -64,6 +64,11 @@ class Session {
   const std::string& peer() const { return socket_.peer(); }
   uint64_t bytes_sent() const { return bytes_sent_; }
   uint64_t bytes_received() const { return bytes_received_; }
+  // For callers that multiplex many sessions with poll/epoll: the descriptor to watch
+  // for input, and whether bytes already read sit unparsed in the session (a poll on the
+  // descriptor would not report them; Receive would not block on them).
+  int fd() const { return socket_.fd(); }
+  bool has_buffered_input() const { return inpos_ < inbuf_.size(); }
 
  protected:
   Session(net::Socket socket, const SessionOptions& options);

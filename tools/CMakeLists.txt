@@ -1,1 +1,2 @@
+add_subdirectory(bench_fleet)
 add_subdirectory(fedec)

@@ -13,6 +13,8 @@ std::span<const Command> AllCommands() {
        RunBenchDbscan},
       {"bench aggregate", "time the streaming weighted average of fp32 models (GB/s)",
        RunBenchAggregate},
+      {"bench fleet", "N simulated robots against a real fedec-server: round time, RSS, CPU",
+       RunBenchFleet},
       {"blob info", "print what a weight blob holds", RunBlobInfo},
       {"blob convert", "re-encode a weight blob with another codec", RunBlobConvert},
       {"keygen", "issue or revoke a robot's pre-shared key", RunKeygen},

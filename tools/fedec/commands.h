@@ -21,6 +21,7 @@ int RunSynth(int argc, char** argv);
 int RunEmbed(int argc, char** argv);
 int RunBenchDbscan(int argc, char** argv);
 int RunBenchAggregate(int argc, char** argv);
+int RunBenchFleet(int argc, char** argv);
 int RunBlobInfo(int argc, char** argv);
 int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);

@@ -1,0 +1,72 @@
+// ServerProcess: a fedec-server child process run by `fedec bench fleet`, measured from
+// outside through /proc: CPU time (user + system), resident and peak resident memory
+// (VmRSS, VmHWM), threads and open descriptors. Its /metrics endpoint is scraped over
+// loopback HTTP (Scrape, MetricValue).
+//
+// Every wait is bounded; the destructor SIGKILLs a server still running, so a failed
+// benchmark never leaves one behind.
+//
+// Thread-safety: not thread-safe; Sample() may be called from any one thread at a time.
+#ifndef FEDEC_TOOLS_BENCH_FLEET_SERVER_PROCESS_H_
+#define FEDEC_TOOLS_BENCH_FLEET_SERVER_PROCESS_H_
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/base/statusor.h"
+
+namespace fedec::bench {
+
+struct ProcessSample {
+  double cpu_s = 0;  // utime + stime.
+  double rss_mb = 0;
+  double peak_rss_mb = 0;  // VmHWM: the high-water mark since the process started.
+  int64_t threads = 0;
+  int64_t open_fds = 0;
+};
+
+// What /proc says about `pid` now (MB = 2^20 bytes).
+StatusOr<ProcessSample> SampleProcess(pid_t pid);
+
+class ServerProcess {
+ public:
+  // Starts `binary` with `args`, stdout and stderr appended to `log_path`, and waits up
+  // to `timeout` for GET /metrics on `metrics_port` to answer (the server is serving).
+  static StatusOr<ServerProcess> Start(const std::string& binary,
+                                       const std::vector<std::string>& args,
+                                       const std::string& log_path, uint16_t metrics_port,
+                                       std::chrono::milliseconds timeout);
+  ServerProcess(ServerProcess&& other) noexcept;
+  ServerProcess& operator=(ServerProcess&& other) = delete;
+  ServerProcess(const ServerProcess&) = delete;
+  ~ServerProcess();
+
+  pid_t pid() const { return pid_; }
+  StatusOr<ProcessSample> Sample() const { return SampleProcess(pid_); }
+  // The /metrics text (the HTTP body).
+  StatusOr<std::string> Scrape() const;
+  // SIGTERM, then waits up to `timeout` for a clean exit; the exit status.
+  StatusOr<int> Stop(std::chrono::milliseconds timeout);
+
+ private:
+  ServerProcess(pid_t pid, uint16_t metrics_port) : pid_(pid), metrics_port_(metrics_port) {}
+  pid_t pid_ = -1;
+  uint16_t metrics_port_ = 0;
+};
+
+// The value of the sample `name` (with its labels, e.g. `x_total{reason="a"}`) in a
+// Prometheus text exposition; nullopt when absent.
+std::optional<double> MetricValue(std::string_view text, std::string_view name);
+
+// A TCP port on 127.0.0.1 that was free a moment ago.
+StatusOr<uint16_t> FreeLoopbackPort();
+
+}  // namespace fedec::bench
+
+#endif  // FEDEC_TOOLS_BENCH_FLEET_SERVER_PROCESS_H_

@@ -1,0 +1,248 @@
+// `fedec bench fleet --robots N --model PRESET [--rate-mbps R] [--rounds K] --json OUT`:
+// one process simulating N robots (tools/bench_fleet/fleet_sim.h) against a real
+// fedec-server child on loopback, started with a generated key file and state directory
+// in a temporary directory and measured from outside (/proc: CPU time, peak RSS, threads,
+// open descriptors) and through its /metrics endpoint (DBSCAN and aggregation seconds).
+// Reports the median round time over K rounds, and how long a joining robot waits for
+// its first model. Raises RLIMIT_NOFILE to its hard limit first (the server inherits it).
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "common/base/config.h"
+#include "common/base/files.h"
+#include "fmt/format.h"
+#include "nlohmann/json.hpp"
+#include "tools/bench_fleet/fleet_sim.h"
+#include "tools/bench_fleet/server_process.h"
+#include "tools/fedec/commands.h"
+
+namespace fedec::tools {
+namespace {
+
+using std::chrono::milliseconds;
+
+struct Flags {
+  bench::FleetOptions fleet;
+  int rounds = 3;
+  double round_deadline_s = 300;
+  int max_model_sends = 32;
+  std::string server_binary;
+  std::string server_log_level = "info";
+  std::string work_dir;
+  bool keep = false;
+  std::string json;
+};
+
+base::ConfigSchema MakeSchema(Flags* f) {
+  base::ConfigSchema schema("fedec bench fleet",
+                            "N simulated robots, each with its own connection, key, embedding "
+                            "and update, against a real fedec-server on loopback.",
+                            /*with_config_file=*/false);
+  schema.Int("robots", &f->fleet.robots, 1, 100000, "simulated robots (one connection each)");
+  schema.Choice("model", &f->fleet.model, {"wayfast", "wayfast-lite", "badgr", "badgr-lite"},
+                "model preset of the updates");
+  schema.Double("rate_mbps", &f->fleet.rate_mbps, 0, 1e5,
+                "each robot's upload rate in Mbit/s; 0 = unthrottled loopback");
+  schema.Int("rounds", &f->rounds, 1, 1000, "rounds to run (the median is reported)");
+  schema.Int("workers", &f->fleet.workers, 1, 4096, "client threads driving the robots");
+  schema.Int("environments", &f->fleet.environments, 1, 1000,
+             "synthetic environments the robots' embeddings are grouped in");
+  schema.Choice("codec", &f->fleet.codec, {"fp32", "fp16", "int8", "topk"},
+                "the robots' update codec");
+  schema.Double("round_deadline_s", &f->round_deadline_s, 1, 86400,
+                "the server's round deadline (a round normally closes when all are in)");
+  schema.Int("max_model_sends", &f->max_model_sends, 1, 100000,
+             "the server's max_model_sends");
+  schema.String("server_binary", &f->server_binary,
+                "fedec-server to run (default: next to this fedec, or in the build tree)");
+  schema.Choice("server_log_level", &f->server_log_level, {"debug", "info", "warning", "error"},
+                "the server's log level (its log goes to the work directory)");
+  schema.String("work_dir", &f->work_dir, "directory for keys, state and logs (default: a new "
+                "one under /tmp, removed afterwards)");
+  schema.Bool("keep", &f->keep, "keep the work directory");
+  schema.String("json", &f->json, "write the results as JSON to this file");
+  return schema;
+}
+
+StatusOr<std::string> FindServerBinary(const Flags& f) {
+  if (!f.server_binary.empty()) return f.server_binary;
+  char self[4096];
+  ssize_t n = ::readlink("/proc/self/exe", self, sizeof(self) - 1);
+  if (n <= 0) return ErrnoToStatus(errno, "readlink /proc/self/exe");
+  std::string dir(self, static_cast<size_t>(n));
+  dir = dir.substr(0, dir.rfind('/'));
+  for (const std::string& c : {dir + "/fedec-server", dir + "/../../server/fedec-server"}) {
+    if (::access(c.c_str(), X_OK) == 0) return c;
+  }
+  return NotFoundError(fmt::format("no fedec-server next to {}; pass --server-binary", dir));
+}
+
+Status RaiseFileLimit(int robots) {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return ErrnoToStatus(errno, "getrlimit");
+  limit.rlim_cur = limit.rlim_max;
+  if (::setrlimit(RLIMIT_NOFILE, &limit) != 0) return ErrnoToStatus(errno, "setrlimit");
+  const rlim_t needed = static_cast<rlim_t>(robots) + 256;
+  if (limit.rlim_cur < needed) {
+    return ResourceExhaustedError(fmt::format(
+        "RLIMIT_NOFILE hard limit {} is below the {} descriptors {} robots need; raise it "
+        "(ulimit -Hn, LimitNOFILE=)", limit.rlim_cur, needed, robots));
+  }
+  return OkStatus();
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+std::vector<std::string> ServerArgs(const Flags& f, const std::string& dir, uint16_t port,
+                                    uint16_t metrics_port) {
+  const std::string n = std::to_string(f.fleet.robots);
+  return {"--listen", fmt::format("127.0.0.1:{}", port), "--state-dir", dir + "/state",
+          "--keys", dir + "/keys.toml", "--model", f.fleet.model, "--expected-robots", n,
+          "--min-robots", std::to_string(std::max(1, f.fleet.robots / 2)),
+          "--round-deadline-s", fmt::format("{}", f.round_deadline_s), "--embedding-dim",
+          std::to_string(f.fleet.embedding_dim), "--max-connections",
+          std::to_string(f.fleet.robots + 64), "--io-timeout-s", "600",
+          "--handshake-timeout-s", "10", "--max-model-sends",
+          std::to_string(f.max_model_sends), "--metrics-listen",
+          fmt::format("127.0.0.1:{}", metrics_port), "--log-level", f.server_log_level};
+}
+
+nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics,
+                         const bench::ProcessSample& before, const bench::ProcessSample& after) {
+  auto metric = [&](const char* name) { return bench::MetricValue(metrics, name).value_or(-1); };
+  return {{"round", r.round}, {"seconds", r.seconds}, {"upload_phase_s", r.upload_phase_s},
+          {"models_phase_s", r.models_phase_s}, {"uploads_ok", r.uploads_ok},
+          {"delta_uploads", r.delta_uploads}, {"failures", r.failures}, {"errors", r.errors},
+          {"clustered", r.clustered}, {"clusters", r.clusters},
+          {"upload_bytes", r.upload_bytes},
+          {"dbscan_s", metric("fedec_last_round_dbscan_seconds")},
+          {"aggregation_s", metric("fedec_last_round_aggregation_seconds")},
+          {"server_cpu_s", after.cpu_s - before.cpu_s}, {"server_rss_mb", after.rss_mb},
+          {"server_peak_rss_mb", after.peak_rss_mb}, {"server_fds", after.open_fds},
+          {"server_threads", after.threads}};
+}
+
+// Runs the rounds (and the join after round 1); fills `out`.
+Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, bench::ServerProcess& server,
+                 const base::HostPort& address, nlohmann::json* out) {
+  auto progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  ASSIGN_OR_RETURN(bench::ProcessSample first, server.Sample());
+  bench::ProcessSample before = first, after = first;
+  std::vector<double> seconds;
+  int64_t fds_peak = 0, threads_peak = 0;
+  for (int round = 1; round <= f.rounds; ++round) {
+    ASSIGN_OR_RETURN(bench::RoundReport r, fleet.RunRound(round, address, progress));
+    ASSIGN_OR_RETURN(after, server.Sample());
+    ASSIGN_OR_RETURN(std::string metrics, server.Scrape());
+    nlohmann::json j = RoundJson(r, metrics, before, after);
+    progress(fmt::format("round {}: {:.2f} s ({} clusters, {} noise, {} failures), server "
+                         "cpu {:.2f} s, peak rss {:.0f} MB, {} fds", round, r.seconds,
+                         r.clusters, r.uploads_ok - r.clustered, r.failures,
+                         after.cpu_s - before.cpu_s, after.peak_rss_mb, after.open_fds));
+    if (r.failures > 0) return UnavailableError(fmt::format("round {}: {}", round, j.dump()));
+    (*out)["per_round"].push_back(j);
+    seconds.push_back(r.seconds);
+    fds_peak = std::max(fds_peak, after.open_fds);
+    threads_peak = std::max(threads_peak, after.threads);
+    before = after;
+    if (round == 1) {
+      ASSIGN_OR_RETURN(bench::JoinReport join, fleet.Join(address));
+      (*out)["join_s"] = join.seconds;
+      (*out)["join_cluster"] = join.cluster_id;
+      (*out)["join_model_bytes"] = join.model_bytes;
+      ASSIGN_OR_RETURN(before, server.Sample());
+    }
+  }
+  (*out)["round_s"] = seconds;
+  (*out)["round_s_median"] = Median(seconds);
+  (*out)["server_peak_rss_mb"] = after.peak_rss_mb;
+  (*out)["server_cpu_s"] = after.cpu_s;
+  (*out)["server_cpu_s_startup"] = first.cpu_s;
+  (*out)["server_fds_peak"] = fds_peak;
+  (*out)["server_threads_peak"] = threads_peak;
+  return OkStatus();
+}
+
+StatusOr<nlohmann::json> Run(const Flags& f) {
+  RETURN_IF_ERROR(RaiseFileLimit(f.fleet.robots));
+  ASSIGN_OR_RETURN(std::string binary, FindServerBinary(f));
+  std::string dir = f.work_dir;
+  if (dir.empty()) {
+    char tmpl[] = "/tmp/fedec_bench_fleet_XXXXXX";
+    if (::mkdtemp(tmpl) == nullptr) return ErrnoToStatus(errno, "mkdtemp");
+    dir = tmpl;
+  }
+  RETURN_IF_ERROR(base::MakeDirectories(dir));
+  bench::FleetOptions fleet_options = f.fleet;
+  fleet_options.models_timeout = milliseconds(static_cast<int64_t>(f.round_deadline_s * 1000) + 60000);
+  proto::ServerKeys keys;
+  ASSIGN_OR_RETURN(std::unique_ptr<bench::SimulatedFleet> fleet,
+                   bench::SimulatedFleet::Create(fleet_options, &keys));
+  RETURN_IF_ERROR(keys.Save(dir + "/keys.toml"));
+  ASSIGN_OR_RETURN(uint16_t port, bench::FreeLoopbackPort());
+  ASSIGN_OR_RETURN(uint16_t metrics_port, bench::FreeLoopbackPort());
+  ASSIGN_OR_RETURN(bench::ServerProcess server,
+                   bench::ServerProcess::Start(binary, ServerArgs(f, dir, port, metrics_port),
+                                               dir + "/server.log", metrics_port,
+                                               milliseconds(60000)));
+  std::fprintf(stderr, "fedec-server pid %d on port %u, work dir %s\n", server.pid(), port,
+               dir.c_str());
+  nlohmann::json out = {{"robots", f.fleet.robots}, {"model", f.fleet.model},
+                        {"params", fleet->model_params()}, {"codec", f.fleet.codec},
+                        {"rate_mbps", f.fleet.rate_mbps}, {"rounds", f.rounds},
+                        {"workers", f.fleet.workers}, {"environments", f.fleet.environments},
+                        {"max_model_sends", f.max_model_sends},
+                        {"per_round", nlohmann::json::array()}};
+  Status ran = RunRounds(f, *fleet, server, {"127.0.0.1", port}, &out);
+  fleet.reset();  // Robots hang up before the server stops.
+  StatusOr<int> stopped = server.Stop(milliseconds(30000));
+  if (ran.ok() && !stopped.ok()) ran = stopped.status();
+  if (ran.ok()) {
+    ASSIGN_OR_RETURN(bench::ProcessSample self, bench::SampleProcess(::getpid()));
+    out["client_peak_rss_mb"] = self.peak_rss_mb;
+  }
+  if (!f.keep && f.work_dir.empty() && ran.ok()) {
+    std::system(fmt::format("rm -rf '{}'", dir).c_str());
+  } else {
+    out["work_dir"] = dir;
+  }
+  if (!ran.ok()) return ran.WithContext(fmt::format("server log in {}/server.log", dir));
+  return out;
+}
+
+}  // namespace
+
+int RunBenchFleet(int argc, char** argv) {
+  Flags f;
+  base::ConfigSchema schema = MakeSchema(&f);
+  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
+  if (!cl.ok()) {
+    std::fprintf(stderr, "%s\n", cl.status().ToString().c_str());
+    return 2;
+  }
+  if (cl->exit) return cl->exit_code;
+  StatusOr<nlohmann::json> out = Run(f);
+  if (!out.ok()) {
+    std::fprintf(stderr, "fedec bench fleet: %s\n", out.status().ToString().c_str());
+    return 1;
+  }
+  std::printf("%s\n", out->dump(2).c_str());
+  if (!f.json.empty()) {
+    if (Status s = base::WriteFileAtomically(f.json, out->dump(2) + "\n"); !s.ok()) {
+      std::fprintf(stderr, "fedec bench fleet: %s\n", s.ToString().c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace fedec::tools
