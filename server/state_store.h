@@ -116,6 +116,9 @@ struct StateStoreOptions {
   // Test hook: called at the named points of the durability protocol ("chunk_written",
   // "chunk_synced", "upload_renamed", "generation_blob_written", "generation_blobs_done")
   // so that crash tests can SIGKILL the process exactly there. Null in production.
+  // The same points are reachable from outside, for tests of the real binary: with
+  // FEDEC_CRASH_POINT=<point>:<n> in its environment the process SIGKILLs itself the n-th
+  // time it reaches <point> (tests/reliability); unset, it does nothing.
   std::function<void(std::string_view point)> crash_hook;
 };
 

@@ -1,0 +1,21 @@
+# The reliability runner (RELIABILITY.md A-F): live fedec-server processes attacked,
+# killed and starved; prints the "Figures to report". ctest runs the fast mode; the long
+# mode is `build/tests/reliability/fedec_reliability --long` (README "Reliability").
+add_executable(fedec_reliability
+    main.cc report.cc live_server.cc raw_wire.cc workload.cc bad_frames.cc connection_flood.cc
+    suite_bad_input.cc
+    suite_crash_points.cc upload_child.cc)
+target_include_directories(fedec_reliability PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(fedec_reliability PRIVATE FEDEC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(fedec_reliability PRIVATE fedec_test_daemon fedec::proto fedec::models
+                      fedec::fl fedec::net nlohmann_json::nlohmann_json ZLIB::ZLIB)
+add_dependencies(fedec_reliability fedec-server)
+
+add_test(NAME reliability.fast_suite_passes COMMAND fedec_reliability
+         --json ${CMAKE_CURRENT_BINARY_DIR}/reliability_fast.json)
+set_tests_properties(reliability.fast_suite_passes PROPERTIES TIMEOUT 400)
+
+# C8: fsync/fdatasync fail with EIO while a trigger file exists (LD_PRELOAD).
+add_library(fail_fsync_shim MODULE fail_fsync_shim.c)
+target_link_libraries(fail_fsync_shim PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(fedec_reliability fail_fsync_shim)

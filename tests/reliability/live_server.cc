@@ -1,0 +1,137 @@
+#include "tests/reliability/live_server.h"
+
+#include <dirent.h>
+#include <signal.h>
+
+#include <fstream>
+
+#include "fmt/format.h"
+
+namespace fedec::reliability {
+namespace {
+
+using std::chrono::milliseconds;
+const std::string kServerBinary = std::string(FEDEC_BINARY_DIR) + "/server/fedec-server";
+
+}  // namespace
+
+StatusOr<std::unique_ptr<LiveServer>> LiveServer::Create(const std::string& name,
+                                                         const ServerSetup& setup) {
+  std::unique_ptr<LiveServer> s(new LiveServer());
+  s->setup_ = setup;
+  ASSIGN_OR_RETURN(s->dir_, testing::MakeTempDir("fedec_rel_" + name));
+  ASSIGN_OR_RETURN(s->port_, testing::PickFreeLoopbackPort());
+  for (int i = 0; i < setup.robots; ++i) {
+    s->robot_keys_.push_back(proto::RandomPsk());
+    s->keys_.Set(s->robot(i), s->robot_keys_.back());
+  }
+  RETURN_IF_ERROR(s->SaveKeys());
+  return s;
+}
+
+LiveServer::~LiveServer() {
+  process_.reset();  // SIGKILLs a process still running.
+  if (!dir_.empty()) testing::RemoveTree(dir_);
+}
+
+Status LiveServer::SaveKeys() { return keys_.Save(dir_ + "/keys.toml"); }
+
+std::string LiveServer::robot(int i) const { return fmt::format("r{:03d}", i); }
+
+std::vector<std::string> LiveServer::Args() const {
+  std::vector<std::string> args = {
+      "--listen", fmt::format("127.0.0.1:{}", port_), "--state-dir", state_dir(), "--keys",
+      dir_ + "/keys.toml", "--model", "badgr-lite", "--expected-robots",
+      std::to_string(setup_.expected_robots), "--min-robots", std::to_string(setup_.min_robots),
+      "--round-deadline-s", fmt::format("{}", setup_.round_deadline_s), "--embedding-dim",
+      std::to_string(setup_.embedding_dim), "--handshake-timeout-s",
+      fmt::format("{}", setup_.handshake_timeout_s), "--io-timeout-s",
+      fmt::format("{}", setup_.io_timeout_s)};
+  args.insert(args.end(), setup_.extra_args.begin(), setup_.extra_args.end());
+  return args;
+}
+
+Status LiveServer::Launch(const std::vector<std::string>& env) {
+  process_.reset();
+  launched_ = std::chrono::steady_clock::now();
+  ASSIGN_OR_RETURN(testing::DaemonProcess p,
+                   testing::DaemonProcess::Start("server", kServerBinary, Args(), dir_, env));
+  process_.emplace(std::move(p));
+  return OkStatus();
+}
+
+Status LiveServer::WaitReady() {
+  if (!process_) return FailedPreconditionError("server not launched");
+  RETURN_IF_ERROR(process_->WaitForNotify("READY=1", milliseconds(30000)).status());
+  last_ready_s_ =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - launched_).count();
+  return OkStatus();
+}
+
+Status LiveServer::Start(const std::vector<std::string>& env) {
+  RETURN_IF_ERROR(Launch(env));
+  return WaitReady();
+}
+
+StatusOr<int> LiveServer::Stop() {
+  if (!process_) return FailedPreconditionError("server not launched");
+  process_->Signal(SIGTERM);
+  return process_->WaitForExit(milliseconds(20000));
+}
+
+void LiveServer::Kill() {
+  if (!process_ || !process_->running()) return;
+  process_->Signal(SIGKILL);
+  (void)process_->WaitForExit(milliseconds(10000));
+}
+
+StatusOr<int> LiveServer::WaitForExit(std::chrono::milliseconds timeout) {
+  if (!process_) return FailedPreconditionError("server not launched");
+  return process_->WaitForExit(timeout);
+}
+
+bool LiveServer::running() { return process_ && process_->running(); }
+
+pid_t LiveServer::pid() const { return process_ ? process_->pid() : -1; }
+
+std::string LiveServer::LogTail(size_t bytes) const {
+  return process_ ? process_->LogTail(bytes) : "";
+}
+
+StatusOr<proto::ClientSession> LiveServer::Connect(int i, proto::SessionOptions options) const {
+  options.connect_timeout = milliseconds(3000);
+  return proto::ClientSession::Connect(address(), robot(i), key(i), options);
+}
+
+StatusOr<nlohmann::json> LiveServer::StatusJson() const {
+  ASSIGN_OR_RETURN(proto::ClientSession session, Connect(0));
+  RETURN_IF_ERROR(session.Send(proto::StatusRequest{}));
+  ASSIGN_OR_RETURN(proto::Message reply, session.Receive());
+  auto* status = std::get_if<proto::StatusReply>(&reply);
+  if (status == nullptr) return InternalError("status: the server sent no STATUS_REPLY");
+  return nlohmann::json::parse(status->json);
+}
+
+int64_t LiveServer::RssKib() const {
+  std::ifstream in(fmt::format("/proc/{}/status", pid()));
+  std::string key;
+  while (in >> key) {
+    if (key == "VmRSS:") {
+      int64_t kib = -1;
+      in >> kib;
+      return kib;
+    }
+  }
+  return -1;
+}
+
+int LiveServer::FdCount() const {
+  DIR* d = ::opendir(fmt::format("/proc/{}/fd", pid()).c_str());
+  if (d == nullptr) return -1;
+  int n = 0;
+  while (const dirent* e = ::readdir(d)) n += e->d_name[0] != '.';
+  ::closedir(d);
+  return n;
+}
+
+}  // namespace fedec::reliability

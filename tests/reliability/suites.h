@@ -1,0 +1,39 @@
+// The reliability suites (RELIABILITY.md sections A-F), each a function that runs its
+// cases against live fedec-server processes, records pass criteria as Report checks and
+// its measurements as figures. Every case is bounded in count and time; the long mode
+// only raises the counts.
+//
+// Thread-safety: run one suite at a time from the runner's main thread.
+#ifndef FEDEC_TESTS_RELIABILITY_SUITES_H_
+#define FEDEC_TESTS_RELIABILITY_SUITES_H_
+
+#include <cstdint>
+#include <string>
+
+#include "tests/reliability/report.h"
+
+namespace fedec::reliability {
+
+struct RunOptions {
+  bool long_mode = false;
+  uint64_t seed = 1;
+  std::string self_binary;  // This runner, re-executed as the upload child (C1).
+  // Fast-mode count, or the long-mode one.
+  int Count(int fast, int slow) const { return long_mode ? slow : fast; }
+};
+
+void RunBadInputSuite(const RunOptions& options, Report& report);    // A
+void RunLiveFuzzSuite(const RunOptions& options, Report& report);    // B3, B2 in-process
+void RunFaultSuite(const RunOptions& options, Report& report);       // C
+void RunCrashPointSuite(const RunOptions& options, Report& report);  // C2, C8, E4
+void RunSecuritySuite(const RunOptions& options, Report& report);    // D1-D5, D7
+void RunPoisoningSuite(const RunOptions& options, Report& report);   // D6, robust rules
+void RunNetworkSuite(const RunOptions& options, Report& report);     // F
+
+// The upload child of C1: uploads one blob as a robot and prints each ACK; main() runs
+// it when the runner is started as `fedec_reliability upload-child ...`.
+int RunUploadChild(int argc, char** argv);
+
+}  // namespace fedec::reliability
+
+#endif  // FEDEC_TESTS_RELIABILITY_SUITES_H_

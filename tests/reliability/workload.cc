@@ -1,0 +1,71 @@
+#include "tests/reliability/workload.h"
+
+#include "common/base/check.h"
+#include "common/models/presets.h"
+#include "proto_bin/blob_format.h"
+
+namespace fedec::reliability {
+
+tensor::ModelState ValidModel(uint64_t seed) {
+  auto model = models::MakeModel("badgr-lite", seed);
+  CHECK(model.ok()) << model.status();
+  return (*model)->ToModelState();
+}
+
+std::string ValidBlob(uint64_t seed) {
+  return proto::EncodeBlob(ValidModel(seed), proto::BlobKind::kFull, 0);
+}
+
+std::vector<float> TestEmbedding(int robot) {
+  return {1.0f + 0.01f * static_cast<float>(robot % 7), 0.5f, 0.25f, 0.125f};
+}
+
+UploadOutcome UploadAs(const LiveServer& server, int robot, uint64_t round,
+                       const std::string& blob, uint32_t chunk_bytes, double rate_bits_per_s,
+                       std::atomic<uint64_t>* last_ack) {
+  UploadOutcome out;
+  const auto start = std::chrono::steady_clock::now();
+  proto::SessionOptions options;
+  options.send_rate_bits_per_s = rate_bits_per_s;
+  StatusOr<proto::ClientSession> session = server.Connect(robot, options);
+  if (!session.ok()) {
+    out.status = session.status();
+    return out;
+  }
+  proto::UploadBegin begin = proto::MakeUploadBegin(round, server.robot(robot), 100,
+                                                    TestEmbedding(robot), blob, chunk_bytes);
+  proto::UploadProgressFn progress = nullptr;
+  if (last_ack != nullptr) {
+    progress = [last_ack](uint64_t durable, uint64_t) { *last_ack = durable; };
+  }
+  StatusOr<proto::UploadResult> result = proto::SendUpload(*session, begin, blob, progress);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.status = result.status();
+  if (result.ok()) out.result = *result;
+  return out;
+}
+
+StatusOr<uint64_t> ResumeOffset(const LiveServer& server, int robot, uint64_t round,
+                                const std::string& blob, uint32_t chunk_bytes) {
+  ASSIGN_OR_RETURN(proto::ClientSession session, server.Connect(robot));
+  RETURN_IF_ERROR(session.Send(proto::MakeUploadBegin(round, server.robot(robot), 100,
+                                                      TestEmbedding(robot), blob, chunk_bytes)));
+  ASSIGN_OR_RETURN(proto::Message reply, session.Receive());
+  if (auto* ack = std::get_if<proto::ChunkAck>(&reply)) return ack->durable_bytes;
+  if (auto* e = std::get_if<proto::Error>(&reply)) {
+    return proto::ErrorCodeToStatus(e->code, e->text);
+  }
+  return InternalError("UPLOAD_BEGIN answered with neither CHUNK_ACK nor ERROR");
+}
+
+StatusOr<std::vector<double>> GoodputMeter::Measure(int uploads, double rate_bits_per_s) {
+  std::vector<double> seconds;
+  for (int i = 0; i < uploads; ++i) {
+    UploadOutcome o = UploadAs(server_, next_robot_++, 1, blob_, 64 * 1024, rate_bits_per_s);
+    RETURN_IF_ERROR(o.status.WithContext("goodput upload"));
+    seconds.push_back(o.seconds);
+  }
+  return seconds;
+}
+
+}  // namespace fedec::reliability
