@@ -121,6 +121,7 @@ Status ServeConnection(proto::ServerSession& session, Federation& federation,
   while (!stop.load()) {
     traffic.Flush();
     StatusOr<proto::Message> message = session.Receive();
+    traffic.Flush();  // Before the reply: a robot that has it sees its bytes counted.
     if (!message.ok()) {
       // A hang-up between messages is the normal end of a robot's visit.
       if (message.status().code() == StatusCode::kUnavailable) return OkStatus();
