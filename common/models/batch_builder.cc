@@ -45,7 +45,9 @@ void Jitter(float amount, nn::Rng* rng, cv::Mat* rgb) {
   cv::Mat gray;
   cv::cvtColor(*rgb, gray, cv::COLOR_RGB2GRAY);
   const float mean_gray = static_cast<float>(cv::mean(gray)[0]);
-  *rgb = *rgb * contrast + (1 - contrast) * mean_gray;
+  // convertTo applies the offset to every channel; a MatExpr `Mat + double` is one of
+  // the forms OpenCV warns may later reach the first channel only.
+  rgb->convertTo(*rgb, -1, contrast, (1 - contrast) * mean_gray);
   cv::max(cv::min(*rgb, 1.0), 0.0, *rgb);
   cv::cvtColor(*rgb, gray, cv::COLOR_RGB2GRAY);
   cv::Mat gray3;

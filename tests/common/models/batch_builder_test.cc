@@ -1,5 +1,8 @@
 #include "common/models/batch_builder.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "gtest/gtest.h"
 #include "opencv2/imgproc.hpp"
 #include "tests/common/models/memory_source.h"
@@ -55,6 +58,35 @@ TEST(BatchBuilder, FlipMirrorsColourAndLabelsTogether) {
       EXPECT_EQ(flipped.label[j], plain.label[m]);
       EXPECT_EQ(flipped.mask[j], plain.mask[m]);
     }
+  }
+}
+
+// Brightness, contrast, saturation and hue all map a grey pixel to a grey pixel, so a
+// jittered grey image must stay grey in every channel: a scalar that reached only the
+// first channel (OpenCV's Mat + double on a 3-channel matrix) would tint it.
+TEST(BatchBuilder, ColorJitterKeepsAGreyImageGrey) {
+  data::Sample s = testing::WayfastSample(96, 128, true);
+  for (int r = 0; r < s.color.rows; ++r) {
+    for (int c = 0; c < s.color.cols; ++c) {
+      const uint8_t v = static_cast<uint8_t>((r * 7 + c * 3) % 256);
+      s.color.at<cv::Vec3b>(r, c) = cv::Vec3b(v, v, v);
+    }
+  }
+  BatchBuilder b(Preset("wayfast-lite"), {.color_jitter = 0.3f, .flip_probability = 0.0f});
+  const long hw = 96 * 128;
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    nn::Rng rng(seed);
+    Batch batch;
+    ASSERT_TRUE(b.Build({s}, &rng, &batch).ok());
+    double max_spread = 0;
+    for (long i = 0; i < hw; ++i) {
+      // Undo the per-channel normalisation of MODELS.md to compare values in [0, 1].
+      const double red = batch.image[i] * 0.229 + 0.485;
+      const double green = batch.image[hw + i] * 0.224 + 0.456;
+      const double blue = batch.image[2 * hw + i] * 0.225 + 0.406;
+      max_spread = std::max({max_spread, std::fabs(red - green), std::fabs(green - blue)});
+    }
+    EXPECT_LT(max_spread, 1e-3) << "seed " << seed;
   }
 }
 
