@@ -2,11 +2,13 @@
 # The main job on built-in defaults: builds fedec, writes the paper's default fleet (9
 # robots in forest, park and parking, plus 2 that join later), starts fedec-server and 9
 # fedec-robot daemons on loopback with 12 Mbit/s uplinks, runs the federation for a few
-# rounds, lets the 2 late robots join, and prints what happened. Every figure it prints
-# is computed in this run.
+# rounds, lets the 2 late robots join, and prints what happened; then runs the paper's
+# comparison (fedec experiment: Local / Central / FedAvg / Fed-EC) on the same fleet at a
+# small size and prints its table. Every figure it prints is computed in this run.
 #
 #   deploy/demo.sh                       # defaults below
 #   FEDEC_DEMO_ROUNDS=5 FEDEC_DEMO_MODEL=wayfast-lite deploy/demo.sh
+#   FEDEC_DEMO_EXPERIMENT=0 deploy/demo.sh   # the federation only
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${FEDEC_BUILD_DIR:-$root/build}"
@@ -16,6 +18,13 @@ rounds="${FEDEC_DEMO_ROUNDS:-3}"
 epochs="${FEDEC_DEMO_EPOCHS:-1}"
 codec="${FEDEC_DEMO_CODEC:-int8}"
 port="${FEDEC_DEMO_PORT:-7470}"
+# The comparison's size: a share of each robot's samples and a few rounds, so that the
+# whole demo (build included) stays within 10 minutes on 2 cores.
+experiment="${FEDEC_DEMO_EXPERIMENT:-1}"
+exp_rounds="${FEDEC_DEMO_EXP_ROUNDS:-3}"
+exp_epochs="${FEDEC_DEMO_EXP_EPOCHS:-1}"
+exp_fraction="${FEDEC_DEMO_EXP_FRACTION:-0.2}"
+exp_sweep="${FEDEC_DEMO_EXP_SWEEP:-1,2,5}"
 
 "$root/deploy/bootstrap.sh"
 fedec="$build_dir/tools/fedec/fedec"
@@ -79,7 +88,29 @@ for r in $robots; do
 done
 echo
 echo "Logs: $out/logs/; server state: $out/server; status: $out/status.json"
-echo "Run time: $(( $(date +%s) - start )) s"
+echo "Federation run time: $(( $(date +%s) - start )) s"
+kill $server_pid 2>/dev/null || true
+wait $server_pid 2>/dev/null || true
+
+if [ "$experiment" = 1 ]; then
+  echo
+  echo "== 6. the comparison: fedec experiment on the same fleet ($model, ${exp_rounds} rounds," \
+       "E = ${exp_epochs}, ${exp_fraction} of each robot's samples) =="
+  echo "(progress: $out/logs/experiment.log)"
+  exp_start=$(date +%s)
+  "$fedec" experiment --data "$out/fleet" --model "$model" --rounds "$exp_rounds" \
+    --local-epochs "$exp_epochs" --data-fraction "$exp_fraction" --sweep-epochs "$exp_sweep" \
+    --codec "$codec" --out "$out/experiment" --json "$out/experiment.json" \
+    2> "$out/logs/experiment.log"
+  echo "Report: $out/experiment/report.md (figures and models/<mode>/<robot>.blob beside it)"
+  echo "Experiment run time: $(( $(date +%s) - exp_start )) s"
+fi
 echo
-echo "Not built yet, so not run: the Local / Central / FedAvg / Fed-EC comparison and its"
-echo "report (fedec experiment), and the upload benchmark against raw data (fedec bench upload)."
+echo "Total run time: $(( $(date +%s) - start )) s"
+echo
+echo "The full, paper-sized comparison (30 rounds; Local and Central 30 epochs, FedAvg and"
+echo "Fed-EC E = 5 local epochs per round; every sample; hours on 2 cores):"
+echo "  $fedec experiment --data $out/fleet --model wayfast-lite --rounds 30 --local-epochs 5 \\"
+echo "    --out out/paper-wayfast-lite    # and --model badgr-lite; wayfast / badgr = paper scale"
+echo
+echo "Not built yet, so not run: the upload benchmark against raw data (fedec bench upload)."

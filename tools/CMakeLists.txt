@@ -1,1 +1,2 @@
+add_subdirectory(experiment)
 add_subdirectory(fedec)

@@ -26,6 +26,8 @@ std::span<const Command> AllCommands() {
       {"bench train", "time training steps of a model preset (median step, samples/s)",
        RunBenchTrain},
       {"nav", "closed-loop navigation trials to GPS goals in a synthetic world", RunNav},
+      {"experiment", "Local / Central / FedAvg / Fed-EC side by side on a fleet, and the report",
+       RunExperiment},
   };
   return kCommands;
 }

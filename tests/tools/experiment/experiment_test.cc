@@ -1,0 +1,148 @@
+// A tiny end-to-end experiment on a tiny synthetic fleet (4 robots + 1 joining, a dozen
+// 48x64 samples each), plus the pieces it is made of.
+#include "tools/experiment/experiment.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "common/base/files.h"
+#include "common/base/log.h"
+#include "common/embed/embedder.h"
+#include "common/sim/fleet.h"
+#include "gtest/gtest.h"
+#include "nlohmann/json.hpp"
+#include "proto_bin/blob_file.h"
+#include "tools/experiment/baseline_runs.h"
+#include "tools/experiment/fleet_manifest.h"
+#include "tools/experiment/report.h"
+
+namespace fedec::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(RoundsToTarget, IsTheFirstRoundAtOrBelowTheTarget) {
+  EXPECT_EQ(RoundsToTarget({0.9, 0.7, 0.5, 0.4}, 0.5), 3);
+  EXPECT_EQ(RoundsToTarget({0.4, 0.7}, 0.5), 1);
+  EXPECT_EQ(RoundsToTarget({0.9, 0.8}, 0.5), std::nullopt);
+  EXPECT_EQ(RoundsToTarget({}, 0.5), std::nullopt);
+}
+
+class TinyFleet : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    base::SetLogLevel(base::LogLevel::kWarning);  // The federation's per-upload lines.
+    dir_ = new std::string((fs::temp_directory_path() /
+                            ("fedec-experiment-test-" + std::to_string(::getpid())))
+                               .string());
+    fs::remove_all(*dir_);
+    sim::FleetSpec spec;
+    spec.robots = 4;
+    spec.new_robots = 1;
+    spec.samples_min = 12;
+    spec.samples_max = 16;
+    spec.height = 48;
+    spec.width = 64;
+    ASSERT_TRUE(sim::WriteFleet(*dir_ + "/fleet", spec, 2).ok());
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static ExperimentOptions Options(const std::string& out) {
+    ExperimentOptions o;
+    o.data_dir = *dir_ + "/fleet";
+    o.out_dir = *dir_ + "/" + out;
+    o.model = "badgr-lite";
+    o.rounds = 2;
+    o.local_epochs = 1;
+    o.sweep_epochs = {1, 2};
+    o.sweep_codecs = {"fp32", "int8"};
+    return o;
+  }
+  static std::string* dir_;
+};
+std::string* TinyFleet::dir_ = nullptr;
+
+TEST_F(TinyFleet, CentralTrainsOnTheUnionOfEveryRobotsTrainingSplit) {
+  StatusOr<FleetManifest> fleet = ReadFleetManifest(*dir_ + "/fleet");
+  ASSERT_TRUE(fleet.ok());
+  StatusOr<std::unique_ptr<embed::Embedder>> embedder = embed::MakeEmbedder("imagestats");
+  ASSERT_TRUE(embedder.ok());
+  std::vector<RobotData> data;
+  std::vector<const RobotData*> robots;
+  int64_t train_rows = 0;
+  for (const FleetMember& m : fleet->robots) {
+    StatusOr<RobotData> r = LoadRobotData(*fleet, m, **embedder, RobotDataOptions{});
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    train_rows += static_cast<int64_t>(r->train_rows.size());
+    data.push_back(std::move(*r));
+  }
+  for (const RobotData& r : data) robots.push_back(&r);
+  StatusOr<models::PresetInfo> preset = models::FindPreset("badgr-lite");
+  ASSERT_TRUE(preset.ok());
+  BaselineOptions options;
+  options.epochs = 1;
+  StatusOr<BaselineResult> central = RunCentral(robots, *preset, options);
+  ASSERT_TRUE(central.ok()) << central.status().ToString();
+  EXPECT_EQ(central->train_samples, train_rows);
+  EXPECT_EQ(central->models.size(), 1u);
+  ASSERT_EQ(central->val_loss.size(), 1u);
+  EXPECT_EQ(central->val_loss[0].size(), robots.size());
+}
+
+TEST_F(TinyFleet, EndToEndWritesTheJsonFieldsReportFiguresAndModels) {
+  ExperimentOptions o = Options("out");
+  StatusOr<ExperimentResult> result = RunExperiment(o);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_TRUE(WriteReport(*result, o.out_dir + "/copy.json").ok());
+
+  StatusOr<std::string> text = base::ReadFile(o.out_dir + "/experiment.json");
+  ASSERT_TRUE(text.ok());
+  nlohmann::json j = nlohmann::json::parse(*text);
+  for (const char* mode : {"local", "central", "fedavg", "fedec"}) {
+    SCOPED_TRACE(mode);
+    ASSERT_TRUE(j["modes"].contains(mode));
+    EXPECT_TRUE(j["modes"][mode]["avg_val_loss"].is_number());
+    EXPECT_EQ(j["modes"][mode]["per_robot"].size(), 4u);  // The joiner is not in them.
+  }
+  for (const char* mode : {"fedavg", "fedec"}) {
+    // IPR is the share of robots whose FL model beats their local model.
+    int beats = 0;
+    for (const auto& r : j["modes"][mode]["per_robot"]) beats += r["beats_local"].get<bool>();
+    EXPECT_DOUBLE_EQ(j["modes"][mode]["ipr"].get<double>(), beats / 4.0);
+  }
+  EXPECT_FALSE(j["modes"]["local"].contains("ipr"));
+  EXPECT_TRUE(j["clustering"]["ari"].is_number());
+  EXPECT_TRUE(j["clustering"]["clusters"].is_array());
+  EXPECT_EQ(j["epoch_budget"]["local"], 2);
+  EXPECT_EQ(j["epoch_budget"]["fedec"], 2);
+  EXPECT_EQ(j["transfer"].size(), 1u);
+  EXPECT_EQ(j["epochs_sweep"]["points"].size(), 2u);
+  ASSERT_EQ(j["codecs"].size(), 2u);
+  EXPECT_GT(j["codecs"][0]["bytes_per_robot_per_round"].get<uint64_t>(),  // fp32 > int8.
+            j["codecs"][1]["bytes_per_robot_per_round"].get<uint64_t>());
+  EXPECT_EQ(j, nlohmann::json::parse(*base::ReadFile(o.out_dir + "/copy.json")));
+
+  for (const char* file : {"report.md", "loss_per_round.png", "clusters_pca.png",
+                           "epochs_sweep.png", "codec_bytes.png", "codec_loss.png"}) {
+    EXPECT_TRUE(fs::exists(o.out_dir + "/" + file)) << file;
+  }
+  EXPECT_FALSE(fs::exists(o.out_dir + "/work"));  // Scratch server state is removed.
+  StatusOr<tensor::ModelState> central =
+      proto::ReadBlobFile(o.out_dir + "/models/central/central.blob");
+  ASSERT_TRUE(central.ok()) << central.status().ToString();
+  for (const auto& r : j["modes"]["local"]["per_robot"]) {
+    const std::string id = r["id"];
+    for (const char* mode : {"local", "fedavg", "fedec"}) {
+      StatusOr<tensor::ModelState> m =
+          proto::ReadBlobFile(o.out_dir + "/models/" + mode + "/" + id + ".blob");
+      ASSERT_TRUE(m.ok()) << mode << "/" << id;
+      EXPECT_TRUE(m->CheckSameLayout(*central).ok());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace fedec::experiment

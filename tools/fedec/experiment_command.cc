@@ -1,0 +1,159 @@
+// `fedec experiment --data DIR --model PRESET --rounds N --local-epochs E --out DIR
+//  [--json PATH] [--transport inproc|tcp] [--seed S] ...`: Local / Central / FedAvg /
+// Fed-EC side by side on one fleet folder, and the report (tools/experiment/).
+#include <cstdio>
+#include <sstream>
+#include <string>
+
+#include "common/base/config.h"
+#include "common/base/log.h"
+#include "common/nn/parallel.h"
+#include "fmt/format.h"
+#include "tools/experiment/experiment.h"
+#include "tools/experiment/report.h"
+#include "tools/fedec/commands.h"
+
+namespace fedec::tools {
+namespace {
+
+struct ExperimentFlags {
+  experiment::ExperimentOptions o;
+  int64_t seed = 1;
+  int threads = 2;
+  double target_loss = 0;
+  std::string sweep_epochs = "1,2,5,10";
+  std::string sweep_codecs = "fp32,fp16,int8,topk";
+  std::string json_path;
+};
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+void Register(base::ConfigSchema& s, ExperimentFlags& f) {
+  experiment::ExperimentOptions& o = f.o;
+  s.String("data", &o.data_dir, "fleet folder written by `fedec synth` (holds fleet.json)");
+  s.Choice("model", &o.model, {"wayfast-lite", "badgr-lite", "wayfast", "badgr"},
+           "model preset (the paper-scale wayfast and badgr are slow on a CPU)");
+  s.Int("rounds", &o.rounds, 1, 10000,
+        "FL rounds; Local and Central train as many epochs (the paper's budget)");
+  s.Int("local_epochs", &o.local_epochs, 1, 1000, "E: local epochs per FL round");
+  s.String("out", &o.out_dir, "output folder: report.md, PNG figures, experiment.json, models/");
+  s.String("json", &f.json_path, "also write the results as JSON to this file");
+  s.Choice("transport", &o.transport, {"inproc", "tcp"},
+           "inproc: the server's Federation in this process; tcp: a fedec-server process on "
+           "loopback, robots over proto::ClientSession");
+  s.Int("seed", &f.seed, 0, INT64_MAX, "seed of the initial model every robot and mode starts from");
+  s.Choice("codec", &o.codec, {"fp32", "fp16", "int8", "topk"},
+           "the robots' update codec in the FedAvg and Fed-EC runs");
+  s.Double("topk_density", &o.topk_density, 1e-6, 1, "share of values kept by topk");
+  s.Int("batch", &o.train.batch, 1, 4096, "training batch size");
+  s.Double("learning_rate", &o.train.learning_rate, 1e-8, 1, "Adam learning rate");
+  s.Double("data_fraction", &o.data_fraction, 1e-3, 1,
+           "keep the first fraction of each robot's rows (quick runs; sizes stay unequal)");
+  s.String("embedder", &o.embedder, "embedder spec: imagestats | onnx:PATH");
+  s.String("eps", &o.eps, "the server's DBSCAN eps: a number or auto");
+  s.Int("min_pts", &o.min_pts, 1, 1000, "the server's DBSCAN minPts");
+  s.String("sweep_epochs", &f.sweep_epochs, "local epochs E of the Fig. 3 sweep ('' = none)");
+  s.Int("sweep_rounds", &o.sweep_rounds, 0, 10000, "rounds of each sweep run (0 = --rounds)");
+  s.String("sweep_codecs", &f.sweep_codecs, "codecs of the codec sweep ('' = none)");
+  s.Double("target_loss", &f.target_loss, 0, 1e9,
+           "target loss of the E sweep (0 = 1.1 x Central's final average loss)");
+  s.String("server_binary", &o.server_binary, "tcp: the fedec-server binary (default: found "
+                                              "beside this one)");
+  s.Double("upload_mbps", &o.upload_mbps, 0, 1e5, "tcp: the robots' uplink rate (0 = unlimited)");
+  s.Int("threads", &f.threads, 1, 256, "training threads");
+}
+
+// Parses into `f`; -1 to go on, or the exit code.
+int Parse(int argc, char** argv, ExperimentFlags* f) {
+  base::ConfigSchema schema(
+      "fedec experiment",
+      "Train Local, Central, FedAvg and Fed-EC on one fleet folder with the same model, "
+      "splits and initial weights, each robot scored on its own validation split; FedAvg "
+      "and Fed-EC run through the robots' update encoding and the server's Federation. "
+      "Then: clusters vs environments (ARI, PCA picture), transfer to the joining robots, "
+      "the local-epochs sweep, the codec sweep. Writes report.md, figures, experiment.json "
+      "and every model (models/<mode>/<robot>.blob) into --out.",
+      /*with_config_file=*/false);
+  Register(schema, *f);
+  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
+  if (!cl.ok()) {
+    std::fprintf(stderr, "%s\n", cl.status().ToString().c_str());
+    return 2;
+  }
+  if (cl->exit) return cl->exit_code;
+  if (f->o.data_dir.empty() || f->o.out_dir.empty()) {
+    std::fprintf(stderr, "fedec experiment: give --data DIR and --out DIR; see --help\n");
+    return 2;
+  }
+  f->o.seed = static_cast<uint64_t>(f->seed);
+  if (f->target_loss > 0) f->o.target_loss = f->target_loss;
+  f->o.sweep_codecs = SplitList(f->sweep_codecs);
+  f->o.sweep_epochs.clear();
+  for (const std::string& e : SplitList(f->sweep_epochs)) {
+    const int epochs = std::atoi(e.c_str());
+    if (epochs < 1) {
+      std::fprintf(stderr, "fedec experiment: --sweep-epochs: '%s' is not a positive integer\n",
+                   e.c_str());
+      return 2;
+    }
+    f->o.sweep_epochs.push_back(epochs);
+  }
+  for (const std::string& c : f->o.sweep_codecs) {
+    if (c != "fp32" && c != "fp16" && c != "int8" && c != "topk") {
+      std::fprintf(stderr, "fedec experiment: --sweep-codecs: unknown codec '%s'\n", c.c_str());
+      return 2;
+    }
+  }
+  return -1;
+}
+
+void PrintSummary(const experiment::ExperimentResult& r) {
+  std::printf("\n%-8s %-13s %-8s %s\n", "mode", "avg_val_loss", "IPR_%", "epochs");
+  auto row = [](const char* name, const experiment::ModeOutcome& m, const double* ipr) {
+    std::printf("%-8s %-13.5f %-8s %d%s\n", name, m.AverageFinalLoss(),
+                ipr ? fmt::format("{:.0f}", 100 * *ipr).c_str() : "-",
+                ipr ? m.epochs_per_round : m.epochs_total, ipr ? " per round" : "");
+  };
+  row("Local", r.local, nullptr);
+  row("Central", r.central, nullptr);
+  row("FedAvg", r.fedavg, &r.fedavg_ipr);
+  row("Fed-EC", r.fedec, &r.fedec_ipr);
+  std::printf("clusters vs environments: ARI %.3f\n", r.ari);
+  for (const auto& t : r.transfer) {
+    std::printf("join %s (%s): cluster %s, loss %.5f (FedAvg model %.5f, own data only %.5f)\n",
+                t.id.c_str(), t.environment.c_str(),
+                t.cluster < 0 ? "noise" : std::to_string(t.cluster).c_str(),
+                t.cluster_model_loss, t.fedavg_model_loss, t.local_only_loss);
+  }
+  std::printf("report: %s/report.md (%.0f s)\n", r.options.out_dir.c_str(), r.seconds);
+}
+
+}  // namespace
+
+int RunExperiment(int argc, char** argv) {
+  ExperimentFlags f;
+  if (const int rc = Parse(argc, argv, &f); rc >= 0) return rc;
+  nn::SetNumThreads(f.threads);
+  base::SetLogLevel(base::LogLevel::kWarning);  // The federation's per-upload lines.
+  f.o.progress = [](const std::string& line) {
+    std::fprintf(stderr, "fedec experiment: %s\n", line.c_str());
+  };
+  StatusOr<experiment::ExperimentResult> result = experiment::RunExperiment(f.o);
+  Status s = result.status();
+  if (s.ok()) s = experiment::WriteReport(*result, f.json_path);
+  if (!s.ok()) {
+    std::fprintf(stderr, "fedec experiment: %s\n", s.ToString().c_str());
+    return 1;
+  }
+  PrintSummary(*result);
+  return 0;
+}
+
+}  // namespace fedec::tools
