@@ -1,2 +1,3 @@
 add_subdirectory(bench_fleet)
+add_subdirectory(experiment)
 add_subdirectory(fedec)
