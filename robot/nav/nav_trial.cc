@@ -14,13 +14,70 @@
 namespace fedec::robot::nav {
 namespace {
 
+using Clock = std::chrono::steady_clock;
+
 State ToState(const sim::Pose2D& p) { return {p.x, p.y, p.yaw}; }
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
 
 TraversabilityMap WorldGrid(const sim::World& world, double resolution_m) {
   const int cells = static_cast<int>(std::ceil(2 * world.half_size_m() / resolution_m));
   return TraversabilityMap(
       {-world.half_size_m(), -world.half_size_m(), resolution_m, cells, cells});
 }
+
+// What both loops share: the goal, the time limit, driving the sim robot and the outcome.
+class TrialLoop {
+ public:
+  TrialLoop(const sim::World& world, const TrialSpec& spec, const NavTrialOptions& options,
+            double dt_s)
+      : world_(world), options_(options), dt_s_(dt_s), robot_{spec.start} {
+    substeps_ = static_cast<int>(std::lround(dt_s / options.robot.dt_s));
+    CHECK_GE(substeps_, 1);
+    max_steps_ = static_cast<int>(spec.timeout_s / dt_s);
+  }
+
+  // False once the trial has ended (reached or out of time), with the outcome set.
+  bool Continue() {
+    const sim::Pose2D& p = robot_.pose;
+    if ((Eigen::Vector2d(p.x, p.y) - result.goal_m).norm() < options_.reached_m) {
+      result.outcome = TrialOutcome::kReached;
+      return false;
+    }
+    return result.steps < max_steps_;
+  }
+
+  // Applies `u` for one planning step; false on a collision (the outcome set).
+  bool Drive(const Control& u) {
+    const sim::Pose2D before = robot_.pose;
+    for (int i = 0; i < substeps_ && !robot_.collided; ++i) {
+      robot_ = sim::StepRobot(world_, options_.robot, robot_, static_cast<float>(u.v_m_per_s),
+                              static_cast<float>(u.omega_rad_per_s));
+    }
+    ++result.steps;
+    result.time_s += dt_s_;
+    result.path_m += std::hypot(robot_.pose.x - before.x, robot_.pose.y - before.y);
+    result.path.push_back(robot_.pose);
+    if (robot_.collided) result.outcome = TrialOutcome::kCollision;
+    return !robot_.collided;
+  }
+
+  bool PredictNow() const { return result.steps % options_.predict_every_steps == 0; }
+  const sim::Pose2D& pose() const { return robot_.pose; }
+  State state() const { return ToState(robot_.pose); }
+
+  TrialResult result;
+
+ private:
+  const sim::World& world_;
+  const NavTrialOptions& options_;
+  double dt_s_;
+  int substeps_ = 1;
+  int max_steps_ = 0;
+  sim::RobotState robot_;
+};
 
 }  // namespace
 
@@ -39,11 +96,10 @@ const char* TrialOutcomeName(TrialOutcome outcome) {
 StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
                                const NavTrialOptions& options,
                                const TraversabilityPredictor& predict, uint64_t render_seed) {
-  const int substeps = static_cast<int>(std::lround(options.mpc.dt_s / options.robot.dt_s));
-  CHECK_GE(substeps, 1);
+  CHECK_GE(options.predict_every_steps, 1);
+  TrialLoop loop(world, spec, options, options.mpc.dt_s);
   ASSIGN_OR_RETURN(LocalFrame frame, LocalFrame::Create(spec.datum));
-  TrialResult result;
-  ASSIGN_OR_RETURN(result.goal_m, frame.ToPlanar(spec.goal));
+  ASSIGN_OR_RETURN(loop.result.goal_m, frame.ToPlanar(spec.goal));
   TraversabilityMap map = WorldGrid(world, options.map_resolution_m);
   const sim::Camera camera(options.camera);
   const PinholeCamera pinhole = CameraOf(camera);
@@ -53,45 +109,67 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
   projection.max_point_height_m = options.robot.height_m + 0.05;  // What the body can touch.
   Mpc mpc(options.mpc);
   sim::Rng rng(render_seed);
-  sim::RobotState robot{spec.start};
   Control current;
-  const int max_steps = static_cast<int>(spec.timeout_s / options.mpc.dt_s);
   std::optional<CostToGo> guide;
-  for (; result.steps < max_steps; ++result.steps) {
-    const State s = ToState(robot.pose);
-    if ((Eigen::Vector2d(s.x_m, s.y_m) - result.goal_m).norm() < options.reached_m) {
-      result.outcome = TrialOutcome::kReached;
-      return result;
+  std::optional<TraversabilityMap> view;  // Cut and inflated when the map changes.
+  while (loop.Continue()) {
+    const State s = loop.state();
+    if (loop.PredictNow()) {
+      const auto t0 = Clock::now();
+      const sim::Frame f = sim::Render(world, camera, loop.pose(), rng);
+      ASSIGN_OR_RETURN(std::vector<float> mu, predict(f));
+      loop.result.predict_ms.push_back(MsSince(t0));
+      ProjectToGround(mu, DepthMetres(f), pinhole, mount, s, projection, &map);
+      view.emplace(map.Crop(s.x_m, s.y_m, options.window_half_m)
+                       .Inflated(options.inflate_m, options.blur_m));
     }
-    const sim::Frame f = sim::Render(world, camera, robot.pose, rng);
-    ASSIGN_OR_RETURN(std::vector<float> mu, predict(f));
-    ProjectToGround(mu, DepthMetres(f), pinhole, mount, s, projection, &map);
-    if (result.steps % options.guide_every_steps == 0) {
-      guide.emplace(map, result.goal_m, options.cost_to_go);
+    if (loop.result.steps % options.guide_every_steps == 0) {
+      guide.emplace(map, loop.result.goal_m, options.cost_to_go);
     }
-    const TraversabilityMap view =
-        map.Crop(s.x_m, s.y_m, options.window_half_m).Inflated(options.inflate_m, options.blur_m);
-    const auto t0 = std::chrono::steady_clock::now();
-    ASSIGN_OR_RETURN(MpcPlan plan, mpc.Plan({s, current, result.goal_m, &view, &*guide}));
-    result.plan_ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    result.plan_iterations.push_back(plan.stats.iterations);
+    const auto t0 = Clock::now();
+    ASSIGN_OR_RETURN(MpcPlan plan, mpc.Plan({s, current, loop.result.goal_m, &*view, &*guide}));
+    loop.result.plan_ms.push_back(MsSince(t0));
+    loop.result.plan_iterations.push_back(plan.stats.iterations);
     current = plan.first;
-    const sim::Pose2D before = robot.pose;
-    for (int i = 0; i < substeps && !robot.collided; ++i) {
-      robot = sim::StepRobot(world, options.robot, robot, static_cast<float>(current.v_m_per_s),
-                             static_cast<float>(current.omega_rad_per_s));
-    }
-    result.time_s += options.mpc.dt_s;
-    result.path_m += std::hypot(robot.pose.x - before.x, robot.pose.y - before.y);
-    result.path.push_back(robot.pose);
-    if (robot.collided) {
-      result.outcome = TrialOutcome::kCollision;
-      return result;
-    }
+    if (!loop.Drive(current)) break;
   }
-  result.outcome = TrialOutcome::kTimeout;
-  return result;
+  return std::move(loop.result);
+}
+
+StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec& spec,
+                                       const NavTrialOptions& options,
+                                       const SamplingOptions& sampling,
+                                       const FrameCollisionScorer& score, uint64_t render_seed) {
+  CHECK_GE(options.predict_every_steps, 1);
+  TrialLoop loop(world, spec, options, sampling.dt_s);
+  ASSIGN_OR_RETURN(LocalFrame frame, LocalFrame::Create(spec.datum));
+  ASSIGN_OR_RETURN(loop.result.goal_m, frame.ToPlanar(spec.goal));
+  const sim::Camera camera(options.camera);
+  SamplingPlanner planner(sampling);
+  sim::Rng rng(render_seed);
+  Control current;
+  ControlSequence plan_controls;
+  size_t next = 0;  // Into plan_controls.
+  while (loop.Continue()) {
+    if (loop.PredictNow() || next >= plan_controls.size()) {
+      const auto t0 = Clock::now();
+      const sim::Frame f = sim::Render(world, camera, loop.pose(), rng);
+      const CollisionScorer scorer = [&](const State& start,
+                                         std::span<const ControlSequence> candidates,
+                                         std::span<double> p) {
+        return score(f, start, candidates, p);
+      };
+      ASSIGN_OR_RETURN(SamplingPlan plan,
+                       planner.Plan(loop.state(), current, loop.result.goal_m, scorer));
+      loop.result.plan_ms.push_back(MsSince(t0));
+      loop.result.plan_iterations.push_back(plan.candidates);
+      plan_controls = std::move(plan.controls);
+      next = 0;
+    }
+    current = plan_controls[next++];
+    if (!loop.Drive(current)) break;
+  }
+  return std::move(loop.result);
 }
 
 }  // namespace fedec::robot::nav

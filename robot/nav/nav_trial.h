@@ -4,7 +4,15 @@
 // robot (its own mu/nu of the terrain under it, its collisions) for one planning step,
 // until the robot is within `reached_m` of the goal, touches an obstacle, or runs out of
 // time. The MPC reads the map around the robot, inflated by its radius, and is guided by a
-// cost-to-go over everything seen so far (cost_to_go.h).
+// cost-to-go over everything seen so far (cost_to_go.h). The camera is rendered, the
+// model run and the planner's window cut from the map every `predict_every_steps` planning
+// steps (a learnt model is slower than the planner); the MPC replans at every step over
+// the window it has (it reaches window_half_m - predict_every_steps * v_max * dt ahead).
+//
+// RunSamplingTrial is the same loop for an action-conditioned model (BADGR): no map; every
+// `predict_every_steps` steps it renders, has the SamplingPlanner's candidates scored by
+// the model on that frame, and drives the chosen sequence's controls until the next plan
+// (the planner's warm start then lags by the steps in between).
 //
 // Thread-safety: RunTrial is a pure function of its arguments (the world is read-only).
 #ifndef FEDEC_ROBOT_NAV_NAV_TRIAL_H_
@@ -12,6 +20,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "common/base/statusor.h"
@@ -22,6 +31,7 @@
 #include "robot/nav/cost_to_go.h"
 #include "robot/nav/geodesy.h"
 #include "robot/nav/mpc.h"
+#include "robot/nav/sampling_planner.h"
 
 namespace fedec::robot::nav {
 
@@ -46,6 +56,7 @@ struct NavTrialOptions {
   double blur_m = 0.3;
   CostToGoOptions cost_to_go;  // The global guidance, over everything seen so far.
   int guide_every_steps = 5;   // Recomputed this often (0.5 s).
+  int predict_every_steps = 1;  // Render and predict this often.
 };
 
 // Per-pixel traversability (row-major, the frame's size, NaN = no prediction) of a frame.
@@ -58,7 +69,9 @@ struct TrialResult {
   int steps = 0;
   double time_s = 0;  // Simulated.
   double path_m = 0;
-  std::vector<double> plan_ms;  // Wall time of each Plan call.
+  std::vector<double> plan_ms;     // Wall time of each Plan call (the sampling planner's
+                                   // includes the render and the model's scoring).
+  std::vector<double> predict_ms;  // Wall time of each render + prediction (MPC loop).
   std::vector<int> plan_iterations;
 };
 
@@ -66,6 +79,19 @@ struct TrialResult {
 StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
                                const NavTrialOptions& options,
                                const TraversabilityPredictor& predict, uint64_t render_seed);
+
+// p_collision[i] of candidates[i] seen from `frame` (the latest rendered) at `start`.
+using FrameCollisionScorer = std::function<Status(
+    const sim::Frame& frame, const State& start, std::span<const ControlSequence> candidates,
+    std::span<double> p_collision)>;
+
+// The BADGR loop: options.mpc is unused but for dt_s, limits and traction, which the
+// sampler takes from `sampling`. REQUIRES: sampling.dt_s is a whole multiple of
+// options.robot.dt_s.
+StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec& spec,
+                                       const NavTrialOptions& options,
+                                       const SamplingOptions& sampling,
+                                       const FrameCollisionScorer& score, uint64_t render_seed);
 
 }  // namespace fedec::robot::nav
 

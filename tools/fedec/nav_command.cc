@@ -1,17 +1,25 @@
-// `fedec nav --world forest|park|parking --oracle|--model FILE --trials N --seed S
-//  [--json OUT] [--png-dir DIR] [--max-trial-s S]`: closed-loop navigation trials to GPS
-// goals in a synthetic world (the paper's Table III). Each trial starts the robot on the west
-// side of the world and gives it a GPS goal about 30 m east; it renders, predicts, projects,
-// plans and drives (robot/nav/nav_trial.h) until it is within 1.5 m of the goal, collides,
-// or times out, and draws its path over the world into a PNG (the paper's Fig. 4).
+// `fedec nav --world forest|park|parking --oracle|--model FILE [--preset P] --trials N
+//  --seed S [--json OUT] [--png-dir DIR] [--max-trial-s S] [--goal-distance-m D] [--predict-every K]
+//  [--height H --width W] [--threads T]`: closed-loop navigation trials to GPS goals in a
+// synthetic world (the paper's Table III). Each trial starts the robot on the west side of
+// the world and gives it a GPS goal about --goal-distance-m (30) east; it renders, predicts, projects, plans
+// and drives (robot/nav/nav_trial.h) until it is within 1.5 m of the goal, collides, or
+// times out, and draws its path over the world into a PNG (the paper's Fig. 4).
 //
 // --oracle reads the world's true traversability for each rendered pixel instead of a model's
-// prediction, which separates planning failures from learning failures. --model FILE is
-// refused for now: the WayFAST/BADGR inference path is not wired in yet.
+// prediction, which separates planning failures from learning failures. --model FILE loads a
+// trained weight blob (robot/nav/nav_model.h; the preset is inferred from its layout unless
+// --preset is given): a WayFAST model predicts the per-pixel traversability the MPC plans
+// over (wayfast_predictor.h), a BADGR model scores the sampling planner's candidate action
+// sequences (badgr_scorer.h). The camera renders at --height x --width, which should be the
+// fleet's data size (fleet.json), what the model was trained on.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -21,8 +29,12 @@
 #include "common/sim/rng.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
+#include "common/nn/parallel.h"
+#include "robot/nav/badgr_scorer.h"
+#include "robot/nav/nav_model.h"
 #include "robot/nav/nav_trial.h"
 #include "robot/nav/oracle_traversability.h"
+#include "robot/nav/wayfast_predictor.h"
 #include "robot/nav/trial_png.h"
 #include "tools/fedec/commands.h"
 
@@ -37,24 +49,33 @@ constexpr nav::GeodeticPoint kDatum{40.1106, -88.2073, 220.0};
 struct NavFlags {
   std::string world = "forest";
   std::string model;
+  std::string preset;  // Empty: inferred from the file.
   bool oracle = false;
+  int height = 96;  // The render size: the fleet's default (sim::FleetSpec).
+  int width = 128;
+  int predict_every = 1;
+  int threads = 1;
+  int badgr_random_samples = 24;
   int trials = 5;
   int64_t seed = 1;
   std::string json_path;
   std::string png_dir;
   double max_trial_s = 0;  // 0: three times the straight-line time plus 30 s.
+  double goal_distance_m = 30;
 };
 
-// A start on the west side and a goal ~30 m east, both clear of obstacles by 0.5 m.
+// A start on the west side and a goal ~distance_m east (+-2 m; each up to 0.4 distance_m
+// north or south), both clear of obstacles by 0.5 m.
 StatusOr<nav::TrialSpec> MakeTrial(const sim::World& world, const nav::NavTrialOptions& o,
-                                   sim::Rng rng, double max_trial_s) {
+                                   sim::Rng rng, double distance_m, double max_trial_s) {
   auto clear = [&](double x, double y) {
     return world.TouchedObstacle(static_cast<float>(x), static_cast<float>(y),
                                  o.robot.radius_m + 0.5f, o.robot.height_m) < 0;
   };
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    const double sx = -15 + rng.Uniform(-2, 2), sy = rng.Uniform(-12, 12);
-    const double gx = 15 + rng.Uniform(-2, 2), gy = rng.Uniform(-12, 12);
+    const double half = distance_m / 2, lateral = 0.4 * distance_m;
+    const double sx = -half + rng.Uniform(-2, 2), sy = rng.Uniform(-lateral, lateral);
+    const double gx = half + rng.Uniform(-2, 2), gy = rng.Uniform(-lateral, lateral);
     if (!clear(sx, sy) || !clear(gx, gy)) continue;
     ASSIGN_OR_RETURN(nav::LocalFrame frame, nav::LocalFrame::Create(kDatum));
     nav::TrialSpec t;
@@ -62,13 +83,63 @@ StatusOr<nav::TrialSpec> MakeTrial(const sim::World& world, const nav::NavTrialO
                static_cast<float>(std::atan2(gy - sy, gx - sx))};
     t.goal = frame.ToGeodetic({gx, gy, 0.0});
     t.datum = kDatum;
-    const double distance_m = std::hypot(gx - sx, gy - sy);
-    t.timeout_s = max_trial_s > 0 ? max_trial_s : 3 * distance_m / o.mpc.limits.v_max_m_per_s + 30;
+    const double line_m = std::hypot(gx - sx, gy - sy);
+    t.timeout_s = max_trial_s > 0 ? max_trial_s : 3 * line_m / o.mpc.limits.v_max_m_per_s + 30;
     return t;
   }
   return FailedPreconditionError("no obstacle-free start and goal found in 1000 draws in " +
                                  world.environment());
 }
+
+// What drives a trial: the oracle, a WayFAST model through the MPC, or a BADGR model
+// through the sampling planner.
+class Driver {
+ public:
+  static StatusOr<std::unique_ptr<Driver>> Create(const NavFlags& flags,
+                                                  const nav::NavTrialOptions& options) {
+    auto d = std::unique_ptr<Driver>(new Driver());
+    if (flags.oracle) return d;
+    ASSIGN_OR_RETURN(nav::NavModel model, nav::LoadNavModel(flags.model, flags.preset));
+    d->model_ = std::make_unique<nav::NavModel>(std::move(model));
+    if (d->model_->preset.kind == models::ModelKind::kWayfast) {
+      d->wayfast_ = std::make_unique<nav::WayfastPredictor>(d->model_.get());
+    } else {
+      d->badgr_ = std::make_unique<nav::BadgrScorer>(d->model_.get(), options.mpc.dt_s);
+      d->sampling_.horizon_steps = options.mpc.horizon_steps;
+      d->sampling_.dt_s = options.mpc.dt_s;
+      d->sampling_.limits = options.mpc.limits;
+      d->sampling_.random_samples = flags.badgr_random_samples;
+    }
+    return d;
+  }
+
+  std::string preset() const { return model_ ? model_->preset.name : "oracle"; }
+
+  StatusOr<nav::TrialResult> Run(const sim::World& world, const nav::TrialSpec& spec,
+                                 const nav::NavTrialOptions& options, uint64_t seed) {
+    if (badgr_) {
+      sampling_.seed = seed;
+      const nav::FrameCollisionScorer score = [this](const sim::Frame& f, const nav::State&,
+                                                     std::span<const nav::ControlSequence> c,
+                                                     std::span<double> p) {
+        return badgr_->Score(f, c, p);
+      };
+      return nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
+    }
+    const nav::TraversabilityPredictor predict = [&](const sim::Frame& f) {
+      if (wayfast_) return wayfast_->Predict(f);
+      return StatusOr<std::vector<float>>(nav::OracleTraversability(world, f));
+    };
+    return nav::RunTrial(world, spec, options, predict, seed);
+  }
+
+ private:
+  Driver() = default;
+  std::unique_ptr<nav::NavModel> model_;
+  std::unique_ptr<nav::WayfastPredictor> wayfast_;
+  std::unique_ptr<nav::BadgrScorer> badgr_;
+  nav::SamplingOptions sampling_;
+};
 
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -81,24 +152,41 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   sim::Rng rng(static_cast<uint64_t>(flags.seed));
   const std::unique_ptr<sim::World> world = sim::BuildWorld(env, rng);
   nav::NavTrialOptions options;
-  const nav::TraversabilityPredictor oracle = [&world](const sim::Frame& f) {
-    return StatusOr<std::vector<float>>(nav::OracleTraversability(*world, f));
-  };
-  nlohmann::json out = {{"world", flags.world},   {"model", "oracle"},
-                        {"trials", flags.trials}, {"seed", flags.seed},
-                        {"successes", 0},         {"collisions", 0},
-                        {"timeouts", 0},          {"per_trial", nlohmann::json::array()}};
-  std::vector<double> plan_ms;
+  options.camera.height = flags.height;
+  options.camera.width = flags.width;
+  options.predict_every_steps = flags.predict_every;
+  ASSIGN_OR_RETURN(std::unique_ptr<Driver> driver, Driver::Create(flags, options));
+  const std::string model = flags.oracle ? "oracle" : flags.model;
+  nlohmann::json out = {{"world", flags.world},
+                        {"model", model},
+                        {"preset", driver->preset()},
+                        {"trials", flags.trials},
+                        {"seed", flags.seed},
+                        {"render_height", flags.height},
+                        {"render_width", flags.width},
+                        {"predict_every_steps", flags.predict_every},
+                        {"goal_distance_m", flags.goal_distance_m},
+                        {"successes", 0},
+                        {"collisions", 0},
+                        {"timeouts", 0},
+                        {"per_trial", nlohmann::json::array()}};
+  std::vector<double> plan_ms, predict_ms;
+  const auto started = std::chrono::steady_clock::now();
   for (int i = 0; i < flags.trials; ++i) {
     ASSIGN_OR_RETURN(nav::TrialSpec spec,
-                     MakeTrial(*world, options, rng.Fork(1000 + i), flags.max_trial_s));
-    ASSIGN_OR_RETURN(nav::TrialResult r, nav::RunTrial(*world, spec, options, oracle, rng.Next()));
+                     MakeTrial(*world, options, rng.Fork(1000 + i), flags.goal_distance_m,
+                               flags.max_trial_s));
+    const auto trial_started = std::chrono::steady_clock::now();
+    ASSIGN_OR_RETURN(nav::TrialResult r, driver->Run(*world, spec, options, rng.Next()));
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                        trial_started).count();
     const char* outcome = nav::TrialOutcomeName(r.outcome);
     const char* counter = r.outcome == nav::TrialOutcome::kReached     ? "successes"
                           : r.outcome == nav::TrialOutcome::kCollision ? "collisions"
                                                                        : "timeouts";
     out[counter] = out[counter].get<int>() + 1;
     plan_ms.insert(plan_ms.end(), r.plan_ms.begin(), r.plan_ms.end());
+    predict_ms.insert(predict_ms.end(), r.predict_ms.begin(), r.predict_ms.end());
     nlohmann::json t = {{"trial", i},
                         {"outcome", outcome},
                         {"start_m", {spec.start.x, spec.start.y}},
@@ -108,20 +196,28 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
                         {"time_s", r.time_s},
                         {"path_m", r.path_m},
                         {"steps", r.steps},
-                        {"plan_ms_median", Quantile(r.plan_ms, 0.5)}};
+                        {"wall_s", wall_s},
+                        {"plan_ms_median", Quantile(r.plan_ms, 0.5)},
+                        {"predict_ms_median", Quantile(r.predict_ms, 0.5)}};
     if (!flags.png_dir.empty()) {
       const std::string png =
-          fmt::format("{}/nav_{}_oracle_trial{}.png", flags.png_dir, flags.world, i);
+          fmt::format("{}/nav_{}_{}_trial{}.png", flags.png_dir, flags.world,
+                      flags.oracle ? "oracle" : std::filesystem::path(flags.model).stem().string(), i);
       RETURN_IF_ERROR(nav::WritePng(png, nav::DrawTrial(*world, spec.start, r, options.reached_m)));
       t["png"] = png;
     }
-    std::printf("trial %d/%d: %-9s after %5.1f s, %5.1f m driven, plan ms median %.2f\n", i + 1,
-                flags.trials, outcome, r.time_s, r.path_m, Quantile(r.plan_ms, 0.5));
+    std::printf("trial %d/%d: %-9s after %5.1f s, %5.1f m driven, plan ms median %.2f, "
+                "predict ms median %.1f, wall %.1f s\n",
+                i + 1, flags.trials, outcome, r.time_s, r.path_m, Quantile(r.plan_ms, 0.5),
+                Quantile(r.predict_ms, 0.5), wall_s);
     std::fflush(stdout);
     out["per_trial"].push_back(std::move(t));
   }
   out["plan_ms_median"] = Quantile(plan_ms, 0.5);
   out["plan_ms_p95"] = Quantile(plan_ms, 0.95);
+  out["predict_ms_median"] = Quantile(predict_ms, 0.5);
+  out["wall_s"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
 }
 
@@ -134,7 +230,10 @@ int RunNav(int argc, char** argv) {
                             "(the paper's Table III), with a PNG of each path.",
                             /*with_config_file=*/false);
   schema.Choice("world", &flags.world, {"forest", "park", "parking"}, "the synthetic world");
-  schema.String("model", &flags.model, "a trained WayFAST/BADGR model (not wired in yet)");
+  schema.String("model", &flags.model,
+                "a trained WayFAST or BADGR model: a weight blob (e.g. a robot's model.blob)");
+  schema.String("preset", &flags.preset,
+                "the model's preset; empty = inferred from the blob's tensor layout");
   schema.Bool("oracle", &flags.oracle, "use the world's true traversability instead of a model");
   schema.Int("trials", &flags.trials, 1, 1000, "number of trials");
   schema.Int("seed", &flags.seed, 0, 1'000'000'000, "seed of the world and the trials");
@@ -143,6 +242,17 @@ int RunNav(int argc, char** argv) {
                 "write a top-down PNG of each trial here (default: the --json file's folder)");
   schema.Double("max_trial_s", &flags.max_trial_s, 0, 3600,
                 "time limit of a trial; 0 = three times the straight-line time plus 30 s");
+  schema.Double("goal_distance_m", &flags.goal_distance_m, 4, 50,
+                "how far east of the start the goal lies (+-2 m), in a 60 x 60 m world");
+  schema.Int("predict_every", &flags.predict_every, 1, 100,
+             "render and run the model every K planning steps of 0.1 s (the MPC replans at "
+             "every step; BADGR replans every K steps)");
+  schema.Int("height", &flags.height, 8, 2048,
+             "camera image height: the fleet's data size, what the model was trained on");
+  schema.Int("width", &flags.width, 8, 4096, "camera image width (see --height)");
+  schema.Int("threads", &flags.threads, 1, 256, "worker threads of the model's forward pass");
+  schema.Int("badgr_random_samples", &flags.badgr_random_samples, 0, 4096,
+             "BADGR: random candidate sequences per plan, besides the arcs and the warm start");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
   if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
   if (cl->exit) return cl->exit_code;
@@ -150,14 +260,7 @@ int RunNav(int argc, char** argv) {
     std::fprintf(stderr, "fedec nav: give exactly one of --oracle and --model FILE\n");
     return 2;
   }
-  if (!flags.oracle) {
-    std::fprintf(stderr,
-                 "fedec nav: --model %s: navigating with a learned model is not built yet "
-                 "(the WayFAST/BADGR inference path is not wired into the planner); use "
-                 "--oracle\n",
-                 flags.model.c_str());
-    return 2;
-  }
+  nn::SetNumThreads(flags.threads);
   if (flags.png_dir.empty() && !flags.json_path.empty()) {
     std::filesystem::path dir = std::filesystem::path(flags.json_path).parent_path();
     if (dir.empty()) dir = std::filesystem::path(".");
@@ -165,9 +268,11 @@ int RunNav(int argc, char** argv) {
   }
   StatusOr<nlohmann::json> out = RunTrials(flags);
   if (!out.ok()) return std::fprintf(stderr, "fedec nav: %s\n", out.status().ToString().c_str()), 1;
-  std::printf("%s, oracle: %d/%d reached, %d collisions, %d timeouts\n", flags.world.c_str(),
-              (*out)["successes"].get<int>(), flags.trials, (*out)["collisions"].get<int>(),
-              (*out)["timeouts"].get<int>());
+  std::printf("%s, %s (%s): %d/%d reached, %d collisions, %d timeouts, %.0f s wall\n",
+              flags.world.c_str(), (*out)["model"].get<std::string>().c_str(),
+              (*out)["preset"].get<std::string>().c_str(), (*out)["successes"].get<int>(),
+              flags.trials, (*out)["collisions"].get<int>(), (*out)["timeouts"].get<int>(),
+              (*out)["wall_s"].get<double>());
   if (!flags.json_path.empty()) {
     Status s = base::WriteFileAtomically(flags.json_path, out->dump(2) + "\n");
     if (!s.ok()) return std::fprintf(stderr, "fedec nav: %s\n", s.ToString().c_str()), 1;
