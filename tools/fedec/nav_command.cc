@@ -34,6 +34,7 @@
 #include "robot/nav/nav_model.h"
 #include "robot/nav/nav_trial.h"
 #include "robot/nav/oracle_traversability.h"
+#include "robot/nav/prediction_audit.h"
 #include "robot/nav/wayfast_predictor.h"
 #include "robot/nav/trial_png.h"
 #include "tools/fedec/commands.h"
@@ -98,6 +99,8 @@ class Driver {
   static StatusOr<std::unique_ptr<Driver>> Create(const NavFlags& flags,
                                                   const nav::NavTrialOptions& options) {
     auto d = std::unique_ptr<Driver>(new Driver());
+    // What the trial's ground projection uses (nav_trial.cc).
+    d->audit_ = nav::PredictionAudit(options.camera.max_range_m, options.robot.height_m + 0.05);
     if (flags.oracle) return d;
     ASSIGN_OR_RETURN(nav::NavModel model, nav::LoadNavModel(flags.model, flags.preset));
     d->model_ = std::make_unique<nav::NavModel>(std::move(model));
@@ -127,10 +130,23 @@ class Driver {
       return nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
     }
     const nav::TraversabilityPredictor predict = [&](const sim::Frame& f) {
-      if (wayfast_) return wayfast_->Predict(f);
-      return StatusOr<std::vector<float>>(nav::OracleTraversability(world, f));
+      std::vector<float> oracle = nav::OracleTraversability(world, f);
+      if (!wayfast_) return StatusOr<std::vector<float>>(std::move(oracle));
+      StatusOr<std::vector<float>> mu = wayfast_->Predict(f);
+      if (mu.ok()) audit_.Add(f, *mu, oracle);
+      return mu;
     };
     return nav::RunTrial(world, spec, options, predict, seed);
+  }
+
+  // The WayFAST model's errors against the oracle over every frame so far (empty without).
+  nlohmann::json Audit() const {
+    if (!wayfast_) return nullptr;
+    return {{"ground_pixels", audit_.ground_pixels()},
+            {"ground_mean_abs_error", audit_.ground_mean_abs_error()},
+            {"ground_mean_signed_error", audit_.ground_mean_signed_error()},
+            {"obstacle_pixels", audit_.obstacle_pixels()},
+            {"obstacle_mean_prediction", audit_.obstacle_mean_prediction()}};
   }
 
  private:
@@ -139,6 +155,7 @@ class Driver {
   std::unique_ptr<nav::WayfastPredictor> wayfast_;
   std::unique_ptr<nav::BadgrScorer> badgr_;
   nav::SamplingOptions sampling_;
+  nav::PredictionAudit audit_{0, 0};  // Set by Create.
 };
 
 double Quantile(std::vector<double> v, double q) {
@@ -216,6 +233,7 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   out["plan_ms_median"] = Quantile(plan_ms, 0.5);
   out["plan_ms_p95"] = Quantile(plan_ms, 0.95);
   out["predict_ms_median"] = Quantile(predict_ms, 0.5);
+  out["prediction_vs_oracle"] = driver->Audit();
   out["wall_s"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
@@ -273,6 +291,12 @@ int RunNav(int argc, char** argv) {
               (*out)["preset"].get<std::string>().c_str(), (*out)["successes"].get<int>(),
               flags.trials, (*out)["collisions"].get<int>(), (*out)["timeouts"].get<int>(),
               (*out)["wall_s"].get<double>());
+  if (const nlohmann::json& a = (*out)["prediction_vs_oracle"]; !a.is_null()) {
+    std::printf("prediction vs oracle: ground |error| %.3f (signed %+.3f), obstacles mu_hat %.3f\n",
+                a["ground_mean_abs_error"].get<double>(),
+                a["ground_mean_signed_error"].get<double>(),
+                a["obstacle_mean_prediction"].get<double>());
+  }
   if (!flags.json_path.empty()) {
     Status s = base::WriteFileAtomically(flags.json_path, out->dump(2) + "\n");
     if (!s.ok()) return std::fprintf(stderr, "fedec nav: %s\n", s.ToString().c_str()), 1;
