@@ -104,6 +104,11 @@ StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
   base::Logger log = log_.With("robot", robot).With("round", round);
   if (!valid.ok()) {
     log.Warning("upload rejected, not counted: {}", valid.message());
+    // Forget it in the store too, or a restart would count it (recovery lists committed
+    // uploads) and the robot could never replace it.
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    RETURN_IF_ERROR(store_->DiscardUpload(round, robot)
+                        .WithContext(fmt::format("discarding the rejected upload of {}", robot)));
     return InvalidArgumentError(valid.message());
   }
   UploadVerdict verdict = coordinator_->OnUpload(robot, round);

@@ -407,6 +407,19 @@ StatusOr<int64_t> StateStore::AppendChunk(int64_t round, std::string_view robot_
   return end;
 }
 
+Status StateStore::DiscardUpload(int64_t round, std::string_view robot_id) {
+  // The row first: a crash after it leaves a file without a row, which recovery deletes.
+  sql::Statement st(db_, "DELETE FROM uploads WHERE round = ? AND robot = ?");
+  RETURN_IF_ERROR(st.Bind(1, round).BindText(2, robot_id).Run());
+  for (bool committed : {false, true}) {
+    const std::string path = UploadPath(round, robot_id, committed);
+    if (::unlink(path.c_str()) != 0 && errno != ENOENT) {
+      return ErrnoToStatus(errno, fmt::format("discarding {}", path));
+    }
+  }
+  return base::FsyncDirectory(fmt::format("{}/uploads/{}", dir_, round));
+}
+
 Status StateStore::MarkCommitted(int64_t round, std::string_view robot_id) {
   sql::Statement st(db_, "UPDATE uploads SET committed = 1 WHERE round = ? AND robot = ?");
   return st.Bind(1, round).BindText(2, robot_id).Run();

@@ -156,6 +156,10 @@ class StateStore {
   // restarts from 0. FAILED_PRECONDITION while bytes are missing. OK if already committed.
   Status CommitUpload(int64_t round, std::string_view robot_id);
 
+  // Forgets an upload, committed or not (its row and its file): one that failed
+  // validation must not count after a restart, and the robot may send another.
+  Status DiscardUpload(int64_t round, std::string_view robot_id);
+
   StatusOr<std::optional<UploadRecord>> FindUpload(int64_t round, std::string_view robot_id);
   // The committed uploads of a round, by robot id.
   StatusOr<std::vector<UploadRecord>> ListCommittedUploads(int64_t round);

@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
     char letter;
     void (*run)(const RunOptions&, Report&);
   };
-  const Suite suites[] = {{'A', RunBadInputSuite}, {'K', RunCrashPointSuite}};
+  const Suite suites[] = {{'A', RunBadInputSuite}, {'K', RunCrashPointSuite},
+                          {'D', RunSecuritySuite}, {'P', RunPoisoningSuite}};
   for (const Suite& s : suites) {
     if (only.find(s.letter) == std::string::npos) continue;
     const auto t0 = std::chrono::steady_clock::now();

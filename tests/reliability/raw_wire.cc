@@ -80,7 +80,11 @@ CloseObservation RawConnection::AwaitClose(std::chrono::milliseconds timeout) {
       if (!used.ok()) break;
       pending_.erase(0, *used);
       if (std::optional<proto::Message> m = reader_->TakeMessage()) {
-        if (auto* e = std::get_if<proto::Error>(&*m); e != nullptr && !seen.error) seen.error = *e;
+        if (auto* e = std::get_if<proto::Error>(&*m)) {
+          if (!seen.error) seen.error = *e;
+        } else {
+          ++seen.other_messages;
+        }
       }
     }
   }

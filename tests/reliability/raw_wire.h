@@ -32,6 +32,7 @@ struct CloseObservation {
   bool closed = false;          // EOF or reset seen before the timeout.
   double close_ms = 0;          // From the AwaitClose call to the EOF.
   std::optional<proto::Error> error;  // The first ERROR frame the server sent, if any.
+  int other_messages = 0;       // Non-ERROR messages: the server accepted something.
   size_t bytes_received = 0;
 };
 

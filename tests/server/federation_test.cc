@@ -149,6 +149,20 @@ TEST_F(FederationTest, NanUpdateIsRefusedAndNotCounted) {
   EXPECT_EQ(status["uploads_in_round"], 0);
 }
 
+TEST_F(FederationTest, RefusedUpdateIsNotCountedAfterARestartAndMayBeReplaced) {
+  // Found by tests/reliability (D6): a refused upload stayed committed in the store, so
+  // recovery counted it and the robot could never send a valid one.
+  tensor::ModelState poisoned = ModelOf(1);
+  poisoned.tensors[0].values[1] = std::numeric_limits<float>::quiet_NaN();
+  const std::string bad = proto::EncodeBlob(poisoned, proto::BlobKind::kFull, 0);
+  ASSERT_EQ(Upload("a1", 1, bad, 0.0f).code(), StatusCode::kInvalidArgument);
+  Reopen();
+  nlohmann::json status = nlohmann::json::parse(federation_->StatusJson());
+  EXPECT_EQ(status["uploads_in_round"], 0);
+  EXPECT_TRUE(Upload("a1", 1, FullBlob(2), 0.0f).ok()) << "a corrected update is accepted";
+  EXPECT_EQ(nlohmann::json::parse(federation_->StatusJson())["uploads_in_round"], 1);
+}
+
 TEST_F(FederationTest, WrongLayoutIsRefused) {
   tensor::ModelState other;
   other.tensors.push_back({"w", {1, 3}, {1, 1, 1}, true});

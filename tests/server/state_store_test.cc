@@ -129,6 +129,24 @@ TEST_F(StateStoreTest, DuplicateAfterLostAckIsAnsweredAsCommittedAndStoredOnce) 
             StatusCode::kAlreadyExists);
 }
 
+TEST_F(StateStoreTest, DiscardedUploadIsGoneAfterReopenAndMayBeSentAgain) {
+  const std::string blob = Blob("r4");
+  {
+    auto store = OpenStore();
+    ASSERT_TRUE(store->OpenRound(1).ok());
+    const UploadManifest m = Manifest(1, "r4", blob);
+    ASSERT_TRUE(store->BeginUpload(m).ok());
+    SendFrom(*store, m, blob, 0);
+    ASSERT_TRUE(store->CommitUpload(1, "r4").ok());
+    ASSERT_TRUE(store->DiscardUpload(1, "r4").ok());
+    EXPECT_FALSE(base::PathExists(dir_ + "/uploads/1/r4.blob"));
+  }
+  auto store = OpenStore();
+  EXPECT_TRUE(store->ListCommittedUploads(1)->empty());
+  const std::string other = Blob("other");
+  EXPECT_EQ(store->BeginUpload(Manifest(1, "r4", other)).value(), 0) << "a new upload starts";
+}
+
 TEST_F(StateStoreTest, ShaMismatchIsRejectedAndTheUploadRestarts) {
   auto store = OpenStore();
   ASSERT_TRUE(store->OpenRound(1).ok());
