@@ -24,7 +24,8 @@ struct RunOptions {
 
 void RunBadInputSuite(const RunOptions& options, Report& report);    // A
 void RunLiveFuzzSuite(const RunOptions& options, Report& report);    // B3, B2 in-process
-void RunFaultSuite(const RunOptions& options, Report& report);       // C
+void RunFaultSuite(const RunOptions& options, Report& report);       // C1, C4-C6
+void RunSoakSuite(const RunOptions& options, Report& report);        // C9
 void RunCrashPointSuite(const RunOptions& options, Report& report);  // C2, C8, E4
 void RunSecuritySuite(const RunOptions& options, Report& report);    // D1-D5, D7
 void RunPoisoningSuite(const RunOptions& options, Report& report);   // D6, robust rules

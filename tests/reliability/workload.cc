@@ -20,14 +20,13 @@ std::vector<float> TestEmbedding(int robot) {
   return {1.0f + 0.01f * static_cast<float>(robot % 7), 0.5f, 0.25f, 0.125f};
 }
 
-UploadOutcome UploadAs(const LiveServer& server, int robot, uint64_t round,
-                       const std::string& blob, uint32_t chunk_bytes, double rate_bits_per_s,
-                       std::atomic<uint64_t>* last_ack) {
+UploadOutcome UploadVia(const LiveServer& server, const base::HostPort& via, int robot,
+                        uint64_t round, const std::string& blob, uint32_t chunk_bytes,
+                        proto::SessionOptions options, std::atomic<uint64_t>* last_ack) {
   UploadOutcome out;
   const auto start = std::chrono::steady_clock::now();
-  proto::SessionOptions options;
-  options.send_rate_bits_per_s = rate_bits_per_s;
-  StatusOr<proto::ClientSession> session = server.Connect(robot, options);
+  StatusOr<proto::ClientSession> session =
+      proto::ClientSession::Connect(via, server.robot(robot), server.key(robot), options);
   if (!session.ok()) {
     out.status = session.status();
     return out;
@@ -43,6 +42,14 @@ UploadOutcome UploadAs(const LiveServer& server, int robot, uint64_t round,
   out.status = result.status();
   if (result.ok()) out.result = *result;
   return out;
+}
+
+UploadOutcome UploadAs(const LiveServer& server, int robot, uint64_t round,
+                       const std::string& blob, uint32_t chunk_bytes, double rate_bits_per_s,
+                       std::atomic<uint64_t>* last_ack) {
+  proto::SessionOptions options;
+  options.send_rate_bits_per_s = rate_bits_per_s;
+  return UploadVia(server, server.address(), robot, round, blob, chunk_bytes, options, last_ack);
 }
 
 StatusOr<uint64_t> ResumeOffset(const LiveServer& server, int robot, uint64_t round,

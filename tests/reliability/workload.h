@@ -38,6 +38,11 @@ UploadOutcome UploadAs(const LiveServer& server, int robot, uint64_t round,
                        const std::string& blob, uint32_t chunk_bytes,
                        double rate_bits_per_s = 0, std::atomic<uint64_t>* last_ack = nullptr);
 
+// The same through `via` (a FaultProxy) instead of the server's own address.
+UploadOutcome UploadVia(const LiveServer& server, const base::HostPort& via, int robot,
+                        uint64_t round, const std::string& blob, uint32_t chunk_bytes,
+                        proto::SessionOptions options, std::atomic<uint64_t>* last_ack = nullptr);
+
 // UPLOAD_BEGIN for `blob` as robot `robot` on a fresh session: the server's resume offset
 // (total size when the upload is committed).
 StatusOr<uint64_t> ResumeOffset(const LiveServer& server, int robot, uint64_t round,

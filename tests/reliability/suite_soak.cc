@@ -1,0 +1,122 @@
+// RELIABILITY.md C9: rounds of n robots with random faults — a connection reset at a
+// random byte (through the FaultProxy) and a resumed retry, a duplicate upload, a robot
+// missing the round — while RSS and descriptors are watched. Every round must close
+// (aggregated early when all are in, at its deadline otherwise) and every acknowledged
+// upload must be stored with its sha256.
+#include <random>
+#include <thread>
+
+#include "common/base/files.h"
+#include "proto_bin/blob_format.h"
+#include "tests/reliability/fault_proxy.h"
+#include "tests/reliability/live_server.h"
+#include "tests/reliability/suites.h"
+#include "tests/reliability/workload.h"
+
+namespace fedec::reliability {
+namespace {
+
+using std::chrono::milliseconds;
+
+enum class Fault { kNone, kReset, kDuplicate, kDropout };
+
+struct RobotRound {
+  Fault fault = Fault::kNone;
+  bool acked = false;
+};
+
+// One robot's round: its fault, then (unless it dropped out) a complete upload.
+RobotRound PlayRobot(const LiveServer& s, FaultProxy& proxy, int robot, int64_t round,
+                     const std::string& blob, Fault fault, int64_t reset_at) {
+  RobotRound out{fault, false};
+  if (fault == Fault::kDropout) return out;
+  const uint32_t chunk = 128 * 1024;
+  if (fault == Fault::kReset) {
+    proxy.Queue({reset_at, -1, -1});
+    (void)UploadVia(s, proxy.address(), robot, static_cast<uint64_t>(round), blob, chunk, {});
+  }
+  UploadOutcome o = UploadAs(s, robot, static_cast<uint64_t>(round), blob, chunk);
+  if (fault == Fault::kDuplicate && o.status.ok()) {
+    o = UploadAs(s, robot, static_cast<uint64_t>(round), blob, chunk);
+  }
+  out.acked = o.status.ok();
+  return out;
+}
+
+}  // namespace
+
+void RunSoakSuite(const RunOptions& options, Report& report) {
+  const int rounds = options.Count(6, 200), n = options.Count(6, 20);
+  ServerSetup setup;
+  setup.robots = n + 1;
+  setup.expected_robots = n;
+  setup.min_robots = std::max(1, n / 2);
+  setup.round_deadline_s = 3;
+  auto server = LiveServer::Create("soak", setup);
+  if (!report.Check(server.ok() && (*server)->Start().ok(), "C9: start")) return;
+  LiveServer& s = **server;
+  auto proxy = FaultProxy::Start(s.address());
+  if (!report.Check(proxy.ok(), "C9: proxy")) return;
+  std::vector<std::string> blobs;
+  for (int r = 0; r <= n; ++r) blobs.push_back(ValidBlob(500 + static_cast<uint64_t>(r)));
+  std::mt19937_64 rng(options.seed);
+  int faults = 0, closed = 0, lost = 0;
+  int64_t rss_early = 0, rss_end = 0;
+  int fd_early = 0, fd_end = 0;
+  const double dropout_p = options.long_mode ? 0.01 : 0.05;
+  for (int64_t round = 1; round <= rounds; ++round) {
+    std::vector<Fault> plan(static_cast<size_t>(n + 1), Fault::kNone);
+    std::vector<int64_t> reset_at(plan.size(), -1);
+    for (int r = 1; r <= n; ++r) {
+      const double u = std::uniform_real_distribution<>(0, 1)(rng);
+      Fault& f = plan[static_cast<size_t>(r)];
+      f = u < dropout_p ? Fault::kDropout : u < 0.15 ? Fault::kReset : u < 0.25 ? Fault::kDuplicate : Fault::kNone;
+      reset_at[static_cast<size_t>(r)] = static_cast<int64_t>(rng() % blobs[1].size());
+      faults += f != Fault::kNone;
+    }
+    std::vector<RobotRound> results(plan.size());
+    std::vector<std::thread> threads;
+    for (int r = 1; r <= n; ++r) {
+      threads.emplace_back([&, r] {
+        results[static_cast<size_t>(r)] = PlayRobot(s, **proxy, r, round, blobs[static_cast<size_t>(r)],
+                                                    plan[static_cast<size_t>(r)], reset_at[static_cast<size_t>(r)]);
+      });
+    }
+    for (auto& t : threads) t.join();
+    bool next = false;
+    for (int i = 0; i < 500 && !next; ++i) {
+      StatusOr<nlohmann::json> st = s.StatusJson();
+      next = st.ok() && (*st)["round"] == round + 1;
+      if (!next) std::this_thread::sleep_for(milliseconds(20));
+    }
+    closed += next;
+    report.Check(next, fmt::format("C9: round {} closed", round));
+    for (int r = 1; r <= n; ++r) {
+      if (!results[static_cast<size_t>(r)].acked) continue;
+      StatusOr<std::string> stored =
+          base::ReadFile(fmt::format("{}/uploads/{}/{}.blob", s.state_dir(), round, s.robot(r)));
+      const bool ok = stored.ok() && proto::Sha256Of(*stored) == proto::Sha256Of(blobs[static_cast<size_t>(r)]);
+      lost += !ok;
+    }
+    if (round == std::max<int64_t>(2, rounds / 10)) {
+      rss_early = s.RssKib();
+      fd_early = s.FdCount();
+    }
+    if (!next) break;
+  }
+  rss_end = s.RssKib();
+  fd_end = s.FdCount();
+  report.Check(s.running(), "C9: the server survived the soak");
+  report.Check(lost == 0, fmt::format("C9: {} ACKed uploads missing or corrupt", lost));
+  report.Figure("Soak",
+                fmt::format("{} rounds x {} robots, {} injected faults (resets at random bytes, "
+                            "duplicates, dropouts): {} crashes, {}/{} rounds closed, {} ACKed "
+                            "uploads lost; RSS {} -> {} KiB (drift {:+.1f} % from round {}); fds "
+                            "{} -> {}",
+                            rounds, n, faults, s.running() ? 0 : 1,
+                            closed, rounds, lost, rss_early, rss_end,
+                            rss_early > 0 ? 100.0 * (rss_end - rss_early) / rss_early : 0,
+                            std::max(2, rounds / 10), fd_early, fd_end));
+}
+
+}  // namespace fedec::reliability
