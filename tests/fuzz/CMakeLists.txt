@@ -32,3 +32,29 @@ endforeach()
 
 add_executable(make_fuzz_seeds make_fuzz_seeds.cc)
 target_link_libraries(make_fuzz_seeds PRIVATE fedec::proto)
+
+# server_session (B1 behind a valid key): the server's session and connection code over a
+# socketpair, the target playing an authenticated robot (see server_session_fuzz.cc).
+add_executable(server_session_replay server_session_fuzz.cc fuzz_replay_main.cc
+               ${PROJECT_SOURCE_DIR}/tests/reliability/raw_wire.cc)
+target_link_libraries(server_session_replay PRIVATE fedec::server fedec::proto)
+add_test(NAME fuzz.server_session_corpus_replays_cleanly
+         COMMAND server_session_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/server_session)
+set_tests_properties(fuzz.server_session_corpus_replays_cleanly PROPERTIES TIMEOUT 60)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # Instrument every proto_bin and server source the session runs through.
+  get_target_property(FEDEC_FUZZ_ALL_PROTO fedec_proto SOURCES)
+  get_target_property(FEDEC_FUZZ_ALL_SERVER fedec_server SOURCES)
+  list(TRANSFORM FEDEC_FUZZ_ALL_PROTO PREPEND ${PROJECT_SOURCE_DIR}/proto_bin/)
+  list(TRANSFORM FEDEC_FUZZ_ALL_SERVER PREPEND ${PROJECT_SOURCE_DIR}/server/)
+  add_executable(server_session_fuzz server_session_fuzz.cc
+                 ${PROJECT_SOURCE_DIR}/tests/reliability/raw_wire.cc
+                 ${FEDEC_FUZZ_ALL_PROTO} ${FEDEC_FUZZ_ALL_SERVER})
+  target_compile_options(server_session_fuzz PRIVATE -fsanitize=fuzzer,address,undefined
+                                                     -fno-sanitize-recover=undefined -g
+                                                     -fno-omit-frame-pointer)
+  target_link_options(server_session_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(server_session_fuzz PRIVATE fedec::base fedec::tensor fedec::net
+                        fedec::fl fedec::models SQLite::SQLite3 ZLIB::ZLIB PkgConfig::SODIUM
+                        nlohmann_json::nlohmann_json)
+endif()

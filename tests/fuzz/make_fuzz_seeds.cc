@@ -81,6 +81,23 @@ int main(int argc, char** argv) {
     std::string raw = EncodeBlob(model, BlobKind::kFull, 0, o);
     Write(blobs / ("body_" + TensorCodecName(o.codec)), std::string("\1", 1) + raw.substr(kBlobHeaderBytes));
   }
+  // server_session: records behind the session key, as the robot "r1" would send them to a
+  // server whose layout is one tensor "w" of 3 floats and whose embeddings have 4 floats.
+  const std::filesystem::path session = std::filesystem::path(argv[1]) / "corpus/server_session";
+  std::filesystem::create_directories(session);
+  fedec::tensor::ModelState tiny;
+  tiny.tensors.push_back({"w", {3}, {0.5f, -1, 2}, true});
+  const std::string tiny_blob = EncodeBlob(tiny, BlobKind::kFull, 0);
+  UploadBegin begin{1, "r1", 100, {1, 0, 0, 0}, Sha256Of(tiny_blob), tiny_blob.size(), 64};
+  std::string upload = Record(begin, false);
+  for (size_t off = 0; off < tiny_blob.size(); off += 64) {
+    upload += Record(UploadChunk{1, off, tiny_blob.substr(off, 64)}, off % 128 == 0);
+  }
+  Write(session / "upload", upload + Record(StatusRequest{}, false));
+  Write(session / "status", Record(StatusRequest{}, false) + Record(Heartbeat{7}, false));
+  Write(session / "join", Record(Join{10, {1, 0, 0, 0}}, true));
+  Write(session / "model_request", Record(ModelRequest{0}, false));
+  Write(session / "begin_only", Record(begin, true));
   std::printf("wrote seeds under %s\n", argv[1]);
   return 0;
 }

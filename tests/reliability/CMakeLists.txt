@@ -6,7 +6,8 @@ add_executable(fedec_reliability
     suite_bad_input.cc
     suite_crash_points.cc upload_child.cc
     suite_security.cc suite_poisoning.cc
-    suite_faults.cc fault_proxy.cc suite_soak.cc)
+    suite_faults.cc fault_proxy.cc suite_soak.cc
+    suite_network.cc suite_fuzz_live.cc)
 target_include_directories(fedec_reliability PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fedec_reliability PRIVATE FEDEC_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(fedec_reliability PRIVATE fedec_test_daemon fedec::proto fedec::models

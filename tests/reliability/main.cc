@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
   };
   const Suite suites[] = {{'A', RunBadInputSuite}, {'K', RunCrashPointSuite},
                           {'D', RunSecuritySuite}, {'P', RunPoisoningSuite},
-                          {'C', RunFaultSuite}, {'S', RunSoakSuite}};
+                          {'C', RunFaultSuite}, {'S', RunSoakSuite},
+                          {'F', RunNetworkSuite}, {'B', RunLiveFuzzSuite}};
   for (const Suite& s : suites) {
     if (only.find(s.letter) == std::string::npos) continue;
     const auto t0 = std::chrono::steady_clock::now();

@@ -39,6 +39,8 @@ struct CloseObservation {
 class RawConnection {
  public:
   static StatusOr<RawConnection> Connect(const base::HostPort& server);
+  // Over an already connected socket (a socketpair in the session fuzz target).
+  static RawConnection Over(net::Socket socket) { return RawConnection(std::move(socket)); }
 
   Status Write(std::string_view bytes);
   // Writes `bytes` in pieces of `piece` bytes with `gap` between them.
