@@ -1,6 +1,8 @@
 #include "proto_bin/upload.h"
 
 #include <algorithm>
+#include <chrono>
+#include <deque>
 
 #include "common/base/check.h"
 #include "fmt/format.h"
@@ -20,8 +22,8 @@ StatusOr<ChunkAck> ReceiveAck(Session& session, uint64_t round) {
     }
     auto* ack = std::get_if<ChunkAck>(&m);
     if (ack == nullptr || ack->round != round) {
-      std::string what = ack ? fmt::format("CHUNK_ACK for round {}", ack->round)
-                             : MessageTypeName(TypeOf(m));
+      std::string what =
+          ack ? fmt::format("CHUNK_ACK for round {}", ack->round) : MessageTypeName(TypeOf(m));
       session.Abort(ErrorCode::kProtocol, "expected CHUNK_ACK for round " + std::to_string(round));
       return InvalidArgumentError(
           fmt::format("upload of round {}: expected its CHUNK_ACK, got {}", round, what));
@@ -43,31 +45,43 @@ UploadBegin MakeUploadBegin(uint64_t round, const std::string& robot_id, uint64_
   CHECK(IsValidRobotId(robot_id)) << robot_id;
   CHECK_LE(embedding.size(), kMaxEmbeddingFloats);
   CHECK(chunk_size_bytes > 0 && chunk_size_bytes <= kMaxChunkBytes) << chunk_size_bytes;
-  return UploadBegin{round,         robot_id,    num_samples,     std::move(embedding),
+  return UploadBegin{round,          robot_id,    num_samples,     std::move(embedding),
                      Sha256Of(blob), blob.size(), chunk_size_bytes};
 }
 
 StatusOr<UploadResult> SendUpload(Session& session, const UploadBegin& begin, std::string_view blob,
-                                  const UploadProgressFn& progress) {
+                                  const UploadProgressFn& progress, const UploadOptions& options) {
   CHECK_EQ(begin.total_bytes, blob.size());
+  CHECK_GE(options.window_chunks, 1);
   RETURN_IF_ERROR(session.Send(begin));
   ASSIGN_OR_RETURN(ChunkAck ack, ReceiveAck(session, begin.round));
   if (ack.durable_bytes > begin.total_bytes) {
     return BadAck(session, fmt::format("server holds {} bytes of a {}-byte upload",
                                        ack.durable_bytes, begin.total_bytes));
   }
-  UploadResult result{ack.durable_bytes, 0};
+  UploadResult result{ack.durable_bytes, 0, {}};
   uint64_t durable = ack.durable_bytes;
+  uint64_t next = durable;         // First byte not yet sent.
+  std::deque<uint64_t> in_flight;  // End offsets of the chunks awaiting their ACK, in order.
   if (progress) progress(durable, begin.total_bytes);
   while (durable < begin.total_bytes) {
-    const uint64_t n = std::min<uint64_t>(begin.chunk_size_bytes, begin.total_bytes - durable);
-    RETURN_IF_ERROR(session.Send(UploadChunk{begin.round, durable, std::string(blob.substr(durable, n))}));
-    result.sent_bytes += n;
-    ASSIGN_OR_RETURN(ack, ReceiveAck(session, begin.round));
-    if (ack.durable_bytes != durable + n) {
-      return BadAck(session, fmt::format("chunk [{}, {}) acknowledged as {} durable bytes",
-                                         durable, durable + n, ack.durable_bytes));
+    while (next < begin.total_bytes && in_flight.size() < size_t(options.window_chunks)) {
+      const uint64_t n = std::min<uint64_t>(begin.chunk_size_bytes, begin.total_bytes - next);
+      RETURN_IF_ERROR(
+          session.Send(UploadChunk{begin.round, next, std::string(blob.substr(next, n))}));
+      result.sent_bytes += n;
+      next += n;
+      in_flight.push_back(next);
     }
+    const auto wait_start = std::chrono::steady_clock::now();
+    ASSIGN_OR_RETURN(ack, ReceiveAck(session, begin.round));
+    if (next < begin.total_bytes)
+      result.window_stall += std::chrono::steady_clock::now() - wait_start;
+    if (ack.durable_bytes != in_flight.front()) {
+      return BadAck(session, fmt::format("chunk [{}, {}) acknowledged as {} durable bytes", durable,
+                                         in_flight.front(), ack.durable_bytes));
+    }
+    in_flight.pop_front();
     durable = ack.durable_bytes;
     if (progress) progress(durable, begin.total_bytes);
   }
