@@ -53,13 +53,17 @@ StatusOr<UploadResult> SendUpload(Session& session, const UploadBegin& begin, st
                                   const UploadProgressFn& progress, const UploadOptions& options) {
   CHECK_EQ(begin.total_bytes, blob.size());
   CHECK_GE(options.window_chunks, 1);
+  UploadResult local;
+  UploadResult& result = options.partial ? *options.partial : local;
+  result = UploadResult{};
+  const auto start = std::chrono::steady_clock::now();
   RETURN_IF_ERROR(session.Send(begin));
   ASSIGN_OR_RETURN(ChunkAck ack, ReceiveAck(session, begin.round));
   if (ack.durable_bytes > begin.total_bytes) {
     return BadAck(session, fmt::format("server holds {} bytes of a {}-byte upload",
                                        ack.durable_bytes, begin.total_bytes));
   }
-  UploadResult result{ack.durable_bytes, 0, {}};
+  result.resumed_from_bytes = ack.durable_bytes;
   uint64_t durable = ack.durable_bytes;
   uint64_t next = durable;         // First byte not yet sent.
   std::deque<uint64_t> in_flight;  // End offsets of the chunks awaiting their ACK, in order.
@@ -72,11 +76,13 @@ StatusOr<UploadResult> SendUpload(Session& session, const UploadBegin& begin, st
       result.sent_bytes += n;
       next += n;
       in_flight.push_back(next);
+      result.sending = std::chrono::steady_clock::now() - start;
     }
     const auto wait_start = std::chrono::steady_clock::now();
     ASSIGN_OR_RETURN(ack, ReceiveAck(session, begin.round));
-    if (next < begin.total_bytes)
+    if (next < begin.total_bytes) {
       result.window_stall += std::chrono::steady_clock::now() - wait_start;
+    }
     if (ack.durable_bytes != in_flight.front()) {
       return BadAck(session, fmt::format("chunk [{}, {}) acknowledged as {} durable bytes", durable,
                                          in_flight.front(), ack.durable_bytes));

@@ -41,16 +41,22 @@ UploadBegin MakeUploadBegin(uint64_t round, const std::string& robot_id, uint64_
                             std::vector<float> embedding, std::string_view blob,
                             uint32_t chunk_size_bytes = kDefaultChunkBytes);
 
-struct UploadOptions {
-  int window_chunks = kDefaultWindowChunks;  // Chunks sent ahead of their ACK; 1 = stop-and-wait.
-};
-
 struct UploadResult {
   uint64_t resumed_from_bytes = 0;  // What the server already held at UPLOAD_BEGIN.
   uint64_t sent_bytes = 0;          // Chunk bytes sent on this connection.
+  // From UPLOAD_BEGIN sent to the last chunk handed to the socket (the rest, to the last
+  // ACK, is the last chunk's flight and the server's commit).
+  std::chrono::nanoseconds sending{0};
   // Time spent waiting for an ACK with the window full while bytes were left to send:
   // the link idle for want of a wider window (0 when the ACKs keep up).
   std::chrono::nanoseconds window_stall{0};
+};
+
+struct UploadOptions {
+  int window_chunks = kDefaultWindowChunks;  // Chunks sent ahead of their ACK; 1 = stop-and-wait.
+  // When set, kept up to date during the upload, so that the caller has the counts of an
+  // upload that fails (e.g. one the server refuses at its commit).
+  UploadResult* partial = nullptr;
 };
 
 // Called after every ACK with the durable byte count.

@@ -1,1 +1,2 @@
+add_subdirectory(bench_upload)
 add_subdirectory(fedec)

@@ -20,6 +20,8 @@ std::span<const Command> AllCommands() {
        RunBenchCodecs},
       {"bench throttle", "goodput of a throttled session over loopback (and kernel tbf)",
        RunBenchThrottle},
+      {"bench upload", "raw data vs Fed-EC updates through the real upload path at R Mbit/s",
+       RunBenchUpload},
       {"status", "show a live fedec-server's rounds, robots, clusters and bytes", RunStatus},
       {"bench mpc", "time the navigation MPC per control step (CHOLMOD vs dense LU)",
        RunBenchMpc},

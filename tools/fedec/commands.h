@@ -26,6 +26,7 @@ int RunBlobConvert(int argc, char** argv);
 int RunKeygen(int argc, char** argv);
 int RunBenchCodecs(int argc, char** argv);
 int RunBenchThrottle(int argc, char** argv);
+int RunBenchUpload(int argc, char** argv);
 int RunStatus(int argc, char** argv);
 int RunBenchMpc(int argc, char** argv);
 int RunBenchTrain(int argc, char** argv);
