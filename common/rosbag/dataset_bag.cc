@@ -39,11 +39,19 @@ Status WriteFrame(BagWriter& bag, const data::Sample& sample, size_t index, RosT
   const std::string color_pixels = PixelBytes(sample.color);
   const std::string depth_pixels = PixelBytes(sample.depth);
   ImageMsg color{{seq, stamp, "camera_color_optical_frame"},
-                 uint32_t(sample.color.rows), uint32_t(sample.color.cols), "bgr8", 0,
-                 uint32_t(sample.color.cols * 3), color_pixels};
+                 uint32_t(sample.color.rows),
+                 uint32_t(sample.color.cols),
+                 "bgr8",
+                 0,
+                 uint32_t(sample.color.cols * 3),
+                 color_pixels};
   ImageMsg depth{{seq, stamp, "camera_depth_optical_frame"},
-                 uint32_t(sample.depth.rows), uint32_t(sample.depth.cols), "16UC1", 0,
-                 uint32_t(sample.depth.cols * 2), depth_pixels};
+                 uint32_t(sample.depth.rows),
+                 uint32_t(sample.depth.cols),
+                 "16UC1",
+                 0,
+                 uint32_t(sample.depth.cols * 2),
+                 depth_pixels};
   const std::string color_bytes = Serialize(color);
   const std::string depth_bytes = Serialize(depth);
   RETURN_IF_ERROR(bag.Write(kColorTopic, ImageType(), stamp, color_bytes));

@@ -78,7 +78,8 @@ std::map<std::string, std::pair<uint64_t, uint64_t>> MessagesByTopic(const std::
   for (const Record& r : ParseRecords(bag, magic.size(), bag.size())) {
     if (r.fields.at("op") != std::string(1, '\x05')) continue;  // Only CHUNKs hold messages.
     for (const Record& m : ParseRecords(r.data, 0, r.data.size())) {
-      if (m.fields.at("op") == std::string(1, '\x07')) topic_of_conn[m.fields.at("conn")] = m.fields.at("topic");
+      if (m.fields.at("op") == std::string(1, '\x07'))
+        topic_of_conn[m.fields.at("conn")] = m.fields.at("topic");
       if (m.fields.at("op") != std::string(1, '\x02')) continue;
       auto& entry = by_topic[topic_of_conn.at(m.fields.at("conn"))];
       entry.first += 1;
@@ -118,7 +119,8 @@ TEST(DatasetBag, AccountAddsUpToTheFileAndToItsMessages) {
   EXPECT_EQ(parsed["/camera/depth/image_rect_raw"], std::make_pair(uint64_t{3}, 3 * depth_msg));
   EXPECT_EQ(parsed["/odom"],
             std::make_pair(account->odometry.messages, account->odometry.serialized_bytes));
-  EXPECT_EQ(parsed["/imu/data"], std::make_pair(account->imu.messages, account->imu.serialized_bytes));
+  EXPECT_EQ(parsed["/imu/data"],
+            std::make_pair(account->imu.messages, account->imu.serialized_bytes));
   unlink(path.c_str());
 }
 
