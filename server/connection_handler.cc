@@ -38,13 +38,9 @@ struct Dispatcher {
     });
   }
   StatusOr<Next> operator()(const proto::UploadChunk& m) {
-    StatusOr<int64_t> outcome = federation.AppendChunk(session.robot_id(), m);
-    ASSIGN_OR_RETURN(Next next, Reply(outcome, [&](int64_t durable) {
+    return Reply(federation.AppendChunk(session.robot_id(), m), [&](int64_t durable) {
       return proto::ChunkAck{m.round, static_cast<uint64_t>(durable)};
-    }));
-    // The robot's window may hold more chunks behind a refused one; none of them can land,
-    // so the connection ends after the ERROR and the robot resumes at the durable offset.
-    return outcome.ok() ? next : Next::kClose;
+    });
   }
   StatusOr<Next> operator()(const proto::ModelRequest& m) {
     while (!stop.load()) {

@@ -56,6 +56,19 @@ std::string Blob(size_t n) {
   return b;
 }
 
+// Reads the robot's chunks in flight until its ERROR{ERR_PROTOCOL} (closing earlier would
+// reset the connection under the robot's window and fail its sends instead).
+void DrainUntilTheRobotAborts(ServerSession& s) {
+  while (true) {
+    StatusOr<Message> m = s.Receive();
+    if (!m.ok()) break;
+    if (auto* e = std::get_if<Error>(&*m)) {
+      EXPECT_EQ(e->code, ErrorCode::kProtocol);
+      break;
+    }
+  }
+}
+
 TEST(Upload, ResumesFromTheServersDurableOffsetAndSendsTheRest) {
   const std::string blob = Blob(10000);
   const UploadBegin begin = MakeUploadBegin(5, "r1", 42, {0.5f, 1.5f}, blob, 3000);
@@ -116,8 +129,8 @@ TEST(Upload, AckThatSkipsBytesIsAProtocolError) {
     ASSERT_TRUE(s.Receive().ok());
     ASSERT_TRUE(s.Send(ChunkAck{2, 0}).ok());
     ASSERT_TRUE(s.Receive().ok());
-    ASSERT_TRUE(s.Send(ChunkAck{2, 400}).ok());  // Claims more than was sent.
-    (void)s.Receive();
+    ASSERT_TRUE(s.Send(ChunkAck{2, 450}).ok());  // Claims more than was sent.
+    DrainUntilTheRobotAborts(s);
   });
   ClientSession client = server.Connect();
   StatusOr<UploadResult> r = SendUpload(client, MakeUploadBegin(2, "r1", 1, {}, blob, 100), blob);
@@ -220,14 +233,7 @@ TEST(Upload, AckOutOfOrderIsAProtocolError) {
     std::string window;
     ReceiveChunksUpTo(s, 200, &window);
     ASSERT_TRUE(s.Send(ChunkAck{2, 200}).ok());  // The second chunk's ACK before the first's.
-    while (true) {  // The robot aborts: an ERROR{ERR_PROTOCOL} arrives after its chunks.
-      StatusOr<Message> m = s.Receive();
-      if (!m.ok()) break;
-      if (auto* e = std::get_if<Error>(&*m)) {
-        EXPECT_EQ(e->code, ErrorCode::kProtocol);
-        break;
-      }
-    }
+    DrainUntilTheRobotAborts(s);
   });
   ClientSession client = server.Connect();
   StatusOr<UploadResult> r = SendUpload(client, MakeUploadBegin(2, "r1", 1, {}, blob, 100), blob,

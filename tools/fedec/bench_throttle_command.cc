@@ -26,6 +26,7 @@
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "proto_bin/session.h"
+#include "tools/bench_upload/tbf_namespace.h"
 #include "tools/fedec/commands.h"
 
 namespace fedec::tools {
@@ -133,46 +134,7 @@ StatusOr<Transfer> RunTransfer(const std::string& what, const std::string& serve
   return t;
 }
 
-// A network namespace with a veth pair shaped by tbf, removed on destruction.
-class TbfNamespace {
- public:
-  explicit TbfNamespace(double rate_mbps) {
-    const int id = static_cast<int>(getpid() % 100000);
-    ns_ = fmt::format("fedec-tbf-{}", id);
-    host_if_ = fmt::format("fdtb{}a", id);
-    ns_if_ = fmt::format("fdtb{}b", id);
-    const std::string cmds[] = {
-        fmt::format("ip netns add {}", ns_),
-        fmt::format("ip link add {} type veth peer name {}", host_if_, ns_if_),
-        fmt::format("ip link set {} netns {}", ns_if_, ns_),
-        fmt::format("ip addr add 10.213.7.1/30 dev {}", host_if_),
-        fmt::format("ip link set {} up", host_if_),
-        fmt::format("ip netns exec {} ip addr add 10.213.7.2/30 dev {}", ns_, ns_if_),
-        fmt::format("ip netns exec {} ip link set {} up", ns_, ns_if_),
-        fmt::format("ip netns exec {} ip link set lo up", ns_),
-        fmt::format("tc qdisc add dev {} root tbf rate {}mbit burst 32kbit latency 400ms",
-                    host_if_, rate_mbps)};
-    for (const std::string& c : cmds) {
-      if (std::system((c + " >/dev/null 2>&1").c_str()) != 0) {
-        error_ = "'" + c + "' failed";
-        return;
-      }
-    }
-    fd_ = open(("/var/run/netns/" + ns_).c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd_ < 0) error_ = "cannot open /var/run/netns/" + ns_;
-  }
-  ~TbfNamespace() {
-    if (fd_ >= 0) close(fd_);
-    (void)std::system(fmt::format("ip link del {} >/dev/null 2>&1", host_if_).c_str());
-    (void)std::system(fmt::format("ip netns del {} >/dev/null 2>&1", ns_).c_str());
-  }
-  const std::string& error() const { return error_; }
-  int fd() const { return fd_; }
-
- private:
-  std::string ns_, host_if_, ns_if_, error_;
-  int fd_ = -1;
-};
+using bench_upload::TbfNamespace;
 
 void Print(const Transfer& t, double rate_mbps) {
   const nlohmann::json j = t.Json();
@@ -220,16 +182,14 @@ int RunBenchThrottle(int argc, char** argv) {
   std::string tbf_skip;
   if (!tbf) {
     tbf_skip = "--tbf=false";
-  } else if (geteuid() != 0) {
-    tbf_skip = "not root";
-  } else if (std::system("ip -V >/dev/null 2>&1") != 0 || std::system("tc -V >/dev/null 2>&1") != 0) {
-    tbf_skip = "iproute2 (ip, tc) not installed";
-  } else {
+  } else if (tbf_skip = TbfNamespace::WhyUnavailable(); tbf_skip.empty()) {
     TbfNamespace ns(rate_mbps);
     if (!ns.error().empty()) {
       tbf_skip = ns.error();
-    } else if (!run("veth + tc tbf, no app bucket", "10.213.7.2", ns.fd(), 0) ||
-               !run("veth + tc tbf + app bucket", "10.213.7.2", ns.fd(), rate_mbps)) {
+    } else if (!run("veth + tc tbf, no app bucket", bench_upload::kTbfNamespaceAddress, ns.fd(),
+                    0) ||
+               !run("veth + tc tbf + app bucket", bench_upload::kTbfNamespaceAddress, ns.fd(),
+                    rate_mbps)) {
       return 1;
     }
   }
