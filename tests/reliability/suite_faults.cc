@@ -10,6 +10,7 @@
 #include "common/base/files.h"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/key_files.h"
+#include "proto_bin/upload.h"
 #include "tests/reliability/fault_proxy.h"
 #include "tests/reliability/live_server.h"
 #include "tests/reliability/suites.h"
@@ -77,9 +78,12 @@ void RobotKills(const RunOptions& options, Report& report) {
     report.Check(ok, fmt::format("C1 trial {}: killed with {} bytes ACKed; the restart resumed at "
                                  "{} and finished: {}", t, acked, resumed, log));
     if (done) unseen_acked.push_back(static_cast<double>(resumed - std::min(resumed, acked)));
-    // Bytes the killed child had sent that the server did not keep: at most the chunk in
-    // flight with stop-and-wait, plus what was ACKed but not yet seen.
-    if (done) resent.push_back(static_cast<double>(std::min<uint64_t>(chunk, blob.size() - resumed)));
+    // Bytes the killed child had sent that the server did not keep: at most the window of
+    // chunks in flight (proto::kDefaultWindowChunks), plus what was ACKed but not yet seen.
+    if (done) {
+      resent.push_back(static_cast<double>(std::min<uint64_t>(
+          uint64_t{proto::kDefaultWindowChunks} * chunk, blob.size() - resumed)));
+    }
   }
   int stored_ok = 0;
   for (int t = 0; t < trials; ++t) {
@@ -96,9 +100,10 @@ void RobotKills(const RunOptions& options, Report& report) {
                             "chunks): {} rounds lost, {} ACKed uploads lost, {}/{} stored with "
                             "matching sha256; resume point >= last ACK seen in every trial (mean "
                             "{:.0f} B beyond it: bytes already in the socket buffer at the kill, "
-                            "made durable after it); re-sent <= 1 chunk ({} B) by stop-and-wait",
+                            "made durable after it); re-sent <= the window of {} chunks ({} B)",
                             trials, killed_mid, blob.size() / 1000, 0, lost, stored_ok, trials,
-                            Mean(unseen_acked), chunk));
+                            Mean(unseen_acked), proto::kDefaultWindowChunks,
+                            uint64_t{proto::kDefaultWindowChunks} * chunk));
 }
 
 // Waits until the status satisfies `done` or `timeout`.

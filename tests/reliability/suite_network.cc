@@ -4,6 +4,7 @@
 #include <random>
 #include <thread>
 
+#include "proto_bin/upload.h"
 #include "tests/reliability/fault_proxy.h"
 #include "tests/reliability/live_server.h"
 #include "tests/reliability/suites.h"
@@ -61,10 +62,14 @@ void Resets(const RunOptions& options, Report& report) {
   }
   report.Check(committed == trials, fmt::format("F4: {}/{} reset uploads committed", committed, trials));
   const double worst = Percentile(resent, 1.0);
-  report.Check(worst <= kChunk + 512, fmt::format("F4: at most one chunk re-sent per reset (worst {:.0f} B)", worst));
+  // The robot keeps a window of chunks in flight: a reset costs at most that window.
+  const double window_bytes = double(proto::kDefaultWindowChunks) * kChunk;
+  report.Check(worst <= window_bytes + 512,
+               fmt::format("F4: at most the window ({} chunks) re-sent per reset (worst {:.0f} B)",
+                           proto::kDefaultWindowChunks, worst));
   report.Figure("Transfer",
                 fmt::format("{} resets at bytes spread over a {} KB upload (64 KiB chunks): {}/{} "
-                            "committed; re-sent per reset mean/max {:.0f}/{:.0f} B (<= 1 chunk); "
+                            "committed; re-sent per reset mean/max {:.0f}/{:.0f} B (<= the window); "
                             "resume (reconnect + rest of the upload, unthrottled loopback) p50 "
                             "{:.3f} s",
                             trials, blob.size() / 1000, committed, trials, Mean(resent), worst,
@@ -124,9 +129,11 @@ void Throttle(const RunOptions& options, Report& report) {
     acks.push_back({std::chrono::duration<double>(SteadyClock::now() - t0).count(), durable});
   });
   if (!report.Check(acks.size() >= 2, "F1: ACKs received")) return;
-  // The last chunk's ACK is replaced by the refusal: rate over the ACKed part.
-  const auto& [t_end, b_end] = acks.back();
-  const double achieved = b_end * 8.0 / t_end;
+  // The last chunk's ACK is replaced by the refusal, which comes after the commit of every
+  // byte: the whole-transfer rate is the blob over the time to it. (The robot reads ACKs
+  // when its window is full, so the last ACK seen lags the bytes sent by up to a window.)
+  const double t_end = std::chrono::duration<double>(SteadyClock::now() - t0).count();
+  const double achieved = double(blob.size()) * 8.0 / t_end;
   double worst_window = 0;
   int windows = 0;
   for (double w = 10; w + 10 <= t_end; w += 10) {
