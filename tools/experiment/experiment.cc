@@ -106,8 +106,8 @@ Status RunModes(const Fleet& fleet, ExperimentResult* result, ModelSet* models) 
   models->central = std::move(central.models.front());
   for (bool fedavg : {true, false}) {
     const std::string name = fedavg ? "fedavg" : "fedec";
-    ASSIGN_OR_RETURN(FederatedResult fl, RunFlMode(fleet, o, name, fedavg, o.local_epochs,
-                                                   o.rounds, o.codec));
+    FlRun run{name, fedavg, o.local_epochs, o.rounds, o.codec, /*joins=*/true, std::nullopt};
+    ASSIGN_OR_RETURN(FederatedResult fl, RunFlMode(fleet, o, run));
     ModeOutcome& m = fedavg ? result->fedavg : result->fedec;
     m = FromFederated(name, fl, o.local_epochs);
     (fedavg ? models->fedavg : models->fedec) = std::move(fl.models);

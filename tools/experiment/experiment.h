@@ -29,6 +29,7 @@ struct ExperimentOptions {
   std::string data_dir;
   std::string model = "badgr-lite";
   std::string out_dir;
+  std::string work_dir;  // Scratch server state (removed at the end); empty: out_dir/work.
   int rounds = 10;
   int local_epochs = 2;
   std::string transport = "inproc";  // inproc | tcp

@@ -65,25 +65,26 @@ ModeOutcome FromFederated(std::string name, const FederatedResult& fl, int local
 }
 
 StatusOr<FederatedResult> RunFlMode(const Fleet& fleet, const ExperimentOptions& options,
-                                    const std::string& name, bool single_cluster,
-                                    int local_epochs, int rounds, const std::string& codec) {
+                                    const FlRun& run) {
   static int runs = 0;
-  const std::string tag = fmt::format("{}-E{}-{}", name, local_epochs, codec);
+  const std::string tag = fmt::format("{}-E{}-{}", run.name, run.local_epochs, run.codec);
   const std::string state_dir = fmt::format("{}/{:02d}-{}", WorkDir(options), ++runs, tag);
   std::error_code ignored;
   std::filesystem::remove_all(state_dir, ignored);
   ASSIGN_OR_RETURN(std::unique_ptr<FederationLink> link,
-                   MakeLink(fleet, options, state_dir, single_cluster));
+                   MakeLink(fleet, options, state_dir, run.single_cluster));
   FederatedOptions fo;
-  fo.rounds = rounds;
-  fo.local_epochs = local_epochs;
-  fo.codec.codec = codec;
+  fo.rounds = run.rounds;
+  fo.local_epochs = run.local_epochs;
+  fo.stop_at_loss = run.stop_at_loss;
+  fo.codec.codec = run.codec;
   fo.codec.topk_density = options.topk_density;
   fo.train = options.train;
   fo.init_seed = options.seed;
   fo.progress = Prefixed(options.progress, tag);
   StatusOr<FederatedResult> result =
-      RunFederated(fleet.robots, fleet.joiners, fleet.preset, link.get(), fo);
+      RunFederated(fleet.robots, run.joins ? fleet.joiners : std::vector<const RobotData*>{},
+                   fleet.preset, link.get(), fo);
   link.reset();
   std::filesystem::remove_all(state_dir, ignored);
   if (!result.ok()) return result.status().WithContext("run " + tag);

@@ -8,7 +8,9 @@
 
 namespace fedec::experiment {
 
-std::string WorkDir(const ExperimentOptions& options) { return options.out_dir + "/work"; }
+std::string WorkDir(const ExperimentOptions& options) {
+  return options.work_dir.empty() ? options.out_dir + "/work" : options.work_dir;
+}
 
 std::function<void(const std::string&)> Prefixed(
     const std::function<void(const std::string&)>& progress, const std::string& what) {

@@ -40,16 +40,24 @@ struct ModelSet {
 StatusOr<Fleet> LoadFleet(const ExperimentOptions& options, ExperimentResult* result);
 
 // One FedAvg (single_cluster) or Fed-EC run through a fresh federation over the
-// configured transport, the joiners joining at the end.
+// configured transport.
+struct FlRun {
+  std::string name;
+  bool single_cluster = false;
+  int local_epochs = 1;
+  int rounds = 1;
+  std::string codec;
+  bool joins = false;                  // The joiners join at the end.
+  std::optional<double> stop_at_loss;  // See FederatedOptions.
+};
 StatusOr<FederatedResult> RunFlMode(const Fleet& fleet, const ExperimentOptions& options,
-                                    const std::string& name, bool single_cluster,
-                                    int local_epochs, int rounds, const std::string& codec);
+                                    const FlRun& run);
 ModeOutcome FromFederated(std::string name, const FederatedResult& fl, int local_epochs);
 
 Status RunEpochSweep(const Fleet& fleet, ExperimentResult* result);
 Status RunCodecSweep(const Fleet& fleet, ExperimentResult* result);
 
-// OUT/work: scratch state of the federations.
+// Scratch state of the federations: --work-dir, or OUT/work.
 std::string WorkDir(const ExperimentOptions& options);
 // A progress callback that prefixes its lines with "[what] " (null stays null).
 std::function<void(const std::string&)> Prefixed(

@@ -49,8 +49,8 @@ Status RunEpochSweep(const Fleet& fleet, ExperimentResult* result) {
       p.average_by_round = result->fedec.AverageByRound();  // The main Fed-EC run.
       p.seconds = result->fedec.seconds;
     } else {
-      ASSIGN_OR_RETURN(FederatedResult fl,
-                       RunFlMode(fleet, o, "sweep-fedec", false, e, rounds, o.codec));
+      FlRun run{"sweep-fedec", false, e, rounds, o.codec, false, result->target_loss};
+      ASSIGN_OR_RETURN(FederatedResult fl, RunFlMode(fleet, o, run));
       p.average_by_round = FromFederated("fedec", fl, e).AverageByRound();
       p.seconds = fl.seconds;
     }
@@ -67,8 +67,8 @@ Status RunCodecSweep(const Fleet& fleet, ExperimentResult* result) {
       result->codecs.push_back(FromRun(codec, result->fedec));
       continue;
     }
-    ASSIGN_OR_RETURN(FederatedResult fl, RunFlMode(fleet, o, "codec-fedec", false,
-                                                   o.local_epochs, o.rounds, codec));
+    FlRun run{"codec-fedec", false, o.local_epochs, o.rounds, codec, false, std::nullopt};
+    ASSIGN_OR_RETURN(FederatedResult fl, RunFlMode(fleet, o, run));
     result->codecs.push_back(FromRun(codec, FromFederated("fedec", fl, o.local_epochs)));
   }
   return OkStatus();

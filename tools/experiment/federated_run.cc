@@ -18,6 +18,10 @@ struct SimRobot {
   std::optional<tensor::ModelState> residual;
 };
 
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 double Mean(const std::vector<double>& v) {
   double sum = 0;
   for (double x : v) sum += x;
@@ -45,11 +49,14 @@ class Federated {
     const RobotData& r = *robots_[i];
     SimRobot& sim = sims_[i];
     RETURN_IF_ERROR(model_->LoadModelState(sim.model));
+    const auto train_start = std::chrono::steady_clock::now();
     RETURN_IF_ERROR(TrainEpochs(model_.get(), preset_, *r.train, options_.local_epochs,
                                 RobotRoundSeed(round - 1), options_.train)
                         .status()
                         .WithContext(fmt::format("training {} in round {}", r.member.id, round)));
     sim.model = model_->ToModelState();
+    const auto upload_start = std::chrono::steady_clock::now();
+    train_s_ += std::chrono::duration<double>(upload_start - train_start).count();
     ASSIGN_OR_RETURN(std::string blob, robot::EncodeUpdate(sim.model, sim.base, sim.base_round,
                                                            options_.codec, &sim.residual));
     proto::UploadBegin begin = proto::MakeUploadBegin(
@@ -60,6 +67,7 @@ class Federated {
       return sent.status().WithContext(fmt::format("uploading {}'s update of round {}",
                                                    r.member.id, round));
     }
+    upload_s_ += SecondsSince(upload_start);
     result->upload_bytes[i] += *sent;
     if (round == 1) result->first_round_bytes[i] = *sent;
     return OkStatus();
@@ -88,6 +96,7 @@ class Federated {
 
   Status RunRound(int64_t round, FederatedResult* result) {
     const auto start = std::chrono::steady_clock::now();
+    train_s_ = upload_s_ = 0;
     for (size_t i = 0; i < robots_.size(); ++i) RETURN_IF_ERROR(TrainAndUpload(i, round, result));
     std::vector<double> losses;
     for (size_t i = 0; i < robots_.size(); ++i) {
@@ -96,10 +105,12 @@ class Federated {
     }
     result->val_loss.push_back(losses);
     if (options_.progress) {
+      const double total = SecondsSince(start);
       options_.progress(fmt::format(
-          "round {}/{}: average validation loss {:.5f} ({:.1f} s)", round, options_.rounds,
-          Mean(losses),
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
+          "round {}/{}: average validation loss {:.5f} ({:.1f} s: training {:.1f} s, "
+          "encoding + upload {:.1f} s, aggregation + scoring {:.1f} s)",
+          round, options_.rounds, Mean(losses), total, train_s_, upload_s_,
+          total - train_s_ - upload_s_));
     }
     return OkStatus();
   }
@@ -131,6 +142,7 @@ class Federated {
   std::unique_ptr<models::Model> model_;  // One network, loaded with each robot's state.
   tensor::ModelState initial_;
   std::vector<SimRobot> sims_;
+  double train_s_ = 0, upload_s_ = 0;  // This round's, for the progress line.
 };
 
 }  // namespace
@@ -145,11 +157,11 @@ StatusOr<FederatedResult> RunFederated(const std::vector<const RobotData*>& robo
   RETURN_IF_ERROR(run.Init(&result));
   for (int64_t round = 1; round <= options.rounds; ++round) {
     RETURN_IF_ERROR(run.RunRound(round, &result));
+    if (options.stop_at_loss && Mean(result.val_loss.back()) <= *options.stop_at_loss) break;
   }
   RETURN_IF_ERROR(run.JoinAll(joiners, &result));
   run.Finish(&result);
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = SecondsSince(start);
   return result;
 }
 

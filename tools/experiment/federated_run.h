@@ -41,6 +41,9 @@ struct FederatedOptions {
   robot::UpdateCodecOptions codec;
   TrainSettings train;
   uint64_t init_seed = 1;
+  // Stop after the first round whose average validation loss is at or below this (the
+  // E sweep only needs the rounds to its target).
+  std::optional<double> stop_at_loss;
   // One line per round ("round 3/10: ..."); null for silence.
   std::function<void(const std::string&)> progress;
 };

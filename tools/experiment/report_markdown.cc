@@ -107,8 +107,10 @@ void Transfer(const ExperimentResult& r, std::ostringstream& md) {
 void Sweep(const ExperimentResult& r, std::ostringstream& md) {
   if (r.sweep.empty()) return;
   md << fmt::format("## Local epochs E against rounds to a target (Fig. 3)\n\nTarget loss "
-                    "{} = {}.\n\n| E | rounds to target | final avg val loss | run time (s) "
-                    "|\n|---|---|---|---|\n", Loss(r.target_loss), r.target_rule);
+                    "{} = {}. Fed-EC runs with each E (same rounds, codec, seeds); a sweep run "
+                    "stops at the first round that reaches the target (the run with the main E "
+                    "is the main Fed-EC run).\n\n| E | rounds to target | last avg val loss | "
+                    "run time (s) |\n|---|---|---|---|\n", Loss(r.target_loss), r.target_rule);
   for (const SweepPoint& p : r.sweep) {
     md << fmt::format("| {} | {} | {} | {:.0f} |\n", p.local_epochs,
                       p.rounds_to_target ? std::to_string(*p.rounds_to_target)

@@ -44,6 +44,9 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
         "FL rounds; Local and Central train as many epochs (the paper's budget)");
   s.Int("local_epochs", &o.local_epochs, 1, 1000, "E: local epochs per FL round");
   s.String("out", &o.out_dir, "output folder: report.md, PNG figures, experiment.json, models/");
+  s.String("work_dir", &o.work_dir,
+           "scratch folder for the servers' durable state, removed at the end (default "
+           "OUT/work; a tmpfs such as /dev/shm/x spares the disk the fsyncs)");
   s.String("json", &f.json_path, "also write the results as JSON to this file");
   s.Choice("transport", &o.transport, {"inproc", "tcp"},
            "inproc: the server's Federation in this process; tcp: a fedec-server process on "
