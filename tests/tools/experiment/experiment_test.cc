@@ -144,5 +144,27 @@ TEST_F(TinyFleet, EndToEndWritesTheJsonFieldsReportFiguresAndModels) {
   }
 }
 
+TEST_F(TinyFleet, TcpThroughFedecServerGivesTheSameModelsAsInproc) {
+  // Same seeds, codec and aggregation: the transport must not change a single loss.
+  ExperimentOptions inproc = Options("inproc");
+  inproc.sweep_epochs.clear();
+  inproc.sweep_codecs.clear();
+  ExperimentOptions tcp = inproc;
+  tcp.out_dir = *dir_ + "/tcp";
+  tcp.transport = "tcp";
+  tcp.server_binary = std::string(FEDEC_BINARY_DIR) + "/server/fedec-server";
+  tcp.upload_mbps = 0;  // Unthrottled: the test is about the protocol, not the link.
+  StatusOr<ExperimentResult> a = RunExperiment(inproc);
+  StatusOr<ExperimentResult> b = RunExperiment(tcp);
+  ASSERT_TRUE(a.ok()) << a.status().ToString();
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  for (size_t i = 0; i < a->robots.size(); ++i) {
+    EXPECT_DOUBLE_EQ(a->fedec.final_loss()[i], b->fedec.final_loss()[i]) << a->robots[i].id;
+    EXPECT_DOUBLE_EQ(a->fedavg.final_loss()[i], b->fedavg.final_loss()[i]) << a->robots[i].id;
+  }
+  EXPECT_EQ(a->fedec.clusters, b->fedec.clusters);
+  EXPECT_DOUBLE_EQ(a->fedec_ipr, b->fedec_ipr);
+}
+
 }  // namespace
 }  // namespace fedec::experiment
