@@ -1,4 +1,5 @@
 // ReportMarkdown and WriteReport (report.h).
+#include <algorithm>
 #include <sstream>
 
 #include "common/base/files.h"
@@ -130,8 +131,13 @@ void Bytes(const ExperimentResult& r, std::ostringstream& md) {
                       r.fedavg.upload_bytes[i], r.fedec.upload_bytes[i]);
   }
   if (r.codecs.empty()) return;
+  const auto noise = std::count(r.fedec.clusters.begin(), r.fedec.clusters.end(), -1);
   md << "\n### Fed-EC with each update codec\n\nRound 1 sends whole models (no base yet); "
-        "later rounds send deltas against the last cluster model.\n\n"
+        "later rounds send deltas against the last cluster model. A noise robot receives no "
+        "cluster model, so it has no base and sends its whole model every round (fp16 for "
+        "topk): "
+     << noise << " of " << r.robots.size()
+     << " robots were noise in the main run, and the per-round means include them.\n\n"
      << "| codec | bytes per robot, round 1 | bytes per robot per later round | final avg "
         "val loss |\n|---|---|---|---|\n";
   for (const CodecOutcome& c : r.codecs) {
