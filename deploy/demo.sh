@@ -113,4 +113,5 @@ echo "Fed-EC E = 5 local epochs per round; every sample; hours on 2 cores):"
 echo "  $fedec experiment --data $out/fleet --model wayfast-lite --rounds 30 --local-epochs 5 \\"
 echo "    --out out/paper-wayfast-lite    # and --model badgr-lite; wayfast / badgr = paper scale"
 echo
-echo "Not built yet, so not run: the upload benchmark against raw data (fedec bench upload)."
+echo "Not run here: the upload benchmark against raw data at 12 Mbit/s:"
+echo "  $fedec bench upload --rate-mbps 12 --model wayfast"

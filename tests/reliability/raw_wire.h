@@ -32,12 +32,15 @@ struct CloseObservation {
   bool closed = false;          // EOF or reset seen before the timeout.
   double close_ms = 0;          // From the AwaitClose call to the EOF.
   std::optional<proto::Error> error;  // The first ERROR frame the server sent, if any.
+  int other_messages = 0;       // Non-ERROR messages: the server accepted something.
   size_t bytes_received = 0;
 };
 
 class RawConnection {
  public:
   static StatusOr<RawConnection> Connect(const base::HostPort& server);
+  // Over an already connected socket (a socketpair in the session fuzz target).
+  static RawConnection Over(net::Socket socket) { return RawConnection(std::move(socket)); }
 
   Status Write(std::string_view bytes);
   // Writes `bytes` in pieces of `piece` bytes with `gap` between them.
