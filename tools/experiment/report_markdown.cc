@@ -1,4 +1,5 @@
 // ReportMarkdown and WriteReport (report.h).
+#include <algorithm>
 #include <sstream>
 
 #include "common/base/files.h"
@@ -107,8 +108,10 @@ void Transfer(const ExperimentResult& r, std::ostringstream& md) {
 void Sweep(const ExperimentResult& r, std::ostringstream& md) {
   if (r.sweep.empty()) return;
   md << fmt::format("## Local epochs E against rounds to a target (Fig. 3)\n\nTarget loss "
-                    "{} = {}.\n\n| E | rounds to target | final avg val loss | run time (s) "
-                    "|\n|---|---|---|---|\n", Loss(r.target_loss), r.target_rule);
+                    "{} = {}. Fed-EC runs with each E (same rounds, codec, seeds); a sweep run "
+                    "stops at the first round that reaches the target (the run with the main E "
+                    "is the main Fed-EC run).\n\n| E | rounds to target | last avg val loss | "
+                    "run time (s) |\n|---|---|---|---|\n", Loss(r.target_loss), r.target_rule);
   for (const SweepPoint& p : r.sweep) {
     md << fmt::format("| {} | {} | {} | {:.0f} |\n", p.local_epochs,
                       p.rounds_to_target ? std::to_string(*p.rounds_to_target)
@@ -128,8 +131,13 @@ void Bytes(const ExperimentResult& r, std::ostringstream& md) {
                       r.fedavg.upload_bytes[i], r.fedec.upload_bytes[i]);
   }
   if (r.codecs.empty()) return;
+  const auto noise = std::count(r.fedec.clusters.begin(), r.fedec.clusters.end(), -1);
   md << "\n### Fed-EC with each update codec\n\nRound 1 sends whole models (no base yet); "
-        "later rounds send deltas against the last cluster model.\n\n"
+        "later rounds send deltas against the last cluster model. A noise robot receives no "
+        "cluster model, so it has no base and sends its whole model every round (fp16 for "
+        "topk): "
+     << noise << " of " << r.robots.size()
+     << " robots were noise in the main run, and the per-round means include them.\n\n"
      << "| codec | bytes per robot, round 1 | bytes per robot per later round | final avg "
         "val loss |\n|---|---|---|---|\n";
   for (const CodecOutcome& c : r.codecs) {
