@@ -26,10 +26,10 @@ StatusOr<BaselineResult> RunLocal(const std::vector<const RobotData*>& robots,
     ASSIGN_OR_RETURN(std::unique_ptr<models::Model> model,
                      models::MakeModel(preset.name, options.init_seed));
     for (int e = 0; e < options.epochs; ++e) {
-      RETURN_IF_ERROR(TrainEpochs(model.get(), preset, *r.train, 1, RobotRoundSeed(e),
-                                  options.train)
-                          .status()
-                          .WithContext(fmt::format("local training of {}", r.member.id)));
+      RETURN_IF_ERROR(
+          TrainEpochs(model.get(), preset, *r.train, 1, RobotRoundSeed(e), options.train)
+              .status()
+              .WithContext(fmt::format("local training of {}", r.member.id)));
       ASSIGN_OR_RETURN(result.val_loss[e][i], ValidationLoss(model.get(), preset, r));
     }
     result.models.push_back(model->ToModelState());

@@ -42,8 +42,7 @@ struct BaselineResult {
 };
 
 StatusOr<BaselineResult> RunLocal(const std::vector<const RobotData*>& robots,
-                                  const models::PresetInfo& preset,
-                                  const BaselineOptions& options);
+                                  const models::PresetInfo& preset, const BaselineOptions& options);
 StatusOr<BaselineResult> RunCentral(const std::vector<const RobotData*>& robots,
                                     const models::PresetInfo& preset,
                                     const BaselineOptions& options);

@@ -42,9 +42,9 @@ struct Frame {
   Range x, y;
   cv::Point At(double vx, double vy) const {
     const double fx = (vx - x.lo) / (x.hi - x.lo), fy = (vy - y.lo) / (y.hi - y.lo);
-    return cv::Point(kLeft + static_cast<int>(std::lround(fx * (kWidth - kLeft - kRight))),
-                     kHeight - kBottom -
-                         static_cast<int>(std::lround(fy * (kHeight - kTop - kBottom))));
+    return cv::Point(
+        kLeft + static_cast<int>(std::lround(fx * (kWidth - kLeft - kRight))),
+        kHeight - kBottom - static_cast<int>(std::lround(fy * (kHeight - kTop - kBottom))));
   }
 };
 
@@ -91,8 +91,7 @@ void DrawAxes(cv::Mat& m, const Frame& f, const std::string& x_label, const std:
   }
   cv::line(m, origin, cv::Point(kWidth - kRight, origin.y), kInk, 1);
   cv::line(m, origin, cv::Point(kLeft, kTop), kInk, 1);
-  Text(m, x_label, cv::Point((kLeft + kWidth - kRight) / 2 - TextWidth(x_label) / 2,
-                             kHeight - 25));
+  Text(m, x_label, cv::Point((kLeft + kWidth - kRight) / 2 - TextWidth(x_label) / 2, kHeight - 25));
   Text(m, y_label, cv::Point(10, kTop - 8));
 }
 
@@ -144,9 +143,9 @@ void DrawDashed(cv::Mat& m, cv::Point a, cv::Point b, const cv::Scalar& color) {
 }  // namespace
 
 Rgb PaletteColor(int index) {
-  static const Rgb kPalette[] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40},
-                                 {148, 103, 189}, {140, 86, 75}, {227, 119, 194},
-                                 {127, 127, 127}, {188, 189, 34}, {23, 190, 207}};
+  static const Rgb kPalette[] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
+                                 {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127},
+                                 {188, 189, 34},  {23, 190, 207}};
   const int n = static_cast<int>(std::size(kPalette));
   return kPalette[((index % n) + n) % n];
 }
@@ -208,7 +207,7 @@ Status WriteScatterChart(const std::string& path, const ScatterChart& chart) {
   f.x.Finish(false);
   f.y.Finish(false);
   // Room for the labels on the right of the points.
-  f.x.hi += (f.x.hi - f.x.lo) * 0.08;
+  f.x.hi += (f.x.hi - f.x.lo) * 0.3;
   cv::Mat m = Canvas(chart.title);
   DrawAxes(m, f, chart.x_label, chart.y_label);
   for (const ScatterPoint& p : chart.points) {

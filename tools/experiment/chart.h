@@ -61,7 +61,7 @@ struct ScatterChart {
 struct BarChart {
   std::string title, y_label;
   std::vector<std::string> categories;
-  std::vector<double> values;  // One per category, >= 0.
+  std::vector<double> values;             // One per category, >= 0.
   std::vector<std::string> value_labels;  // Printed above each bar (optional).
 };
 

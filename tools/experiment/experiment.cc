@@ -191,8 +191,7 @@ StatusOr<ExperimentResult> RunExperiment(const ExperimentOptions& options) {
   RETURN_IF_ERROR(RunCodecSweep(fleet, &result).WithContext("the codec sweep"));
   std::error_code ignored;
   std::filesystem::remove_all(WorkDir(options), ignored);
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

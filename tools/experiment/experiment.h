@@ -41,8 +41,8 @@ struct ExperimentOptions {
   std::string embedder = "imagestats";
   std::string eps = "auto";  // The server's --eps.
   int min_pts = 2;
-  std::vector<int> sweep_epochs = {1, 2, 5, 10};  // Empty: no E sweep.
-  int sweep_rounds = 0;                           // 0: `rounds`.
+  std::vector<int> sweep_epochs = {1, 2, 5, 10};                             // Empty: no E sweep.
+  int sweep_rounds = 0;                                                      // 0: `rounds`.
   std::vector<std::string> sweep_codecs = {"fp32", "fp16", "int8", "topk"};  // Empty: none.
   std::optional<double> target_loss;  // Default: kTargetOverCentral x Central's loss.
   // tcp only: the fedec-server binary and the robots' uplink rate.
@@ -56,7 +56,7 @@ inline constexpr double kTargetOverCentral = 1.10;
 
 // One training mode's outcome over the training robots (input order).
 struct ModeOutcome {
-  std::string name;      // local | central | fedavg | fedec
+  std::string name;  // local | central | fedavg | fedec
   int epochs_per_round = 1;
   int epochs_total = 0;
   std::vector<std::vector<double>> val_loss;  // [round][robot]
@@ -83,11 +83,11 @@ struct RobotInfo {
 struct TransferOutcome {
   std::string id;
   std::string environment;
-  int cluster = -1;              // Fed-EC's JOIN answer, -1 = noise.
-  double cluster_model_loss = 0; // The model Fed-EC hands it (initial model if noise).
-  double fedavg_model_loss = 0;  // The FedAvg global model.
-  double local_only_loss = 0;    // Trained `rounds` epochs on its own training split.
-  double initial_model_loss = 0; // The untrained initial model.
+  int cluster = -1;               // Fed-EC's JOIN answer, -1 = noise.
+  double cluster_model_loss = 0;  // The model Fed-EC hands it (initial model if noise).
+  double fedavg_model_loss = 0;   // The FedAvg global model.
+  double local_only_loss = 0;     // Trained `rounds` epochs on its own training split.
+  double initial_model_loss = 0;  // The untrained initial model.
 };
 
 struct SweepPoint {
@@ -101,7 +101,7 @@ struct CodecOutcome {
   std::string codec;
   double final_average_loss = 0;
   std::vector<double> average_by_round;
-  uint64_t bytes_per_robot_per_round = 0;  // Mean over robots and rounds after the first.
+  uint64_t bytes_per_robot_per_round = 0;    // Mean over robots and rounds after the first.
   uint64_t first_round_bytes_per_robot = 0;  // Round 1 sends whole models.
   std::vector<uint64_t> upload_bytes;        // Per robot, whole run.
   double seconds = 0;

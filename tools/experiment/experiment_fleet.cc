@@ -36,23 +36,26 @@ StatusOr<Fleet> LoadFleet(const ExperimentOptions& options, ExperimentResult* re
     ASSIGN_OR_RETURN(RobotData r, LoadRobotData(manifest, member, *embedder, data_options));
     fleet.data.push_back(std::make_unique<RobotData>(std::move(r)));
     const RobotData* d = fleet.data.back().get();
-    RobotInfo info{member.id, member.environment, d->environment,
+    RobotInfo info{member.id,
+                   member.environment,
+                   d->environment,
                    static_cast<int64_t>(d->train_rows.size()),
-                   static_cast<int64_t>(d->validation_rows.size()), d->dataset_bytes,
+                   static_cast<int64_t>(d->validation_rows.size()),
+                   d->dataset_bytes,
                    d->embedding};
     (member.joins_later ? fleet.joiners : fleet.robots).push_back(d);
     (member.joins_later ? result->joiners : result->robots).push_back(std::move(info));
     if (options.progress) {
       options.progress(fmt::format("[data] {} ({}{}): {} training, {} validation samples",
                                    member.id, member.environment,
-                                   member.joins_later ? ", joins later" : "",
-                                   d->train_rows.size(), d->validation_rows.size()));
+                                   member.joins_later ? ", joins later" : "", d->train_rows.size(),
+                                   d->validation_rows.size()));
     }
   }
   if (fleet.robots.size() < 2) {
-    return InvalidArgumentError(fmt::format(
-        "fleet {} has {} robots that train from the start; federated learning needs 2",
-        options.data_dir, fleet.robots.size()));
+    return InvalidArgumentError(
+        fmt::format("fleet {} has {} robots that train from the start; federated learning needs 2",
+                    options.data_dir, fleet.robots.size()));
   }
   if (options.progress) {
     options.progress(fmt::format(

@@ -37,9 +37,8 @@ Status RunEpochSweep(const Fleet& fleet, ExperimentResult* result) {
     result->target_rule = "given with --target-loss";
   } else {
     result->target_loss = kTargetOverCentral * central;
-    result->target_rule = fmt::format(
-        "{:.2f} x Central's final average validation loss ({:.5f})", kTargetOverCentral,
-        central);
+    result->target_rule = fmt::format("{:.2f} x Central's final average validation loss ({:.5f})",
+                                      kTargetOverCentral, central);
   }
   const int rounds = o.sweep_rounds > 0 ? o.sweep_rounds : o.rounds;
   for (int e : o.sweep_epochs) {

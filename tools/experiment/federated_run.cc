@@ -59,13 +59,13 @@ class Federated {
     train_s_ += std::chrono::duration<double>(upload_start - train_start).count();
     ASSIGN_OR_RETURN(std::string blob, robot::EncodeUpdate(sim.model, sim.base, sim.base_round,
                                                            options_.codec, &sim.residual));
-    proto::UploadBegin begin = proto::MakeUploadBegin(
-        static_cast<uint64_t>(round), r.member.id, r.train_rows.size(), r.embedding, blob,
-        kUploadChunkBytes);
+    proto::UploadBegin begin =
+        proto::MakeUploadBegin(static_cast<uint64_t>(round), r.member.id, r.train_rows.size(),
+                               r.embedding, blob, kUploadChunkBytes);
     StatusOr<uint64_t> sent = link_->Upload(begin, blob);
     if (!sent.ok()) {
-      return sent.status().WithContext(fmt::format("uploading {}'s update of round {}",
-                                                   r.member.id, round));
+      return sent.status().WithContext(
+          fmt::format("uploading {}'s update of round {}", r.member.id, round));
     }
     upload_s_ += SecondsSince(upload_start);
     result->upload_bytes[i] += *sent;
@@ -80,8 +80,8 @@ class Federated {
     ASSIGN_OR_RETURN(proto::ModelMsg msg,
                      link_->FetchModel(r.member.id, static_cast<uint64_t>(round - 1)));
     if (static_cast<int64_t>(msg.round) != round) {
-      return InternalError(fmt::format("{} asked for round {} and got round {}", r.member.id,
-                                       round, msg.round));
+      return InternalError(
+          fmt::format("{} asked for round {} and got round {}", r.member.id, round, msg.round));
     }
     result->clusters[i] = msg.cluster_id;
     if (msg.cluster_id != proto::kNoiseCluster && !msg.blob.empty()) {
@@ -106,11 +106,11 @@ class Federated {
     result->val_loss.push_back(losses);
     if (options_.progress) {
       const double total = SecondsSince(start);
-      options_.progress(fmt::format(
-          "round {}/{}: average validation loss {:.5f} ({:.1f} s: training {:.1f} s, "
-          "encoding + upload {:.1f} s, aggregation + scoring {:.1f} s)",
-          round, options_.rounds, Mean(losses), total, train_s_, upload_s_,
-          total - train_s_ - upload_s_));
+      options_.progress(
+          fmt::format("round {}/{}: average validation loss {:.5f} ({:.1f} s: training {:.1f} s, "
+                      "encoding + upload {:.1f} s, aggregation + scoring {:.1f} s)",
+                      round, options_.rounds, Mean(losses), total, train_s_, upload_s_,
+                      total - train_s_ - upload_s_));
     }
     return OkStatus();
   }

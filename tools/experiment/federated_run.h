@@ -52,9 +52,9 @@ struct FederatedResult {
   // val_loss[round][robot]: after round round+1, the model robot holds on its validation
   // split, robots in input order.
   std::vector<std::vector<double>> val_loss;
-  std::vector<tensor::ModelState> models;  // What each robot holds at the end.
-  std::vector<int> clusters;               // Last round's cluster id, kNoiseCluster = noise.
-  std::vector<uint64_t> upload_bytes;      // Per robot, over every round.
+  std::vector<tensor::ModelState> models;   // What each robot holds at the end.
+  std::vector<int> clusters;                // Last round's cluster id, kNoiseCluster = noise.
+  std::vector<uint64_t> upload_bytes;       // Per robot, over every round.
   std::vector<uint64_t> first_round_bytes;  // Round 1: whole models (no base yet).
   // Per joining robot: the model it was handed (nullopt: noise, it keeps the initial
   // model) and its cluster id.

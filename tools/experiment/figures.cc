@@ -20,8 +20,8 @@ Series RoundSeries(const std::string& name, const std::vector<double>& y, int co
 
 Status LossPerRound(const ExperimentResult& r, const std::string& path) {
   LineChart c;
-  c.title = fmt::format("{}: average validation loss per round (Local/Central: per epoch)",
-                        r.preset);
+  c.title =
+      fmt::format("{}: average validation loss per round (Local/Central: per epoch)", r.preset);
   c.x_label = "round";
   c.y_label = "avg validation loss";
   int color = 0;
@@ -68,11 +68,11 @@ Status EpochsSweep(const ExperimentResult& r, const std::string& path) {
   c.y_label = "avg validation loss";
   int color = 0;
   for (const SweepPoint& p : r.sweep) {
-    c.series.push_back(RoundSeries(
-        fmt::format("E={} ({})", p.local_epochs,
-                    p.rounds_to_target ? fmt::format("{} rounds", *p.rounds_to_target)
-                                       : std::string("not reached")),
-        p.average_by_round, color++));
+    c.series.push_back(
+        RoundSeries(fmt::format("E={} ({})", p.local_epochs,
+                                p.rounds_to_target ? fmt::format("{} rounds", *p.rounds_to_target)
+                                                   : std::string("not reached")),
+                    p.average_by_round, color++));
   }
   c.reference_y = r.target_loss;
   c.reference_label = "target";
@@ -108,8 +108,8 @@ Status CodecLoss(const ExperimentResult& r, const std::string& path) {
 StatusOr<std::vector<std::string>> WriteFigures(const ExperimentResult& result,
                                                 const std::string& out_dir) {
   std::vector<std::string> written;
-  auto write = [&](const std::string& name, Status (*fn)(const ExperimentResult&,
-                                                         const std::string&)) -> Status {
+  auto write = [&](const std::string& name,
+                   Status (*fn)(const ExperimentResult&, const std::string&)) -> Status {
     RETURN_IF_ERROR(fn(result, out_dir + "/" + name));
     written.push_back(name);
     return OkStatus();

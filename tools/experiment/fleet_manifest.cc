@@ -14,8 +14,7 @@ namespace {
 StatusOr<std::string> StringField(const nlohmann::json& robot, const char* name, size_t index) {
   auto it = robot.find(name);
   if (it == robot.end() || !it->is_string() || it->get<std::string>().empty()) {
-    return InvalidArgumentError(
-        fmt::format("robot #{} has no string field '{}'", index + 1, name));
+    return InvalidArgumentError(fmt::format("robot #{} has no string field '{}'", index + 1, name));
   }
   return it->get<std::string>();
 }
@@ -28,15 +27,17 @@ StatusOr<FleetMember> ParseMember(const nlohmann::json& robot, size_t index,
   FleetMember m;
   ASSIGN_OR_RETURN(m.id, StringField(robot, "id", index));
   if (!proto::IsValidRobotId(m.id)) {
-    return InvalidArgumentError(fmt::format("robot #{}: '{}' is not a valid robot id",
-                                            index + 1, m.id));
+    return InvalidArgumentError(
+        fmt::format("robot #{}: '{}' is not a valid robot id", index + 1, m.id));
   }
   ASSIGN_OR_RETURN(std::string dir, StringField(robot, "dir", index));
   m.dir = dir.front() == '/' ? dir : base::JoinPath(fleet.dir, dir);
   ASSIGN_OR_RETURN(m.environment, StringField(robot, "environment", index));
   if (fleet.EnvironmentIndex(m.environment) < 0) {
-    return InvalidArgumentError(fmt::format("robot {}: environment '{}' is not listed in "
-                                            "'environments'", m.id, m.environment));
+    return InvalidArgumentError(
+        fmt::format("robot {}: environment '{}' is not listed in "
+                    "'environments'",
+                    m.id, m.environment));
   }
   auto joins = robot.find("joins_later");
   m.joins_later = joins != robot.end() && joins->is_boolean() && joins->get<bool>();

@@ -49,13 +49,11 @@ class InprocLink final : public FederationLink {
 StatusOr<std::unique_ptr<FederationLink>> MakeInprocLink(server::FederationOptions options,
                                                          const std::string& state_dir) {
   RETURN_IF_ERROR(base::MakeDirectories(state_dir));
-  ASSIGN_OR_RETURN(std::unique_ptr<server::StateStore> store,
-                   server::StateStore::Open(state_dir));
-  ASSIGN_OR_RETURN(std::unique_ptr<server::Federation> federation,
-                   server::Federation::Create(store.get(), std::move(options),
-                                              base::Clock::Real()));
-  return std::unique_ptr<FederationLink>(
-      new InprocLink(std::move(store), std::move(federation)));
+  ASSIGN_OR_RETURN(std::unique_ptr<server::StateStore> store, server::StateStore::Open(state_dir));
+  ASSIGN_OR_RETURN(
+      std::unique_ptr<server::Federation> federation,
+      server::Federation::Create(store.get(), std::move(options), base::Clock::Real()));
+  return std::unique_ptr<FederationLink>(new InprocLink(std::move(store), std::move(federation)));
 }
 
 }  // namespace fedec::experiment

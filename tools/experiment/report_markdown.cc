@@ -21,16 +21,15 @@ void Setup(const ExperimentResult& r, std::ostringstream& md) {
       "{} robots train from the start, {} join later; model {} ({} parameters); {} rounds, "
       "E = {} local epochs per round; robots' codec {}; transport {}; initial-model seed {}; "
       "batch {}, Adam lr {}; data fraction {}. Run time {:.0f} s.\n\n",
-      r.robots.size(), r.joiners.size(), r.preset, r.parameters, o.rounds, o.local_epochs,
-      o.codec, o.transport, o.seed, o.train.batch, o.train.learning_rate, o.data_fraction,
-      r.seconds);
+      r.robots.size(), r.joiners.size(), r.preset, r.parameters, o.rounds, o.local_epochs, o.codec,
+      o.transport, o.seed, o.train.batch, o.train.learning_rate, o.data_fraction, r.seconds);
   md << fmt::format(
       "**Epoch budget** (the paper's, Sec. V): Local and Central train {} epochs (one per "
       "round), FedAvg and Fed-EC {} x {} = {} local epochs on every robot. Every model starts "
       "from the same initial weights; each robot is scored on its own validation split "
       "(fedec-robot's split: {:.0f} % by path hash, seed {}).\n\n",
-      r.local.epochs_total, o.local_epochs, o.rounds, r.fedec.epochs_total,
-      100 * kRobotValFraction, kRobotSplitSeed);
+      r.local.epochs_total, o.local_epochs, o.rounds, r.fedec.epochs_total, 100 * kRobotValFraction,
+      kRobotSplitSeed);
 }
 
 void TableOne(const ExperimentResult& r, std::ostringstream& md) {
@@ -38,8 +37,7 @@ void TableOne(const ExperimentResult& r, std::ostringstream& md) {
      << "| mode | avg val loss | IPR (%) | local epochs | run time (s) |\n|---|---|---|---|---|\n";
   auto row = [&](const char* name, const ModeOutcome& m, const double* ipr) {
     md << fmt::format("| {} | {} | {} | {} | {:.0f} |\n", name, Loss(m.AverageFinalLoss()),
-                      ipr ? Pct(*ipr) : "-",
-                      ipr ? m.epochs_per_round : m.epochs_total, m.seconds);
+                      ipr ? Pct(*ipr) : "-", ipr ? m.epochs_per_round : m.epochs_total, m.seconds);
   };
   row("Local", r.local, nullptr);
   row("Central", r.central, nullptr);
@@ -75,9 +73,11 @@ void Shape(const ExperimentResult& r, std::ostringstream& md) {
 }
 
 void Clustering(const ExperimentResult& r, std::ostringstream& md) {
-  md << fmt::format("## Clusters against environments\n\nAdjusted Rand index of Fed-EC's "
-                    "last-round clusters against the environments: **{:.3f}** (1 = the same "
-                    "partition; noise counts as one more label).\n\n", r.ari)
+  md << fmt::format(
+            "## Clusters against environments\n\nAdjusted Rand index of Fed-EC's "
+            "last-round clusters against the environments: **{:.3f}** (1 = the same "
+            "partition; noise counts as one more label).\n\n",
+            r.ari)
      << "| robot | environment | Fed-EC cluster |\n|---|---|---|\n";
   for (size_t i = 0; i < r.robots.size(); ++i) {
     md << fmt::format("| {} | {} | {} |\n", r.robots[i].id, r.robots[i].environment,
@@ -93,8 +93,8 @@ void Transfer(const ExperimentResult& r, std::ostringstream& md) {
   if (r.transfer.empty()) return;
   md << "## Transfer to the joining robots\n\nValidation loss on the joining robot's own "
         "validation split of: the model Fed-EC hands it on JOIN (no training), the FedAvg "
-        "global model, a model trained only on its own data (" << r.options.rounds
-     << " epochs), and the untrained initial model.\n\n"
+        "global model, a model trained only on its own data ("
+     << r.options.rounds << " epochs), and the untrained initial model.\n\n"
      << "| robot | env | cluster | Fed-EC cluster model | FedAvg model | own data only | "
         "initial |\n|---|---|---|---|---|---|---|\n";
   for (const TransferOutcome& t : r.transfer) {
@@ -107,11 +107,13 @@ void Transfer(const ExperimentResult& r, std::ostringstream& md) {
 
 void Sweep(const ExperimentResult& r, std::ostringstream& md) {
   if (r.sweep.empty()) return;
-  md << fmt::format("## Local epochs E against rounds to a target (Fig. 3)\n\nTarget loss "
-                    "{} = {}. Fed-EC runs with each E (same rounds, codec, seeds); a sweep run "
-                    "stops at the first round that reaches the target (the run with the main E "
-                    "is the main Fed-EC run).\n\n| E | rounds to target | last avg val loss | "
-                    "run time (s) |\n|---|---|---|---|\n", Loss(r.target_loss), r.target_rule);
+  md << fmt::format(
+      "## Local epochs E against rounds to a target (Fig. 3)\n\nTarget loss "
+      "{} = {}. Fed-EC runs with each E (same rounds, codec, seeds); a sweep run "
+      "stops at the first round that reaches the target (the run with the main E "
+      "is the main Fed-EC run).\n\n| E | rounds to target | last avg val loss | "
+      "run time (s) |\n|---|---|---|---|\n",
+      Loss(r.target_loss), r.target_rule);
   for (const SweepPoint& p : r.sweep) {
     md << fmt::format("| {} | {} | {} | {:.0f} |\n", p.local_epochs,
                       p.rounds_to_target ? std::to_string(*p.rounds_to_target)
@@ -124,7 +126,8 @@ void Sweep(const ExperimentResult& r, std::ostringstream& md) {
 void Bytes(const ExperimentResult& r, std::ostringstream& md) {
   md << "## Bytes uploaded\n\nPer robot over the whole run: Local uploads nothing, Central "
         "its raw dataset files (what central learning must move), FedAvg and Fed-EC their "
-        "encoded updates (codec " << r.options.codec << ").\n\n"
+        "encoded updates (codec "
+     << r.options.codec << ").\n\n"
      << "| robot | Local | Central (raw data) | FedAvg | Fed-EC |\n|---|---|---|---|---|\n";
   for (size_t i = 0; i < r.robots.size(); ++i) {
     md << fmt::format("| {} | 0 | {} | {} | {} |\n", r.robots[i].id, r.central.upload_bytes[i],

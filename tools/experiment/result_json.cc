@@ -1,8 +1,8 @@
 // ResultToJson (report.h).
-#include "tools/experiment/report.h"
-
 #include <map>
 #include <set>
+
+#include "tools/experiment/report.h"
 
 namespace fedec::experiment {
 namespace {
@@ -53,11 +53,12 @@ json ClusteringJson(const ExperimentResult& r) {
   }
   json pca_robots = json::array(), pca_joiners = json::array();
   for (size_t i = 0; i < r.robot_projection.size(); ++i) {
-    pca_robots.push_back({{"id", r.robots[i].id}, {"x", r.robot_projection[i][0]},
-                          {"y", r.robot_projection[i][1]}});
+    pca_robots.push_back(
+        {{"id", r.robots[i].id}, {"x", r.robot_projection[i][0]}, {"y", r.robot_projection[i][1]}});
   }
   for (size_t j = 0; j < r.joiner_projection.size(); ++j) {
-    pca_joiners.push_back({{"id", r.joiners[j].id}, {"x", r.joiner_projection[j][0]},
+    pca_joiners.push_back({{"id", r.joiners[j].id},
+                           {"x", r.joiner_projection[j][0]},
                            {"y", r.joiner_projection[j][1]}});
   }
   return {{"ari", r.ari},
@@ -78,7 +79,9 @@ json SweepJson(const ExperimentResult& r) {
                       {"seconds", p.seconds}});
   }
   const int rounds = r.options.sweep_rounds > 0 ? r.options.sweep_rounds : r.options.rounds;
-  return {{"target_loss", r.target_loss}, {"target_rule", r.target_rule}, {"rounds", rounds},
+  return {{"target_loss", r.target_loss},
+          {"target_rule", r.target_rule},
+          {"rounds", rounds},
           {"points", points}};
 }
 
@@ -114,12 +117,18 @@ json TransferJson(const ExperimentResult& r) {
 
 json ResultToJson(const ExperimentResult& r) {
   const ExperimentOptions& o = r.options;
-  json j = {{"model", r.preset},          {"params", r.parameters},
-            {"data", o.data_dir},         {"transport", o.transport},
-            {"rounds", o.rounds},         {"local_epochs", o.local_epochs},
-            {"codec", o.codec},           {"seed", o.seed},
-            {"batch", o.train.batch},     {"learning_rate", o.train.learning_rate},
-            {"data_fraction", o.data_fraction}, {"seconds", r.seconds},
+  json j = {{"model", r.preset},
+            {"params", r.parameters},
+            {"data", o.data_dir},
+            {"transport", o.transport},
+            {"rounds", o.rounds},
+            {"local_epochs", o.local_epochs},
+            {"codec", o.codec},
+            {"seed", o.seed},
+            {"batch", o.train.batch},
+            {"learning_rate", o.train.learning_rate},
+            {"data_fraction", o.data_fraction},
+            {"seconds", r.seconds},
             {"environments", r.environments}};
   j["epoch_budget"] = {{"local", r.local.epochs_total},
                        {"central", r.central.epochs_total},

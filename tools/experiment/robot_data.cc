@@ -15,8 +15,8 @@ uint64_t RowBytes(const data::Dataset& dataset, size_t row) {
   uint64_t bytes = 0;
   for (int c = 0; c < data::kImageColumns; ++c) {
     std::error_code error;
-    const std::string path = base::JoinPath(
-        dataset.dir(), dataset.RelativePath(row, static_cast<data::ImageColumn>(c)));
+    const std::string path =
+        base::JoinPath(dataset.dir(), dataset.RelativePath(row, static_cast<data::ImageColumn>(c)));
     const uintmax_t size = std::filesystem::file_size(path, error);
     if (!error) bytes += size;
   }
@@ -26,9 +26,10 @@ uint64_t RowBytes(const data::Dataset& dataset, size_t row) {
 }  // namespace
 
 std::vector<size_t> KeepLeadingRows(const std::vector<size_t>& rows, size_t n, double fraction) {
-  const size_t keep = n == 0 ? 0
-                             : std::max<size_t>(1, static_cast<size_t>(std::ceil(
-                                                       fraction * static_cast<double>(n))));
+  const size_t keep =
+      n == 0
+          ? 0
+          : std::max<size_t>(1, static_cast<size_t>(std::ceil(fraction * static_cast<double>(n))));
   std::vector<size_t> kept;
   for (size_t row : rows) {
     if (row < keep) kept.push_back(row);
@@ -51,7 +52,8 @@ StatusOr<RobotData> LoadRobotData(const FleetManifest& fleet, const FleetMember&
   if (r.train_rows.empty() || r.validation_rows.empty()) {
     return InvalidArgumentError(fmt::format(
         "robot {} ({}): {} training and {} validation rows at data fraction {}; each needs "
-        "one at least", member.id, member.dir, r.train_rows.size(), r.validation_rows.size(),
+        "one at least",
+        member.id, member.dir, r.train_rows.size(), r.validation_rows.size(),
         options.data_fraction));
   }
   r.train = std::make_unique<data::SubsetSource>(r.dataset.get(), r.train_rows);

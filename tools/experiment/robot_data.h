@@ -42,8 +42,8 @@ struct RobotData {
 };
 
 struct RobotDataOptions {
-  double data_fraction = 1.0;                 // In (0, 1].
-  size_t cache_bytes = size_t{256} << 20;     // Decoded samples kept per robot.
+  double data_fraction = 1.0;              // In (0, 1].
+  size_t cache_bytes = size_t{256} << 20;  // Decoded samples kept per robot.
 };
 
 // Errors: the folder does not open, the kept rows give an empty train or validation

@@ -90,11 +90,29 @@ class TcpLink final : public FederationLink {
 
 std::vector<std::string> ServerArgs(const server::ServerConfig& c, const std::string& binary,
                                     const std::string& listen, const std::string& keys) {
-  return {binary, "--listen", listen, "--state-dir", c.state_dir, "--keys", keys, "--model",
-          c.model, "--expected-robots", std::to_string(c.expected_robots), "--min-robots",
-          std::to_string(c.min_robots), "--round-deadline-s", "600", "--eps", c.eps,
-          "--min-pts", std::to_string(c.min_pts), "--embedding-dim",
-          std::to_string(c.embedding_dim), "--log-level", c.log_level};
+  return {binary,
+          "--listen",
+          listen,
+          "--state-dir",
+          c.state_dir,
+          "--keys",
+          keys,
+          "--model",
+          c.model,
+          "--expected-robots",
+          std::to_string(c.expected_robots),
+          "--min-robots",
+          std::to_string(c.min_robots),
+          "--round-deadline-s",
+          "600",
+          "--eps",
+          c.eps,
+          "--min-pts",
+          std::to_string(c.min_pts),
+          "--embedding-dim",
+          std::to_string(c.embedding_dim),
+          "--log-level",
+          c.log_level};
 }
 
 StatusOr<pid_t> Spawn(const std::vector<std::string>& args, const std::string& log_path) {
@@ -118,12 +136,14 @@ StatusOr<std::string> FindServerBinary() {
   std::error_code error;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
   if (error) return NotFoundError("cannot read /proc/self/exe to find fedec-server");
-  for (const auto& candidate : {self.parent_path() / "fedec-server",
-                                self.parent_path() / "../../server/fedec-server"}) {
+  for (const auto& candidate :
+       {self.parent_path() / "fedec-server", self.parent_path() / "../../server/fedec-server"}) {
     if (std::filesystem::exists(candidate, error)) return candidate.lexically_normal().string();
   }
-  return NotFoundError(fmt::format("no fedec-server beside {} or in ../../server/; give "
-                                   "--server-binary", self.string()));
+  return NotFoundError(
+      fmt::format("no fedec-server beside {} or in ../../server/; give "
+                  "--server-binary",
+                  self.string()));
 }
 
 StatusOr<std::unique_ptr<FederationLink>> MakeTcpLink(const server::ServerConfig& config,

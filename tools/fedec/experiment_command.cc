@@ -51,7 +51,8 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
   s.Choice("transport", &o.transport, {"inproc", "tcp"},
            "inproc: the server's Federation in this process; tcp: a fedec-server process on "
            "loopback, robots over proto::ClientSession");
-  s.Int("seed", &f.seed, 0, INT64_MAX, "seed of the initial model every robot and mode starts from");
+  s.Int("seed", &f.seed, 0, INT64_MAX,
+        "seed of the initial model every robot and mode starts from");
   s.Choice("codec", &o.codec, {"fp32", "fp16", "int8", "topk"},
            "the robots' update codec in the FedAvg and Fed-EC runs");
   s.Double("topk_density", &o.topk_density, 1e-6, 1, "share of values kept by topk");
@@ -67,8 +68,9 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
   s.String("sweep_codecs", &f.sweep_codecs, "codecs of the codec sweep ('' = none)");
   s.Double("target_loss", &f.target_loss, 0, 1e9,
            "target loss of the E sweep (0 = 1.1 x Central's final average loss)");
-  s.String("server_binary", &o.server_binary, "tcp: the fedec-server binary (default: found "
-                                              "beside this one)");
+  s.String("server_binary", &o.server_binary,
+           "tcp: the fedec-server binary (default: found "
+           "beside this one)");
   s.Double("upload_mbps", &o.upload_mbps, 0, 1e5, "tcp: the robots' uplink rate (0 = unlimited)");
   s.Int("threads", &f.threads, 1, 256, "training threads");
 }
@@ -132,8 +134,8 @@ void PrintSummary(const experiment::ExperimentResult& r) {
   for (const auto& t : r.transfer) {
     std::printf("join %s (%s): cluster %s, loss %.5f (FedAvg model %.5f, own data only %.5f)\n",
                 t.id.c_str(), t.environment.c_str(),
-                t.cluster < 0 ? "noise" : std::to_string(t.cluster).c_str(),
-                t.cluster_model_loss, t.fedavg_model_loss, t.local_only_loss);
+                t.cluster < 0 ? "noise" : std::to_string(t.cluster).c_str(), t.cluster_model_loss,
+                t.fedavg_model_loss, t.local_only_loss);
   }
   std::printf("report: %s/report.md (%.0f s)\n", r.options.out_dir.c_str(), r.seconds);
 }

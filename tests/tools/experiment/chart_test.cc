@@ -11,8 +11,8 @@ namespace fedec::experiment {
 namespace {
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() /
-          (std::to_string(::getpid()) + "-" + name)).string();
+  return (std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "-" + name))
+      .string();
 }
 
 TEST(NiceTicks, StepsOfOneTwoOrFiveTimesAPowerOfTen) {

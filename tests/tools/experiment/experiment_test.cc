@@ -33,9 +33,9 @@ class TinyFleet : public testing::Test {
  protected:
   static void SetUpTestSuite() {
     base::SetLogLevel(base::LogLevel::kWarning);  // The federation's per-upload lines.
-    dir_ = new std::string((fs::temp_directory_path() /
-                            ("fedec-experiment-test-" + std::to_string(::getpid())))
-                               .string());
+    dir_ = new std::string(
+        (fs::temp_directory_path() / ("fedec-experiment-test-" + std::to_string(::getpid())))
+            .string());
     fs::remove_all(*dir_);
     sim::FleetSpec spec;
     spec.robots = 4;
