@@ -4,6 +4,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
@@ -108,6 +109,8 @@ StatusOr<DaemonProcess> DaemonProcess::Start(const std::string& name,
   if (pid == 0) {
     ::dup2(log_fd, STDOUT_FILENO);
     ::dup2(log_fd, STDERR_FILENO);
+    // A test killed before its destructors run must not leave the daemon behind.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     ::execve(binary.c_str(), argv.data(), envp.data());
     std::fprintf(stderr, "execve %s: %s\n", binary.c_str(), std::strerror(errno));
     std::_Exit(127);

@@ -3,8 +3,9 @@
 // waits for READY=1 exactly as systemd would, and sees STATUS= and WATCHDOG=1 lines.
 // stdout and stderr go to a log file that failing tests print.
 //
-// Every wait is bounded; the destructor SIGKILLs a process still running, so a failing
-// test never leaves a daemon behind.
+// Every wait is bounded; the destructor SIGKILLs a process still running, and the child
+// gets SIGKILL when the thread that started it dies (PR_SET_PDEATHSIG), so neither a
+// failing nor a killed test leaves a daemon behind. Start daemons from a long-lived thread.
 //
 // Thread-safety: one thread per DaemonProcess.
 #ifndef FEDEC_TESTS_INTEGRATION_DAEMON_PROCESS_H_

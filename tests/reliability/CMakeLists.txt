@@ -8,13 +8,13 @@ add_executable(fedec_reliability
     suite_security.cc suite_poisoning.cc
     suite_faults.cc fault_proxy.cc suite_soak.cc
     suite_network.cc suite_fuzz_live.cc
-    suite_systemd.cc)
+    suite_systemd.cc suite_outage.cc)
 target_include_directories(fedec_reliability PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fedec_reliability PRIVATE FEDEC_BINARY_DIR="${PROJECT_BINARY_DIR}"
                            FEDEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fedec_reliability PRIVATE fedec_test_daemon fedec::proto fedec::models
                       fedec::fl fedec::net nlohmann_json::nlohmann_json ZLIB::ZLIB)
-add_dependencies(fedec_reliability fedec-server fedec-robot)
+add_dependencies(fedec_reliability fedec-server fedec-robot fedec)
 
 add_test(NAME reliability.fast_suite_passes COMMAND fedec_reliability
          --json ${CMAKE_CURRENT_BINARY_DIR}/reliability_fast.json)

@@ -37,18 +37,9 @@ FloodResult RunConnectionFlood(const base::HostPort& server, int slow, int silen
       PlainFrame(1, 0x01, 0, std::string("\x01\x01\x02\x00r1", 6) + std::string(32, '\1'), 38);
   FloodResult result;
   std::vector<Trickler> conns;
-  const auto start = Clock::now();
-  for (int i = 0; i < slow + silent; ++i) {
-    StatusOr<net::Socket> s = net::Socket::Connect(server, milliseconds(2000));
-    if (!s.ok()) {
-      ++result.refused;
-      continue;
-    }
-    conns.push_back({std::move(*s), i < slow, true, 0, Clock::now()});
-    ++result.opened;
-  }
+  // One pass over the open connections: notice closes, trickle a byte when due.
   auto next_byte = Clock::now();
-  while (Clock::now() - start < deadline) {
+  auto pass = [&] {
     const bool send_byte = Clock::now() >= next_byte;
     if (send_byte) next_byte += byte_interval;
     int open = 0;
@@ -66,7 +57,22 @@ FloodResult RunConnectionFlood(const base::HostPort& server, int slow, int silen
       }
       open += t.open;
     }
-    if (open == 0) break;
+    return open;
+  };
+  for (int i = 0; i < slow + silent; ++i) {
+    StatusOr<net::Socket> s = net::Socket::Connect(server, milliseconds(2000));
+    if (!s.ok()) {
+      ++result.refused;
+      continue;
+    }
+    conns.push_back({std::move(*s), i < slow, true, 0, Clock::now()});
+    ++result.opened;
+    if (i % 50 == 49) pass();
+  }
+  // The deadline runs from the last connect: with a full accept backlog, connecting a
+  // thousand sockets takes seconds by itself.
+  const auto start = Clock::now();
+  while (Clock::now() - start < deadline && pass() > 0) {
     std::this_thread::sleep_for(milliseconds(10));  // The pace of the poll, not a sync.
   }
   return result;

@@ -25,7 +25,8 @@ struct FloodResult {
 };
 
 // Opens `slow` trickling and `silent` idle connections to `server` and waits until the
-// server closed all of them or `deadline` passed; `byte_interval` paces the trickle.
+// server closed all of them or `deadline` (from the last connect) passed; `byte_interval`
+// paces the trickle.
 FloodResult RunConnectionFlood(const base::HostPort& server, int slow, int silent,
                                std::chrono::milliseconds byte_interval,
                                std::chrono::milliseconds deadline);

@@ -153,7 +153,10 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
   });
   std::this_thread::sleep_for(milliseconds(300));  // Let the flood build up first.
   StatusOr<std::vector<double>> attacked = goodput.Measure(uploads, rate);
-  rss_max = std::max(rss_max, s.RssKib());
+  const int64_t rss_probes = rss_max;
+  report.Check(rss_probes - rss0 < 16 * 1024,
+               fmt::format("A: RSS growth over the bad-frame probes {} KiB < 16 MiB", rss_probes - rss0));
+  const int64_t rss_flood = s.RssKib();  // One thread per connection: ~20 KiB each.
   attacking = false;
   attacker.join();
   report.Check(attacked.ok(), "A8/A10: honest uploads complete during the flood: " +
@@ -187,16 +190,17 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
                             "ms; the inflate buffer is raw_len (<= cap), max RSS growth {} KiB",
                             BombRatio(),
                             bombs.closed_right, bombs.probes, Percentile(bombs.close_ms, 0.5),
-                            Percentile(bombs.close_ms, 1.0), rss_max - rss0));
+                            Percentile(bombs.close_ms, 1.0), rss_probes - rss0));
   const double base_med = baseline.ok() ? Percentile(*baseline, 0.5) : 0;
   const double att_med = attacked.ok() ? Percentile(*attacked, 0.5) : 0;
   report.Figure("Bad input",
-                fmt::format("{} probes each ({}); max RSS growth {} KiB; garbage stream closed in "
+                fmt::format("{} probes each ({}); max RSS growth {} KiB over the probes, {} KiB with the flood "
+                            "open; garbage stream closed in "
                             "{:.0f} ms; {} slowloris + {} silent connections x {} floods closed "
                             "after p50/max {:.2f}/{:.2f} s (pre-auth deadline {} s); honest "
                             "{:.0f} KB upload median {:.1f} ms clean vs {:.1f} ms under attack "
                             "(change {:+.0f} %)",
-                            repeats, groups, rss_max - rss0, garbage_ms, slow, silent,
+                            repeats, groups, rss_probes - rss0, rss_flood - rss0, garbage_ms, slow, silent,
                             floods.size(), Percentile(close_s, 0.5), Percentile(close_s, 1.0),
                             setup.handshake_timeout_s, blob.size() / 1e3, base_med * 1e3,
                             att_med * 1e3, base_med > 0 ? 100 * (att_med / base_med - 1) : 0));

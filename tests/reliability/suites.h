@@ -31,6 +31,7 @@ void RunSecuritySuite(const RunOptions& options, Report& report);    // D1-D5, D
 void RunPoisoningSuite(const RunOptions& options, Report& report);   // D6, robust rules
 void RunNetworkSuite(const RunOptions& options, Report& report);     // F
 void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2
+void RunOutageSuite(const RunOptions& options, Report& report);      // C7 (long)
 
 // The upload child of C1: uploads one blob as a robot and prints each ACK; main() runs
 // it when the runner is started as `fedec_reliability upload-child ...`.
