@@ -9,11 +9,13 @@
 // Input: a list of [u8 type][u8 flags][u32 raw_len][u16 n][n stored bytes] records (the
 // frame_decoder target's mode-2 format); flags bit 0 = COMPRESSED.
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <thread>
@@ -49,7 +51,9 @@ struct World {
 World& TheWorld() {
   static World* world = [] {
     base::InitLogging("server_session_fuzz", *base::ParseLogLevel("error"));
-    static char tmpl[] = "/tmp/fedec_session_fuzz.XXXXXX";
+    // On tmpfs when there is one: the store fsyncs every chunk, which would dominate.
+    static char tmpl[] = "/dev/shm/fedec_session_fuzz.XXXXXX";
+    if (::access("/dev/shm", W_OK) != 0) std::memcpy(tmpl, "/tmp/fedec_session_fuzz.XXXXXX", 31);
     CHECK(::mkdtemp(tmpl) != nullptr);
     std::atexit([] { std::filesystem::remove_all(tmpl); });
     auto* w = new World;
@@ -108,7 +112,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     (void)robot.Write(stream);
     robot.socket().ShutdownWrite();
-    (void)robot.AwaitClose(milliseconds(300));
+    // Replies are drained briefly; a MODEL_REQUEST that waits for a round ends when the
+    // robot hangs up (its heartbeat cannot be sent).
+    (void)robot.AwaitClose(milliseconds(30));
   }
   robot.socket().Close();
   server.join();
