@@ -101,6 +101,33 @@ double GarbageStream(const LiveServer& server, Report& report, uint64_t seed) {
   return ms;
 }
 
+// A3, client side: a server of another version refuses the HELLO; the robot's client
+// must fail with FAILED_PRECONDITION (the robot daemon exits on it) and say why.
+void ClientHearsVersionRefusal(Report& report) {
+  StatusOr<net::Listener> listener = net::Listener::Bind({"127.0.0.1", 0});
+  if (!report.Check(listener.ok(), "A3: fake server")) return;
+  std::thread fake([&] {
+    StatusOr<net::Socket> c = listener->Accept(milliseconds(5000));
+    if (!c.ok()) return;
+    char buffer[256];
+    (void)c->ReadSome(buffer, sizeof(buffer), milliseconds(2000));
+    const std::string body = proto::EncodeBody(proto::Error{proto::ErrorCode::kVersionUnsupported,
+                                                            "this server speaks versions 2..2"});
+    (void)c->WriteAll(PlainFrame(1, static_cast<uint8_t>(proto::MessageType::kError), 0, body,
+                                 static_cast<uint32_t>(body.size())),
+                      milliseconds(2000));
+  });
+  StatusOr<proto::ClientSession> session = proto::ClientSession::Connect(
+      {"127.0.0.1", listener->port()}, "r1", proto::RandomPsk());
+  fake.join();
+  const std::string text = session.ok() ? "" : std::string(session.status().message());
+  report.Check(session.status().code() == StatusCode::kFailedPrecondition &&
+                   text.find("VERSION_UNSUPPORTED") != std::string::npos &&
+                   text.find("versions 2..2") != std::string::npos,
+               "A3: a version refusal reaches the client as FAILED_PRECONDITION naming it: " +
+                   session.status().ToString());
+}
+
 }  // namespace
 
 void RunBadInputSuite(const RunOptions& options, Report& report) {
@@ -132,6 +159,7 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
     }
   }
   ByteAtATime(s, report);
+  ClientHearsVersionRefusal(report);
   TruncatedUpload(s, report);
   const double garbage_ms = GarbageStream(s, report, options.seed);
 
