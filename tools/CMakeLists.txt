@@ -1,2 +1,3 @@
+add_subdirectory(bench_upload)
 add_subdirectory(experiment)
 add_subdirectory(fedec)
