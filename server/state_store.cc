@@ -381,7 +381,7 @@ StatusOr<int64_t> StateStore::AppendChunk(int64_t round, std::string_view robot_
     return FailedPreconditionError(fmt::format(
         "chunk from {} for round {}: the upload is already committed", robot_id, round));
   }
-  if (offset != r->durable_bytes) {
+  if (offset > r->durable_bytes) {
     return OutOfRangeError(fmt::format("chunk from {} for round {} at offset {}: expected "
                                        "the durable offset {}",
                                        robot_id, round, offset, r->durable_bytes));
@@ -392,6 +392,13 @@ StatusOr<int64_t> StateStore::AppendChunk(int64_t round, std::string_view robot_
         "chunk from {} for round {}: bytes [{}, {}) pass the declared total {}", robot_id,
         round, offset, end, r->manifest.total_bytes));
   }
+  // Bytes below the durable offset are a retransmission: a robot that reconnected while
+  // its old connection was still draining chunks from the socket (found by
+  // tests/reliability C1). They are durable already, so they are acknowledged, not
+  // rewritten; the sha256 at commit still covers every byte.
+  if (end <= r->durable_bytes) return end;
+  bytes.remove_prefix(static_cast<size_t>(r->durable_bytes - offset));
+  offset = r->durable_bytes;
   const std::string path = UploadPath(round, robot_id, false);
   int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
   if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));

@@ -145,9 +145,11 @@ class StateStore {
   // committed one it is ALREADY_EXISTS. FAILED_PRECONDITION when the round is not open.
   StatusOr<int64_t> BeginUpload(const UploadManifest& manifest);
 
-  // Appends `bytes` at `offset`, which must equal the durable offset (OUT_OF_RANGE names
-  // the expected offset), and must not pass total_bytes. Returns the new durable offset
-  // once the bytes are on stable storage.
+  // Appends `bytes` at `offset`, which must not be past the durable offset (OUT_OF_RANGE
+  // names the expected offset), and must not pass total_bytes. Returns the chunk's end
+  // once its bytes are on stable storage. Bytes below the durable offset (a chunk re-sent
+  // by a robot that reconnected while its old connection still drained) are not
+  // rewritten; a chunk entirely below it is acknowledged at once.
   StatusOr<int64_t> AppendChunk(int64_t round, std::string_view robot_id, int64_t offset,
                                 std::string_view bytes);
 

@@ -179,8 +179,10 @@ int UploadAbuse(const LiveServer& s, Report& report) {
   StatusOr<proto::Message> dup = ReplyTo(s, 4, {begin_for(4), proto::UploadChunk{1, 0, blob.substr(0, chunk)},
                                                 proto::UploadChunk{1, 0, blob.substr(0, chunk)}});
   ++cases;
-  report.Check(dup.ok() && std::holds_alternative<proto::Error>(*dup),
-               "D4: a repeated chunk is refused: " + Describe(dup));
+  const auto* dup_ack = dup.ok() ? std::get_if<proto::ChunkAck>(&*dup) : nullptr;
+  report.Check(dup_ack != nullptr && dup_ack->durable_bytes == chunk,
+               "D4: a repeated chunk is acknowledged at its end, not written twice: " +
+                   Describe(dup));
   // D4: every chunk sent, one byte altered: the sha256 does not match, nothing commits.
   std::string altered = blob;
   altered[altered.size() / 2] ^= 0x01;

@@ -105,12 +105,30 @@ TEST_F(StateStoreTest, ReconnectingRobotResumesAtTheDurableOffset) {
   }
   auto store = OpenStore();
   ASSERT_EQ(store->BeginUpload(m).value(), 5000);
-  StatusOr<int64_t> wrong = store->AppendChunk(1, "r2", 0, blob.substr(0, 10));
-  EXPECT_EQ(wrong.status().code(), StatusCode::kOutOfRange);
+  StatusOr<int64_t> wrong = store->AppendChunk(1, "r2", 6000, blob.substr(6000, 10));
+  EXPECT_EQ(wrong.status().code(), StatusCode::kOutOfRange) << "a gap";
   EXPECT_THAT(std::string(wrong.status().message()), HasSubstr("expected the durable offset 5000"));
   EXPECT_EQ(SendFrom(*store, m, blob, 5000), kBlobBytes);
   ASSERT_TRUE(store->CommitUpload(1, "r2").ok());
   EXPECT_EQ(store->ReadUploadBlob(1, "r2").value(), blob);
+}
+
+TEST_F(StateStoreTest, ChunkReSentBelowTheDurableOffsetIsAcknowledgedNotRewritten) {
+  // A robot reconnects while its old connection still drains a chunk: the new session
+  // re-sends bytes the old one made durable meanwhile (found by tests/reliability C1).
+  auto store = OpenStore();
+  ASSERT_TRUE(store->OpenRound(1).ok());
+  const std::string blob = Blob("r5");
+  const UploadManifest m = Manifest(1, "r5", blob);
+  ASSERT_TRUE(store->BeginUpload(m).ok());
+  ASSERT_EQ(store->AppendChunk(1, "r5", 0, blob.substr(0, 8000)).value(), 8000);
+  EXPECT_EQ(store->AppendChunk(1, "r5", 0, std::string(4000, 'x')).value(), 4000)
+      << "entirely durable already: acknowledged, not rewritten";
+  EXPECT_EQ(store->AppendChunk(1, "r5", 4000, blob.substr(4000, 8000)).value(), 12000)
+      << "overlapping: only the new tail is written";
+  EXPECT_EQ(SendFrom(*store, m, blob, 12000), kBlobBytes);
+  ASSERT_TRUE(store->CommitUpload(1, "r5").ok()) << "the stored bytes are the robot's";
+  EXPECT_EQ(store->ReadUploadBlob(1, "r5").value(), blob);
 }
 
 TEST_F(StateStoreTest, DuplicateAfterLostAckIsAnsweredAsCommittedAndStoredOnce) {
