@@ -6,8 +6,7 @@
 namespace fedec::server {
 namespace {
 
-void Family(std::string& out, std::string_view name, std::string_view type,
-            std::string_view help) {
+void Family(std::string& out, std::string_view name, std::string_view type, std::string_view help) {
   out += fmt::format("# HELP {} {}\n# TYPE {} {}\n", name, help, name, type);
 }
 
@@ -15,11 +14,16 @@ void Family(std::string& out, std::string_view name, std::string_view type,
 
 std::string_view UploadRejectionName(UploadRejection reason) {
   switch (reason) {
-    case UploadRejection::kStaleRound: return "stale_round";
-    case UploadRejection::kBadManifest: return "bad_manifest";
-    case UploadRejection::kChecksum: return "checksum";
-    case UploadRejection::kInvalidUpdate: return "invalid_update";
-    case UploadRejection::kAggregation: return "aggregation";
+    case UploadRejection::kStaleRound:
+      return "stale_round";
+    case UploadRejection::kBadManifest:
+      return "bad_manifest";
+    case UploadRejection::kChecksum:
+      return "checksum";
+    case UploadRejection::kInvalidUpdate:
+      return "invalid_update";
+    case UploadRejection::kAggregation:
+      return "aggregation";
   }
   CHECK(false) << "unknown UploadRejection " << static_cast<int>(reason);
   return "";
@@ -69,12 +73,10 @@ std::string ServerMetrics::Render() const {
   Family(out, "fedec_uploads_accepted_total", "counter",
          "Uploads committed durably and counted for their round.");
   out += fmt::format("fedec_uploads_accepted_total {}\n", accepted_.load());
-  Family(out, "fedec_uploads_rejected_total", "counter",
-         "Uploads refused, by reason.");
+  Family(out, "fedec_uploads_rejected_total", "counter", "Uploads refused, by reason.");
   for (int i = 0; i < kNumUploadRejections; ++i) {
     out += fmt::format("fedec_uploads_rejected_total{{reason=\"{}\"}} {}\n",
-                       UploadRejectionName(static_cast<UploadRejection>(i)),
-                       rejected_[i].load());
+                       UploadRejectionName(static_cast<UploadRejection>(i)), rejected_[i].load());
   }
   std::lock_guard<std::mutex> lock(mu_);
   Family(out, "fedec_rounds_total", "counter", "Rounds closed, by outcome.");
@@ -85,8 +87,8 @@ std::string ServerMetrics::Render() const {
   uint64_t cumulative = 0;
   for (size_t b = 0; b < kRoundBucketsS.size(); ++b) {
     cumulative += round_buckets_[b];
-    out += fmt::format("fedec_round_duration_seconds_bucket{{le=\"{}\"}} {}\n",
-                       kRoundBucketsS[b], cumulative);
+    out += fmt::format("fedec_round_duration_seconds_bucket{{le=\"{}\"}} {}\n", kRoundBucketsS[b],
+                       cumulative);
   }
   out += fmt::format("fedec_round_duration_seconds_bucket{{le=\"+Inf\"}} {}\n", round_count_);
   out += fmt::format("fedec_round_duration_seconds_sum {}\n", round_sum_s_);
@@ -96,8 +98,7 @@ std::string ServerMetrics::Render() const {
   out += fmt::format("fedec_last_round_dbscan_seconds {}\n", last_aggregated_.dbscan_s);
   Family(out, "fedec_last_round_aggregation_seconds", "gauge",
          "Last aggregated round: loading, validating and averaging the models.");
-  out += fmt::format("fedec_last_round_aggregation_seconds {}\n",
-                     last_aggregated_.aggregation_s);
+  out += fmt::format("fedec_last_round_aggregation_seconds {}\n", last_aggregated_.aggregation_s);
   Family(out, "fedec_last_round_robots", "gauge", "Last aggregated round: uploads it closed with.");
   out += fmt::format("fedec_last_round_robots {}\n", last_aggregated_.robots);
   Family(out, "fedec_last_round_clusters", "gauge", "Last aggregated round: cluster models.");

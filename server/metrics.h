@@ -40,18 +40,18 @@ std::string_view UploadRejectionName(UploadRejection reason);
 
 // What a round's closing measured.
 struct RoundFigures {
-  bool aggregated = true;   // false: skipped at the deadline without a quorum.
-  double duration_s = 0;    // First accepted upload to result durable (or skip).
-  double dbscan_s = 0;      // Validating embeddings and clustering them.
-  double aggregation_s = 0; // Loading, validating and averaging the cluster models.
-  int64_t robots = 0;       // Uploads the round closed with.
+  bool aggregated = true;    // false: skipped at the deadline without a quorum.
+  double duration_s = 0;     // First accepted upload to result durable (or skip).
+  double dbscan_s = 0;       // Validating embeddings and clustering them.
+  double aggregation_s = 0;  // Loading, validating and averaging the cluster models.
+  int64_t robots = 0;        // Uploads the round closed with.
   int64_t clusters = 0;
 };
 
 class ServerMetrics {
  public:
   // Upper bounds of the round-duration histogram buckets, in seconds.
-  static constexpr std::array<double, 10> kRoundBucketsS = {1,   5,   10,   30,   60,
+  static constexpr std::array<double, 10> kRoundBucketsS = {1,   5,   10,  30,   60,
                                                             120, 300, 600, 1800, 3600};
 
   void ConnectionOpened() { connected_.fetch_add(1, std::memory_order_relaxed); }

@@ -14,18 +14,21 @@ constexpr size_t kMaxDrainBytes = 64 * 1024;
 
 std::string_view ReasonPhrase(int status) {
   switch (status) {
-    case 200: return "OK";
-    case 400: return "Bad Request";
-    case 404: return "Not Found";
-    case 405: return "Method Not Allowed";
-    default: return "Error";
+    case 200:
+      return "OK";
+    case 400:
+      return "Bad Request";
+    case 404:
+      return "Not Found";
+    case 405:
+      return "Method Not Allowed";
+    default:
+      return "Error";
   }
 }
 
 bool IsToken(std::string_view s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
-    return c > 0x20 && c < 0x7f;
-  });
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c > 0x20 && c < 0x7f; });
 }
 
 // Where the head ends (one past its blank line), or npos while it is incomplete.
@@ -65,10 +68,10 @@ HttpReply ReplyToRequest(std::string_view head, const std::function<std::string(
 std::string FormatHttpResponse(const HttpReply& reply) {
   const char* type = reply.status == 200 ? "text/plain; version=0.0.4; charset=utf-8"
                                          : "text/plain; charset=utf-8";
-  return fmt::format("HTTP/1.0 {} {}\r\nContent-Type: {}\r\nContent-Length: {}\r\n"
-                     "Connection: close\r\n\r\n{}",
-                     reply.status, ReasonPhrase(reply.status), type, reply.body.size(),
-                     reply.body);
+  return fmt::format(
+      "HTTP/1.0 {} {}\r\nContent-Type: {}\r\nContent-Length: {}\r\n"
+      "Connection: close\r\n\r\n{}",
+      reply.status, ReasonPhrase(reply.status), type, reply.body.size(), reply.body);
 }
 
 MetricsHttpServer::MetricsHttpServer(net::Listener listener, std::function<std::string()> render,
@@ -111,8 +114,8 @@ void MetricsHttpServer::Serve(net::Socket socket) {
   char buffer[1024];
   size_t end = std::string::npos;
   while (end == std::string::npos && head.size() < kMaxRequestBytes) {
-    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline -
-                                                                      SteadyClock::now());
+    auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - SteadyClock::now());
     if (left.count() <= 0) return;  // Too slow: close without a word.
     const size_t room = std::min(sizeof(buffer), kMaxRequestBytes - head.size());
     StatusOr<size_t> n = socket.ReadSome(buffer, room, left);
@@ -123,8 +126,9 @@ void MetricsHttpServer::Serve(net::Socket socket) {
   HttpReply reply = end == std::string::npos ? HttpReply{400, "request head too large\n"}
                                              : ReplyToRequest(head.substr(0, end), render_);
   if (reply.status != 200) {
-    base::Logger().With("peer", socket.peer()).Info("metrics request refused with {}",
-                                                     reply.status);
+    base::Logger()
+        .With("peer", socket.peer())
+        .Info("metrics request refused with {}", reply.status);
   }
   socket.WriteAll(FormatHttpResponse(reply), options_.request_timeout).IgnoreError();
   socket.ShutdownWrite();

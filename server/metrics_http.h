@@ -50,9 +50,9 @@ struct MetricsHttpOptions {
 class MetricsHttpServer {
  public:
   // Binds `address` (port 0 picks one) and starts the metrics thread.
-  static StatusOr<std::unique_ptr<MetricsHttpServer>> Start(
-      const base::HostPort& address, std::function<std::string()> render,
-      MetricsHttpOptions options = {});
+  static StatusOr<std::unique_ptr<MetricsHttpServer>> Start(const base::HostPort& address,
+                                                            std::function<std::string()> render,
+                                                            MetricsHttpOptions options = {});
   // Stops the thread (within ~200 ms plus one request timeout) and closes the listener.
   ~MetricsHttpServer();
 

@@ -15,9 +15,9 @@
 namespace fedec::testing {
 namespace {
 
+using std::chrono::milliseconds;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
-using std::chrono::milliseconds;
 
 const std::string kServer = std::string(FEDEC_BINARY_DIR) + "/server/fedec-server";
 
@@ -45,9 +45,8 @@ TEST(MetricsEndpoint, LiveServerCountsConnectionsBytesAndRejectedUploads) {
   StatusOr<DaemonProcess> server = DaemonProcess::Start(
       "server", kServer,
       {"--listen", "127.0.0.1:" + std::to_string(port), "--state-dir", dir + "/state", "--keys",
-       dir + "/keys.toml", "--model", "badgr-lite", "--expected-robots", "2", "--min-robots",
-       "1", "--embedding-dim", "4", "--metrics-listen",
-       "127.0.0.1:" + std::to_string(metrics_port)},
+       dir + "/keys.toml", "--model", "badgr-lite", "--expected-robots", "2", "--min-robots", "1",
+       "--embedding-dim", "4", "--metrics-listen", "127.0.0.1:" + std::to_string(metrics_port)},
       dir);
   ASSERT_TRUE(server.ok()) << server.status();
   ASSERT_TRUE(server->WaitForNotify("READY=1", milliseconds(20000)).ok()) << server->LogTail();
@@ -61,7 +60,12 @@ TEST(MetricsEndpoint, LiveServerCountsConnectionsBytesAndRejectedUploads) {
   tensor::ModelState state = (*model)->ToModelState();
   state.tensors[0].values[0] = std::numeric_limits<float>::quiet_NaN();
   std::string blob = proto::EncodeBlob(state, proto::BlobKind::kFull, 0);
-  proto::UploadBegin begin{1, "r1", 10, {1, 0, 0, 0}, proto::Sha256Of(blob), blob.size(),
+  proto::UploadBegin begin{1,
+                           "r1",
+                           10,
+                           {1, 0, 0, 0},
+                           proto::Sha256Of(blob),
+                           blob.size(),
                            static_cast<uint32_t>(blob.size())};
   ASSERT_TRUE(session->Send(begin).ok());
   ASSERT_TRUE(session->Receive().ok());

@@ -295,3 +295,69 @@ TEST_F(FederationTest, ClusterIdentitiesStayStableAcrossRounds) {
 
 }  // namespace
 }  // namespace fedec::server
+
+namespace fedec::server {
+namespace {
+
+class FederationBoundsTest : public FederationTest {
+ protected:
+  void SetUp() override {
+    options_.max_model_sends = 1;
+    options_.metrics = &metrics_;
+    FederationTest::SetUp();
+  }
+  void CloseTwoClusterRound() {
+    ASSERT_TRUE(Upload("a1", 1, FullBlob(1), 0.0f).ok());
+    ASSERT_TRUE(Upload("a2", 1, FullBlob(3), 0.2f).ok());
+    ASSERT_TRUE(Upload("b1", 1, FullBlob(10), 10.0f).ok());
+    ASSERT_TRUE(Upload("b2", 1, FullBlob(20), 10.1f).ok());
+    ASSERT_TRUE(*federation_->CloseRoundIfDue());
+  }
+  ServerMetrics metrics_;
+};
+
+TEST_F(FederationBoundsTest, ModelMessagesBeyondMaxModelSendsWaitForAPermit) {
+  CloseTwoClusterRound();
+  ModelSendPermit first;
+  StatusOr<proto::ModelMsg> a = federation_->WaitForModel("a1", 0, milliseconds(10), &first);
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_TRUE(first.held());
+  ModelSendPermit second;
+  StatusOr<proto::ModelMsg> b = federation_->WaitForModel("b1", 0, milliseconds(10), &second);
+  EXPECT_EQ(b.status().code(), StatusCode::kDeadlineExceeded) << "the one permit is held";
+  EXPECT_FALSE(second.held());
+  EXPECT_EQ(federation_->Join("new", proto::Join{10, EmbeddingNear(0)}, &second,
+                              milliseconds(10)).status().code(),
+            StatusCode::kUnavailable) << "a JOIN waits for a permit too";
+  first = ModelSendPermit();  // The first model is sent.
+  b = federation_->WaitForModel("b1", 0, milliseconds(10), &second);
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_TRUE(second.held());
+  EXPECT_FLOAT_EQ(ValueOf(*b), 15.0f);
+}
+
+TEST_F(FederationBoundsTest, CountsAcceptedAndRejectedUploadsAndTheRound) {
+  ASSERT_TRUE(Upload("a1", 1, FullBlob(1), 0.0f).ok());
+  EXPECT_EQ(Upload("a2", 2, FullBlob(1), 0.0f).code(), StatusCode::kOutOfRange);
+  EXPECT_FALSE(Upload("a3", 1, FullBlob(std::numeric_limits<float>::quiet_NaN()), 0.0f).ok());
+  EXPECT_FALSE(federation_->BeginUpload("a4", Begin("a5", 1, FullBlob(1), 0)).ok());
+  ASSERT_TRUE(Upload("a2", 1, FullBlob(3), 0.2f).ok());
+  ASSERT_TRUE(Upload("b1", 1, FullBlob(10), 10.0f).ok());
+  clock_.Advance(seconds(5));
+  ASSERT_TRUE(Upload("b2", 1, FullBlob(20), 10.1f).ok());
+  ASSERT_TRUE(*federation_->CloseRoundIfDue());
+  const std::string text = metrics_.Render();
+  EXPECT_THAT(text, HasSubstr("\nfedec_uploads_accepted_total 4\n"));
+  EXPECT_THAT(text, HasSubstr("{reason=\"stale_round\"} 1\n"));
+  EXPECT_THAT(text, HasSubstr("{reason=\"invalid_update\"} 1\n"));
+  EXPECT_THAT(text, HasSubstr("{reason=\"bad_manifest\"} 1\n"));
+  EXPECT_THAT(text, HasSubstr("\nfedec_open_round 2\n"));
+  EXPECT_THAT(text, HasSubstr("fedec_rounds_total{outcome=\"aggregated\"} 1\n"));
+  EXPECT_THAT(text, HasSubstr("\nfedec_round_duration_seconds_sum 5\n"))
+      << "first accepted upload to result, on the fake clock";
+  EXPECT_THAT(text, HasSubstr("\nfedec_last_round_robots 4\n"));
+  EXPECT_THAT(text, HasSubstr("\nfedec_last_round_clusters 2\n"));
+}
+
+}  // namespace
+}  // namespace fedec::server

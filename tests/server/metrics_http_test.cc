@@ -9,9 +9,9 @@
 namespace fedec::server {
 namespace {
 
+using std::chrono::milliseconds;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
-using std::chrono::milliseconds;
 
 std::string Render() { return "fedec_open_round 1\n"; }
 
@@ -40,8 +40,7 @@ INSTANTIATE_TEST_SUITE_P(
         RequestCase{"QueryIgnored", "GET /metrics?x=1 HTTP/1.1\r\n\r\n", 200},
         RequestCase{"OtherPath", "GET / HTTP/1.1\r\n\r\n", 404},
         RequestCase{"PrefixPath", "GET /metricsX HTTP/1.1\r\n\r\n", 404},
-        RequestCase{"Post", "POST /metrics HTTP/1.1\r\n\r\n", 405},
-        RequestCase{"Empty", "", 400},
+        RequestCase{"Post", "POST /metrics HTTP/1.1\r\n\r\n", 405}, RequestCase{"Empty", "", 400},
         RequestCase{"NoNewline", "GET /metrics HTTP/1.1", 400},
         RequestCase{"TwoWords", "GET /metrics\r\n\r\n", 400},
         RequestCase{"FourWords", "GET /metrics HTTP/1.1 x\r\n\r\n", 400},

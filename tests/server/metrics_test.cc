@@ -23,10 +23,18 @@ TEST(ServerMetrics, RendersThePrometheusTextFormatByteForByte) {
   m.UploadRejected(UploadRejection::kStaleRound);
   m.UploadRejected(UploadRejection::kInvalidUpdate);
   m.UploadRejected(UploadRejection::kInvalidUpdate);
-  m.RoundClosed({.aggregated = true, .duration_s = 4.5, .dbscan_s = 0.25,
-                 .aggregation_s = 1.5, .robots = 2, .clusters = 1});
-  m.RoundClosed({.aggregated = true, .duration_s = 40, .dbscan_s = 0.125,
-                 .aggregation_s = 2, .robots = 3, .clusters = 2});
+  m.RoundClosed({.aggregated = true,
+                 .duration_s = 4.5,
+                 .dbscan_s = 0.25,
+                 .aggregation_s = 1.5,
+                 .robots = 2,
+                 .clusters = 1});
+  m.RoundClosed({.aggregated = true,
+                 .duration_s = 40,
+                 .dbscan_s = 0.125,
+                 .aggregation_s = 2,
+                 .robots = 3,
+                 .clusters = 2});
   m.RoundClosed({.aggregated = false, .duration_s = 600});
   const std::string golden =
       "# HELP fedec_open_round The round open for uploads.\n"

@@ -153,8 +153,10 @@ Status SimulatedFleet::Upload(Robot& r, int64_t round, const base::HostPort& ser
   std::string blob;
   {
     tensor::ModelState local = base ? *base : initial_;
-    Perturb(local, options_.update_sigma, options_.seed ^ (round * 0x100000001ULL + r.num_samples) ^
-                                              std::hash<std::string>()(r.id));
+    // A different perturbation per robot and round (the "training" of this round).
+    const uint64_t seed = options_.seed ^ std::hash<std::string>()(r.id) ^
+                          (static_cast<uint64_t>(round) * 0x100000001ULL);
+    Perturb(local, options_.update_sigma, seed);
     std::optional<tensor::ModelState> base_copy;
     if (base) base_copy = *base;
     std::optional<tensor::ModelState> residual;
@@ -162,8 +164,8 @@ Status SimulatedFleet::Upload(Robot& r, int64_t round, const base::HostPort& ser
     codec.codec = options_.codec;
     ASSIGN_OR_RETURN(blob, robot::EncodeUpdate(local, base_copy, r.model_round, codec, &residual));
   }
-  proto::UploadBegin begin = proto::MakeUploadBegin(static_cast<uint64_t>(round), r.id,
-                                                    r.num_samples, r.embedding, blob);
+  proto::UploadBegin begin =
+      proto::MakeUploadBegin(static_cast<uint64_t>(round), r.id, r.num_samples, r.embedding, blob);
   ASSIGN_OR_RETURN(proto::UploadResult sent, proto::SendUpload(*r.session, begin, blob));
   (void)sent;
   RETURN_IF_ERROR(r.session->Send(proto::ModelRequest{static_cast<uint64_t>(round - 1)}));
@@ -190,8 +192,8 @@ bool SimulatedFleet::OnReadable(Robot& r, int64_t round, RoundReport* report) {
     if (std::holds_alternative<proto::Heartbeat>(*m)) continue;
     auto* model = std::get_if<proto::ModelMsg>(&*m);
     if (model == nullptr) {
-      return fail(UnknownError(fmt::format("expected MODEL, got {}",
-                                           proto::MessageTypeName(proto::TypeOf(*m)))));
+      return fail(UnknownError(
+          fmt::format("expected MODEL, got {}", proto::MessageTypeName(proto::TypeOf(*m)))));
     }
     if (static_cast<int64_t>(model->round) != round) {
       return fail(UnknownError(fmt::format("MODEL of round {}, expected {}", model->round, round)));
@@ -202,9 +204,8 @@ bool SimulatedFleet::OnReadable(Robot& r, int64_t round, RoundReport* report) {
       if (!decoded.ok()) return fail(decoded.status());
       r.cluster_id = model->cluster_id;
       r.model_round = round;
-    }  // Noise: keeps its own model (and uploads it whole).
-    else {
-      r.cluster_id = proto::kNoiseCluster;
+    } else {
+      r.cluster_id = proto::kNoiseCluster;  // Noise: keeps its own model, uploads it whole.
     }
     r.waiting = false;
     std::lock_guard<std::mutex> lock(mu_);
@@ -241,7 +242,8 @@ StatusOr<RoundReport> SimulatedFleet::RunRound(
   report.seconds = SecondsSince(start);
   std::set<int32_t> clusters;
   for (const auto& r : robots_) {
-    if (r->cluster_id != proto::kNoiseCluster && r->model_round == round) clusters.insert(r->cluster_id);
+    if (r->cluster_id != proto::kNoiseCluster && r->model_round == round)
+      clusters.insert(r->cluster_id);
   }
   report.clusters = static_cast<int>(clusters.size());
   std::lock_guard<std::mutex> lock(mu_);
@@ -295,8 +297,9 @@ Status SimulatedFleet::CollectModels(int64_t round, RoundReport* report) {
 
 StatusOr<JoinReport> SimulatedFleet::Join(const base::HostPort& server) {
   const auto start = SteadyClock::now();
-  ASSIGN_OR_RETURN(proto::ClientSession session,
-                   proto::ClientSession::Connect(server, "joiner", joiner_key_, SessionOptionsFor()));
+  ASSIGN_OR_RETURN(
+      proto::ClientSession session,
+      proto::ClientSession::Connect(server, "joiner", joiner_key_, SessionOptionsFor()));
   RETURN_IF_ERROR(session.Send(proto::Join{700, EmbeddingNear(0, options_.seed + 77)}));
   while (true) {
     ASSIGN_OR_RETURN(proto::Message m, session.Receive());

@@ -40,8 +40,8 @@ struct FleetOptions {
   int robots = 100;
   int environments = 4;
   std::string model = "badgr-lite";
-  std::string codec = "int8";     // robot/update_encoder.h codecs.
-  double rate_mbps = 0;           // Each robot's uplink; 0 = unthrottled loopback.
+  std::string codec = "int8";  // robot/update_encoder.h codecs.
+  double rate_mbps = 0;        // Each robot's uplink; 0 = unthrottled loopback.
   int workers = 32;
   int embedding_dim = 65;         // imagestats.
   double embedding_sigma = 0.02;  // Spread of a robot's embedding around its environment's.
@@ -53,15 +53,15 @@ struct FleetOptions {
 
 struct RoundReport {
   int64_t round = 0;
-  double seconds = 0;          // First upload starts to last model received.
-  double upload_phase_s = 0;   // Until every robot's upload is acknowledged.
-  double models_phase_s = 0;   // From then until the last model arrived.
+  double seconds = 0;         // First upload starts to last model received.
+  double upload_phase_s = 0;  // Until every robot's upload is acknowledged.
+  double models_phase_s = 0;  // From then until the last model arrived.
   int uploads_ok = 0;
-  int failures = 0;            // Robots whose upload or model failed (message in errors).
-  int clustered = 0;           // Robots that received a cluster model (the rest: noise).
-  int clusters = 0;            // Distinct cluster ids received.
-  int delta_uploads = 0;       // Uploads that were deltas against a cluster model.
-  uint64_t upload_bytes = 0;   // Sum of the blobs' sizes.
+  int failures = 0;                 // Robots whose upload or model failed (message in errors).
+  int clustered = 0;                // Robots that received a cluster model (the rest: noise).
+  int clusters = 0;                 // Distinct cluster ids received.
+  int delta_uploads = 0;            // Uploads that were deltas against a cluster model.
+  uint64_t upload_bytes = 0;        // Sum of the blobs' sizes.
   std::vector<std::string> errors;  // The first few.
 };
 
@@ -90,8 +90,7 @@ class SimulatedFleet {
  private:
   struct Robot;
   explicit SimulatedFleet(FleetOptions options);
-  Status Upload(Robot& robot, int64_t round, const base::HostPort& server,
-                RoundReport* report);
+  Status Upload(Robot& robot, int64_t round, const base::HostPort& server, RoundReport* report);
   // The models phase: epoll over the waiting sessions, read by the pool.
   Status CollectModels(int64_t round, RoundReport* report);
   // Handles one readable waiting robot; true when it is done for the round.

@@ -31,8 +31,10 @@ int64_t StatusField(const std::string& status, std::string_view key) {
 }
 
 StatusOr<std::string> HttpGetBody(uint16_t port, std::string_view path) {
-  ASSIGN_OR_RETURN(net::Socket socket, net::Socket::Connect({"127.0.0.1", port}, milliseconds(2000)));
-  RETURN_IF_ERROR(socket.WriteAll(fmt::format("GET {} HTTP/1.0\r\n\r\n", path), milliseconds(2000)));
+  ASSIGN_OR_RETURN(net::Socket socket,
+                   net::Socket::Connect({"127.0.0.1", port}, milliseconds(2000)));
+  RETURN_IF_ERROR(
+      socket.WriteAll(fmt::format("GET {} HTTP/1.0\r\n\r\n", path), milliseconds(2000)));
   std::string reply;
   char buffer[16384];
   while (true) {
@@ -41,8 +43,8 @@ StatusOr<std::string> HttpGetBody(uint16_t port, std::string_view path) {
     reply.append(buffer, n);
   }
   if (reply.rfind("HTTP/1.0 200", 0) != 0) {
-    return UnavailableError(fmt::format("GET {} on port {}: {}", path, port,
-                                        reply.substr(0, reply.find('\r'))));
+    return UnavailableError(
+        fmt::format("GET {} on port {}: {}", path, port, reply.substr(0, reply.find('\r'))));
   }
   size_t body = reply.find("\r\n\r\n");
   return body == std::string::npos ? std::string() : reply.substr(body + 4);
@@ -70,8 +72,8 @@ StatusOr<ProcessSample> SampleProcess(pid_t pid) {
   }
   if (fields.size() < 13) return DataLossError(dir + "/stat: too few fields");
   const double ticks = static_cast<double>(::sysconf(_SC_CLK_TCK));
-  s.cpu_s = (std::strtod(fields[11].c_str(), nullptr) + std::strtod(fields[12].c_str(), nullptr)) /
-            ticks;
+  s.cpu_s =
+      (std::strtod(fields[11].c_str(), nullptr) + std::strtod(fields[12].c_str(), nullptr)) / ticks;
   DIR* fds = ::opendir((dir + "/fd").c_str());
   if (fds == nullptr) return ErrnoToStatus(errno, "opendir " + dir + "/fd");
   while (dirent* e = ::readdir(fds)) s.open_fds += e->d_name[0] != '.';
@@ -108,8 +110,8 @@ StatusOr<ServerProcess> ServerProcess::Start(const std::string& binary,
     int wstatus = 0;
     if (::waitpid(pid, &wstatus, WNOHANG) == pid) {
       server.pid_ = -1;
-      return FailedPreconditionError(fmt::format(
-          "{} exited with status {} before serving; see {}", binary, wstatus, log_path));
+      return FailedPreconditionError(fmt::format("{} exited with status {} before serving; see {}",
+                                                 binary, wstatus, log_path));
     }
     if (server.Scrape().ok()) return server;
     if (SteadyClock::now() > deadline) {
@@ -130,7 +132,9 @@ ServerProcess::~ServerProcess() {
   }
 }
 
-StatusOr<std::string> ServerProcess::Scrape() const { return HttpGetBody(metrics_port_, "/metrics"); }
+StatusOr<std::string> ServerProcess::Scrape() const {
+  return HttpGetBody(metrics_port_, "/metrics");
+}
 
 StatusOr<int> ServerProcess::Stop(std::chrono::milliseconds timeout) {
   if (pid_ <= 0) return FailedPreconditionError("the server is not running");
@@ -144,8 +148,8 @@ StatusOr<int> ServerProcess::Stop(std::chrono::milliseconds timeout) {
     }
     std::this_thread::sleep_for(milliseconds(20));
   }
-  return DeadlineExceededError(fmt::format("server {} did not stop within {} ms", pid_,
-                                           timeout.count()));
+  return DeadlineExceededError(
+      fmt::format("server {} did not stop within {} ms", pid_, timeout.count()));
 }
 
 std::optional<double> MetricValue(std::string_view text, std::string_view name) {

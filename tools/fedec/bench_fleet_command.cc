@@ -57,13 +57,13 @@ base::ConfigSchema MakeSchema(Flags* f) {
                 "the robots' update codec");
   schema.Double("round_deadline_s", &f->round_deadline_s, 1, 86400,
                 "the server's round deadline (a round normally closes when all are in)");
-  schema.Int("max_model_sends", &f->max_model_sends, 1, 100000,
-             "the server's max_model_sends");
+  schema.Int("max_model_sends", &f->max_model_sends, 1, 100000, "the server's max_model_sends");
   schema.String("server_binary", &f->server_binary,
                 "fedec-server to run (default: next to this fedec, or in the build tree)");
   schema.Choice("server_log_level", &f->server_log_level, {"debug", "info", "warning", "error"},
                 "the server's log level (its log goes to the work directory)");
-  schema.String("work_dir", &f->work_dir, "directory for keys, state and logs (default: a new "
+  schema.String("work_dir", &f->work_dir,
+                "directory for keys, state and logs (default: a new "
                 "one under /tmp, removed afterwards)");
   schema.Bool("keep", &f->keep, "keep the work directory");
   schema.String("json", &f->json, "write the results as JSON to this file");
@@ -92,7 +92,8 @@ Status RaiseFileLimit(int robots) {
   if (limit.rlim_cur < needed) {
     return ResourceExhaustedError(fmt::format(
         "RLIMIT_NOFILE hard limit {} is below the {} descriptors {} robots need; raise it "
-        "(ulimit -Hn, LimitNOFILE=)", limit.rlim_cur, needed, robots));
+        "(ulimit -Hn, LimitNOFILE=)",
+        limit.rlim_cur, needed, robots));
   }
   return OkStatus();
 }
@@ -105,29 +106,56 @@ double Median(std::vector<double> v) {
 std::vector<std::string> ServerArgs(const Flags& f, const std::string& dir, uint16_t port,
                                     uint16_t metrics_port) {
   const std::string n = std::to_string(f.fleet.robots);
-  return {"--listen", fmt::format("127.0.0.1:{}", port), "--state-dir", dir + "/state",
-          "--keys", dir + "/keys.toml", "--model", f.fleet.model, "--expected-robots", n,
-          "--min-robots", std::to_string(std::max(1, f.fleet.robots / 2)),
-          "--round-deadline-s", fmt::format("{}", f.round_deadline_s), "--embedding-dim",
-          std::to_string(f.fleet.embedding_dim), "--max-connections",
-          std::to_string(f.fleet.robots + 64), "--io-timeout-s", "600",
-          "--handshake-timeout-s", "10", "--max-model-sends",
-          std::to_string(f.max_model_sends), "--metrics-listen",
-          fmt::format("127.0.0.1:{}", metrics_port), "--log-level", f.server_log_level};
+  return {"--listen",
+          fmt::format("127.0.0.1:{}", port),
+          "--state-dir",
+          dir + "/state",
+          "--keys",
+          dir + "/keys.toml",
+          "--model",
+          f.fleet.model,
+          "--expected-robots",
+          n,
+          "--min-robots",
+          std::to_string(std::max(1, f.fleet.robots / 2)),
+          "--round-deadline-s",
+          fmt::format("{}", f.round_deadline_s),
+          "--embedding-dim",
+          std::to_string(f.fleet.embedding_dim),
+          "--max-connections",
+          std::to_string(f.fleet.robots + 64),
+          "--io-timeout-s",
+          "600",
+          "--handshake-timeout-s",
+          "10",
+          "--max-model-sends",
+          std::to_string(f.max_model_sends),
+          "--metrics-listen",
+          fmt::format("127.0.0.1:{}", metrics_port),
+          "--log-level",
+          f.server_log_level};
 }
 
 nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics,
                          const bench::ProcessSample& before, const bench::ProcessSample& after) {
   auto metric = [&](const char* name) { return bench::MetricValue(metrics, name).value_or(-1); };
-  return {{"round", r.round}, {"seconds", r.seconds}, {"upload_phase_s", r.upload_phase_s},
-          {"models_phase_s", r.models_phase_s}, {"uploads_ok", r.uploads_ok},
-          {"delta_uploads", r.delta_uploads}, {"failures", r.failures}, {"errors", r.errors},
-          {"clustered", r.clustered}, {"clusters", r.clusters},
+  return {{"round", r.round},
+          {"seconds", r.seconds},
+          {"upload_phase_s", r.upload_phase_s},
+          {"models_phase_s", r.models_phase_s},
+          {"uploads_ok", r.uploads_ok},
+          {"delta_uploads", r.delta_uploads},
+          {"failures", r.failures},
+          {"errors", r.errors},
+          {"clustered", r.clustered},
+          {"clusters", r.clusters},
           {"upload_bytes", r.upload_bytes},
           {"dbscan_s", metric("fedec_last_round_dbscan_seconds")},
           {"aggregation_s", metric("fedec_last_round_aggregation_seconds")},
-          {"server_cpu_s", after.cpu_s - before.cpu_s}, {"server_rss_mb", after.rss_mb},
-          {"server_peak_rss_mb", after.peak_rss_mb}, {"server_fds", after.open_fds},
+          {"server_cpu_s", after.cpu_s - before.cpu_s},
+          {"server_rss_mb", after.rss_mb},
+          {"server_peak_rss_mb", after.peak_rss_mb},
+          {"server_fds", after.open_fds},
           {"server_threads", after.threads}};
 }
 
@@ -144,10 +172,11 @@ Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, bench::ServerProc
     ASSIGN_OR_RETURN(after, server.Sample());
     ASSIGN_OR_RETURN(std::string metrics, server.Scrape());
     nlohmann::json j = RoundJson(r, metrics, before, after);
-    progress(fmt::format("round {}: {:.2f} s ({} clusters, {} noise, {} failures), server "
-                         "cpu {:.2f} s, peak rss {:.0f} MB, {} fds", round, r.seconds,
-                         r.clusters, r.uploads_ok - r.clustered, r.failures,
-                         after.cpu_s - before.cpu_s, after.peak_rss_mb, after.open_fds));
+    progress(
+        fmt::format("round {}: {:.2f} s ({} clusters, {} noise, {} failures), server "
+                    "cpu {:.2f} s, peak rss {:.0f} MB, {} fds",
+                    round, r.seconds, r.clusters, r.uploads_ok - r.clustered, r.failures,
+                    after.cpu_s - before.cpu_s, after.peak_rss_mb, after.open_fds));
     if (r.failures > 0) return UnavailableError(fmt::format("round {}: {}", round, j.dump()));
     (*out)["per_round"].push_back(j);
     seconds.push_back(r.seconds);
@@ -183,23 +212,28 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
   }
   RETURN_IF_ERROR(base::MakeDirectories(dir));
   bench::FleetOptions fleet_options = f.fleet;
-  fleet_options.models_timeout = milliseconds(static_cast<int64_t>(f.round_deadline_s * 1000) + 60000);
+  fleet_options.models_timeout =
+      milliseconds(static_cast<int64_t>(f.round_deadline_s * 1000) + 60000);
   proto::ServerKeys keys;
   ASSIGN_OR_RETURN(std::unique_ptr<bench::SimulatedFleet> fleet,
                    bench::SimulatedFleet::Create(fleet_options, &keys));
   RETURN_IF_ERROR(keys.Save(dir + "/keys.toml"));
   ASSIGN_OR_RETURN(uint16_t port, bench::FreeLoopbackPort());
   ASSIGN_OR_RETURN(uint16_t metrics_port, bench::FreeLoopbackPort());
-  ASSIGN_OR_RETURN(bench::ServerProcess server,
-                   bench::ServerProcess::Start(binary, ServerArgs(f, dir, port, metrics_port),
-                                               dir + "/server.log", metrics_port,
-                                               milliseconds(60000)));
+  ASSIGN_OR_RETURN(
+      bench::ServerProcess server,
+      bench::ServerProcess::Start(binary, ServerArgs(f, dir, port, metrics_port),
+                                  dir + "/server.log", metrics_port, milliseconds(60000)));
   std::fprintf(stderr, "fedec-server pid %d on port %u, work dir %s\n", server.pid(), port,
                dir.c_str());
-  nlohmann::json out = {{"robots", f.fleet.robots}, {"model", f.fleet.model},
-                        {"params", fleet->model_params()}, {"codec", f.fleet.codec},
-                        {"rate_mbps", f.fleet.rate_mbps}, {"rounds", f.rounds},
-                        {"workers", f.fleet.workers}, {"environments", f.fleet.environments},
+  nlohmann::json out = {{"robots", f.fleet.robots},
+                        {"model", f.fleet.model},
+                        {"params", fleet->model_params()},
+                        {"codec", f.fleet.codec},
+                        {"rate_mbps", f.fleet.rate_mbps},
+                        {"rounds", f.rounds},
+                        {"workers", f.fleet.workers},
+                        {"environments", f.fleet.environments},
                         {"max_model_sends", f.max_model_sends},
                         {"per_round", nlohmann::json::array()}};
   Status ran = RunRounds(f, *fleet, server, {"127.0.0.1", port}, &out);
