@@ -18,13 +18,16 @@ rounds="${FEDEC_DEMO_ROUNDS:-3}"
 epochs="${FEDEC_DEMO_EPOCHS:-1}"
 codec="${FEDEC_DEMO_CODEC:-int8}"
 port="${FEDEC_DEMO_PORT:-7470}"
-# The comparison's size: a share of each robot's samples and a few rounds, so that the
-# whole demo (build included) stays within 10 minutes on 2 cores.
+# The comparison's size: half of each robot's samples, 3 rounds of E = 2 (the paper's
+# budget: Local and Central train one epoch per round, FedAvg and Fed-EC E per round) and
+# no E or codec sweeps, so that the whole demo (build included) stays within 10 minutes on
+# 2 cores (about 140 s for this part on a loaded machine). The sweeps are in the full run.
 experiment="${FEDEC_DEMO_EXPERIMENT:-1}"
 exp_rounds="${FEDEC_DEMO_EXP_ROUNDS:-3}"
-exp_epochs="${FEDEC_DEMO_EXP_EPOCHS:-1}"
-exp_fraction="${FEDEC_DEMO_EXP_FRACTION:-0.2}"
-exp_sweep="${FEDEC_DEMO_EXP_SWEEP:-1,2,5}"
+exp_epochs="${FEDEC_DEMO_EXP_EPOCHS:-2}"
+exp_fraction="${FEDEC_DEMO_EXP_FRACTION:-0.5}"
+exp_sweep="${FEDEC_DEMO_EXP_SWEEP:-}"
+exp_codecs="${FEDEC_DEMO_EXP_CODECS:-}"
 
 "$root/deploy/bootstrap.sh"
 fedec="$build_dir/tools/fedec/fedec"
@@ -100,7 +103,7 @@ if [ "$experiment" = 1 ]; then
   exp_start=$(date +%s)
   "$fedec" experiment --data "$out/fleet" --model "$model" --rounds "$exp_rounds" \
     --local-epochs "$exp_epochs" --data-fraction "$exp_fraction" --sweep-epochs "$exp_sweep" \
-    --codec "$codec" --out "$out/experiment" --json "$out/experiment.json" \
+    --sweep-codecs "$exp_codecs" --codec "$codec" --out "$out/experiment" --json "$out/experiment.json" \
     2> "$out/logs/experiment.log"
   echo "Report: $out/experiment/report.md (figures and models/<mode>/<robot>.blob beside it)"
   echo "Experiment run time: $(( $(date +%s) - exp_start )) s"
