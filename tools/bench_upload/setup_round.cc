@@ -39,23 +39,24 @@ StatusOr<tensor::ModelState> RunSetupRound(const BenchServer& server,
                                            const std::vector<float>& embedding,
                                            uint64_t num_samples) {
   const std::string blob = proto::EncodeBlob(initial, proto::BlobKind::kFull, 0);
-  std::vector<proto::ClientSession> sessions;
   for (const std::string& robot : robots) {
     ASSIGN_OR_RETURN(proto::ClientSession session, server.Connect(robot, 0));
-    const proto::UploadBegin begin = proto::MakeUploadBegin(1, robot, num_samples, embedding, blob);
-    RETURN_IF_ERROR(proto::SendUpload(session, begin, blob)
-                        .status()
-                        .WithContext(fmt::format("round-1 setup upload as {}", robot)));
-    sessions.push_back(std::move(session));
+    const proto::UploadBegin begin =
+        proto::MakeUploadBegin(1, robot, num_samples, embedding, blob);
+    RETURN_IF_ERROR(proto::SendUpload(session, begin, blob).status().WithContext(
+        fmt::format("round-1 setup upload as {}", robot)));
   }
+  // A new connection each: a session left idle through the other uploads would pass the
+  // server's read deadline.
   std::string first_blob;
   for (size_t i = 0; i < robots.size(); ++i) {
-    ASSIGN_OR_RETURN(proto::ModelMsg model, RequestRoundOneModel(sessions[i], robots[i]));
-    if (i == 0)
+    ASSIGN_OR_RETURN(proto::ClientSession session, server.Connect(robots[i], 0));
+    ASSIGN_OR_RETURN(proto::ModelMsg model, RequestRoundOneModel(session, robots[i]));
+    if (i == 0) {
       first_blob = std::move(model.blob);
-    else if (model.blob != first_blob) {
-      return FailedPreconditionError(
-          fmt::format("round-1 setup: {} got another cluster model than {}", robots[i], robots[0]));
+    } else if (model.blob != first_blob) {
+      return FailedPreconditionError(fmt::format(
+          "round-1 setup: {} got another cluster model than {}", robots[i], robots[0]));
     }
   }
   ASSIGN_OR_RETURN(proto::Blob decoded, proto::DecodeBlob(first_blob));

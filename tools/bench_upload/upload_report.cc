@@ -27,6 +27,7 @@ nlohmann::json TransferJson(const TransferRecord& t, double rate_mbps) {
           {"goodput_mbps", goodput},
           {"goodput_error_pct", rate_mbps > 0 ? (goodput / rate_mbps - 1) * 100 : 0.0},
           {"link_goodput_mbps", GoodputMbps(t.bytes, t.sending_seconds)},
+          {"commit_s", t.seconds - t.sending_seconds},
           {"wire_mbps", GoodputMbps(t.wire_bytes, t.seconds)},
           {"prepare_cpu_s", t.prepare_cpu_s},
           {"link_wait_s", t.link_wait_s},

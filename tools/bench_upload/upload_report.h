@@ -9,7 +9,8 @@
 // floats of its UPLOAD_BEGIN). seconds: from connecting to the last ACK (or the server's
 // refusal at commit), summed over the parts of a payload split to fit the server's blob
 // cap. goodput_mbps = bytes * 8 / seconds / 1e6. link_goodput_mbps uses the time to the
-// last chunk written instead (the rest is the server's commit). The ratio is the raw
+// last chunk written instead; commit_s is the rest (the last chunk's ACK waits for the
+// server to verify, decode and validate the whole upload). The ratio is the raw
 // rosbag's bytes over the bytes of the best Fed-EC payload of the paper-scale model: the
 // smallest one whose codec costs at most max_val_loss_cost_pct of validation loss, among
 // codecs whose cost is known.

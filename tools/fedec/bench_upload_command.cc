@@ -239,12 +239,13 @@ Payload RawPayload(const std::string& form, const std::string& codec, std::strin
 
 void PrintTransfer(const TransferRecord& t, double rate_mbps) {
   const double goodput = bench_upload::GoodputMbps(t.bytes, t.seconds);
-  std::printf(
-      "%-5s %-13s %-5s %-13s %12llu B %8.2f s %7.3f Mbit/s (%+6.2f %%)  prep cpu %6.2f s"
-      "  link wait %5.2f s  stall %5.2f s\n",
-      t.what.c_str(), t.model.c_str(), t.codec.c_str(), t.link.c_str(),
-      static_cast<unsigned long long>(t.bytes), t.seconds, goodput, (goodput / rate_mbps - 1) * 100,
-      t.prepare_cpu_s, t.link_wait_s, t.window_stall_s);
+  const double link = bench_upload::GoodputMbps(t.bytes, t.sending_seconds);
+  std::printf("%-5s %-12s %-4s %-12s %11llu B %7.2f s %7.3f Mbit/s (%+6.2f %%) link %7.3f "
+              "(%+6.2f %%) commit %5.2f s prep cpu %5.2f s wait %5.2f s stall %4.2f s\n",
+              t.what.c_str(), t.model.c_str(), t.codec.c_str(), t.link.c_str(),
+              static_cast<unsigned long long>(t.bytes), t.seconds, goodput,
+              (goodput / rate_mbps - 1) * 100, link, (link / rate_mbps - 1) * 100,
+              t.seconds - t.sending_seconds, t.prepare_cpu_s, t.link_wait_s, t.window_stall_s);
   std::fflush(stdout);
 }
 
