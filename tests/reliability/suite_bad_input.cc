@@ -101,6 +101,33 @@ double GarbageStream(const LiveServer& server, Report& report, uint64_t seed) {
   return ms;
 }
 
+// A3, client side: a server of another version refuses the HELLO; the robot's client
+// must fail with FAILED_PRECONDITION (the robot daemon exits on it) and say why.
+void ClientHearsVersionRefusal(Report& report) {
+  StatusOr<net::Listener> listener = net::Listener::Bind({"127.0.0.1", 0});
+  if (!report.Check(listener.ok(), "A3: fake server")) return;
+  std::thread fake([&] {
+    StatusOr<net::Socket> c = listener->Accept(milliseconds(5000));
+    if (!c.ok()) return;
+    char buffer[256];
+    (void)c->ReadSome(buffer, sizeof(buffer), milliseconds(2000));
+    const std::string body = proto::EncodeBody(proto::Error{proto::ErrorCode::kVersionUnsupported,
+                                                            "this server speaks versions 2..2"});
+    (void)c->WriteAll(PlainFrame(1, static_cast<uint8_t>(proto::MessageType::kError), 0, body,
+                                 static_cast<uint32_t>(body.size())),
+                      milliseconds(2000));
+  });
+  StatusOr<proto::ClientSession> session = proto::ClientSession::Connect(
+      {"127.0.0.1", listener->port()}, "r1", proto::RandomPsk());
+  fake.join();
+  const std::string text = session.ok() ? "" : std::string(session.status().message());
+  report.Check(session.status().code() == StatusCode::kFailedPrecondition &&
+                   text.find("VERSION_UNSUPPORTED") != std::string::npos &&
+                   text.find("versions 2..2") != std::string::npos,
+               "A3: a version refusal reaches the client as FAILED_PRECONDITION naming it: " +
+                   session.status().ToString());
+}
+
 }  // namespace
 
 void RunBadInputSuite(const RunOptions& options, Report& report) {
@@ -132,6 +159,7 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
     }
   }
   ByteAtATime(s, report);
+  ClientHearsVersionRefusal(report);
   TruncatedUpload(s, report);
   const double garbage_ms = GarbageStream(s, report, options.seed);
 
@@ -153,7 +181,10 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
   });
   std::this_thread::sleep_for(milliseconds(300));  // Let the flood build up first.
   StatusOr<std::vector<double>> attacked = goodput.Measure(uploads, rate);
-  rss_max = std::max(rss_max, s.RssKib());
+  const int64_t rss_probes = rss_max;
+  report.Check(rss_probes - rss0 < 16 * 1024,
+               fmt::format("A: RSS growth over the bad-frame probes {} KiB < 16 MiB", rss_probes - rss0));
+  const int64_t rss_flood = s.RssKib();  // One thread per connection: ~20 KiB each.
   attacking = false;
   attacker.join();
   report.Check(attacked.ok(), "A8/A10: honest uploads complete during the flood: " +
@@ -187,16 +218,17 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
                             "ms; the inflate buffer is raw_len (<= cap), max RSS growth {} KiB",
                             BombRatio(),
                             bombs.closed_right, bombs.probes, Percentile(bombs.close_ms, 0.5),
-                            Percentile(bombs.close_ms, 1.0), rss_max - rss0));
+                            Percentile(bombs.close_ms, 1.0), rss_probes - rss0));
   const double base_med = baseline.ok() ? Percentile(*baseline, 0.5) : 0;
   const double att_med = attacked.ok() ? Percentile(*attacked, 0.5) : 0;
   report.Figure("Bad input",
-                fmt::format("{} probes each ({}); max RSS growth {} KiB; garbage stream closed in "
+                fmt::format("{} probes each ({}); max RSS growth {} KiB over the probes, {} KiB with the flood "
+                            "open; garbage stream closed in "
                             "{:.0f} ms; {} slowloris + {} silent connections x {} floods closed "
                             "after p50/max {:.2f}/{:.2f} s (pre-auth deadline {} s); honest "
                             "{:.0f} KB upload median {:.1f} ms clean vs {:.1f} ms under attack "
                             "(change {:+.0f} %)",
-                            repeats, groups, rss_max - rss0, garbage_ms, slow, silent,
+                            repeats, groups, rss_probes - rss0, rss_flood - rss0, garbage_ms, slow, silent,
                             floods.size(), Percentile(close_s, 0.5), Percentile(close_s, 1.0),
                             setup.handshake_timeout_s, blob.size() / 1e3, base_med * 1e3,
                             att_med * 1e3, base_med > 0 ? 100 * (att_med / base_med - 1) : 0));
