@@ -51,11 +51,17 @@ RoundResult Result() {
 }
 
 // The child: uploads every robot's blob in chunks, reporting each acknowledgement on
-// `ack_fd` ("A <robot> <offset>", "C <robot>", "G"), then records the generation.
-[[noreturn]] void ChildWorkload(const std::string& dir, int ack_fd, StateStoreOptions options) {
-  auto ack = [ack_fd](const std::string& line) {
+// `ack_fd` ("A <robot> <offset>", "C <robot>", "G"), then records the generation. After
+// each acknowledgement it waits for one byte on `go_fd`, so that a parent that kills it
+// after the k-th one kills it there, before it does any more work (without the lockstep a
+// fast child could finish the round before the signal lands).
+[[noreturn]] void ChildWorkload(const std::string& dir, int ack_fd, int go_fd,
+                                StateStoreOptions options) {
+  auto ack = [ack_fd, go_fd](const std::string& line) {
     const std::string l = line + "\n";
     if (::write(ack_fd, l.data(), l.size()) != static_cast<ssize_t>(l.size())) _exit(3);
+    char go = 0;
+    if (::read(go_fd, &go, 1) != 1) _exit(3);
   };
   StatusOr<std::unique_ptr<StateStore>> opened = StateStore::Open(dir, std::move(options));
   if (!opened.ok()) _exit(2);
@@ -89,15 +95,20 @@ struct Acks {
 
 // Forks the child; kills it after `kill_after_acks` acknowledgements (if >= 0).
 Acks RunChild(const std::string& dir, StateStoreOptions options, int kill_after_acks) {
-  int fds[2];
+  int fds[2], go[2];
   CHECK(::pipe(fds) == 0);
+  CHECK(::pipe(go) == 0);
+  // A child killed at a crash point closes its end of `go` while we may still write.
+  ::signal(SIGPIPE, SIG_IGN);
   const pid_t pid = ::fork();
   CHECK(pid >= 0);
   if (pid == 0) {
     ::close(fds[0]);
-    ChildWorkload(dir, fds[1], std::move(options));
+    ::close(go[1]);
+    ChildWorkload(dir, fds[1], go[0], std::move(options));
   }
   ::close(fds[1]);
+  ::close(go[0]);
   Acks acks;
   FILE* in = ::fdopen(fds[0], "r");
   char line[256];
@@ -110,9 +121,15 @@ Acks RunChild(const std::string& dir, StateStoreOptions options, int kill_after_
     if (kind == "A") acks.offsets[robot] = offset;
     if (kind == "C") acks.committed.insert(robot);
     if (kind == "G") acks.generation = true;
-    if (++count == kill_after_acks) ::kill(pid, SIGKILL);
+    if (++count == kill_after_acks) {
+      ::kill(pid, SIGKILL);
+    } else {
+      const char byte = 1;
+      (void)!::write(go[1], &byte, 1);  // EPIPE once the child is gone is fine.
+    }
   }
   std::fclose(in);
+  ::close(go[1]);
   int status = 0;
   ::waitpid(pid, &status, 0);
   acks.killed = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
