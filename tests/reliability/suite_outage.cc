@@ -31,6 +31,7 @@ void RunOutageSuite(const RunOptions& options, Report& report) {
   setup.robots = n + 1;
   setup.expected_robots = n;
   setup.min_robots = n;
+  setup.embedding_dim = 65;  // The robots' imagestats embeddings.
   auto server = LiveServer::Create("outage", setup);
   if (!report.Check(server.ok(), "C7: create")) return;
   LiveServer& s = **server;
