@@ -60,7 +60,10 @@ class TrialLoop {
     result.time_s += dt_s_;
     result.path_m += std::hypot(robot_.pose.x - before.x, robot_.pose.y - before.y);
     result.path.push_back(robot_.pose);
-    if (robot_.collided) result.outcome = TrialOutcome::kCollision;
+    if (robot_.collided) {
+      result.outcome = TrialOutcome::kCollision;
+      result.collided_obstacle = robot_.obstacle;
+    }
     return !robot_.collided;
   }
 

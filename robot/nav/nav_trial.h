@@ -66,6 +66,7 @@ struct TrialResult {
   TrialOutcome outcome = TrialOutcome::kTimeout;
   Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();  // The goal in the world frame.
   std::vector<sim::Pose2D> path;                     // After each planning step.
+  int collided_obstacle = -1;  // Index into the world's obstacles for kCollision.
   int steps = 0;
   double time_s = 0;  // Simulated.
   double path_m = 0;

@@ -26,6 +26,8 @@ std::span<const Command> AllCommands() {
       {"bench train", "time training steps of a model preset (median step, samples/s)",
        RunBenchTrain},
       {"nav", "closed-loop navigation trials to GPS goals in a synthetic world", RunNav},
+      {"nav adapt", "the adaptation scenario: hit a low branch, learn from the run, avoid it",
+       RunNavAdapt},
       {"experiment", "Local / Central / FedAvg / Fed-EC side by side on a fleet, and the report",
        RunExperiment},
   };

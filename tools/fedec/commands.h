@@ -30,6 +30,7 @@ int RunStatus(int argc, char** argv);
 int RunBenchMpc(int argc, char** argv);
 int RunBenchTrain(int argc, char** argv);
 int RunNav(int argc, char** argv);
+int RunNavAdapt(int argc, char** argv);
 int RunExperiment(int argc, char** argv);
 
 }  // namespace fedec::tools

@@ -57,6 +57,8 @@ struct NavFlags {
   int predict_every = 1;
   int threads = 1;
   int badgr_random_samples = 24;
+  double obstacle_mu = -1;  // < 0: the planner's defaults.
+  double blocked_mu = -1;
   int trials = 5;
   int64_t seed = 1;
   std::string json_path;
@@ -172,6 +174,8 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   options.camera.height = flags.height;
   options.camera.width = flags.width;
   options.predict_every_steps = flags.predict_every;
+  if (flags.obstacle_mu >= 0) options.mpc.weights.obstacle_mu = flags.obstacle_mu;
+  if (flags.blocked_mu >= 0) options.cost_to_go.blocked_mu = flags.blocked_mu;
   ASSIGN_OR_RETURN(std::unique_ptr<Driver> driver, Driver::Create(flags, options));
   const std::string model = flags.oracle ? "oracle" : flags.model;
   nlohmann::json out = {{"world", flags.world},
@@ -183,6 +187,8 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
                         {"render_width", flags.width},
                         {"predict_every_steps", flags.predict_every},
                         {"goal_distance_m", flags.goal_distance_m},
+                        {"obstacle_mu", options.mpc.weights.obstacle_mu},
+                        {"blocked_mu", options.cost_to_go.blocked_mu},
                         {"successes", 0},
                         {"collisions", 0},
                         {"timeouts", 0},
@@ -269,6 +275,11 @@ int RunNav(int argc, char** argv) {
              "camera image height: the fleet's data size, what the model was trained on");
   schema.Int("width", &flags.width, 8, 4096, "camera image width (see --height)");
   schema.Int("threads", &flags.threads, 1, 256, "worker threads of the model's forward pass");
+  schema.Double("obstacle_mu", &flags.obstacle_mu, -1, 1,
+                "mu_hat below which the MPC's obstacle term starts (-1 = the default 0.15): a "
+                "learnt model's obstacles are not predicted at 0");
+  schema.Double("blocked_mu", &flags.blocked_mu, -1, 1,
+                "mu_hat below which the cost-to-go treats a cell as blocked (-1 = 0.05)");
   schema.Int("badgr_random_samples", &flags.badgr_random_samples, 0, 4096,
              "BADGR: random candidate sequences per plan, besides the arcs and the warm start");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
