@@ -24,11 +24,13 @@ struct RunOptions {
 
 void RunBadInputSuite(const RunOptions& options, Report& report);    // A
 void RunLiveFuzzSuite(const RunOptions& options, Report& report);    // B3, B2 in-process
-void RunFaultSuite(const RunOptions& options, Report& report);       // C
+void RunFaultSuite(const RunOptions& options, Report& report);       // C1, C4-C6
+void RunSoakSuite(const RunOptions& options, Report& report);        // C9
 void RunCrashPointSuite(const RunOptions& options, Report& report);  // C2, C8, E4
 void RunSecuritySuite(const RunOptions& options, Report& report);    // D1-D5, D7
 void RunPoisoningSuite(const RunOptions& options, Report& report);   // D6, robust rules
 void RunNetworkSuite(const RunOptions& options, Report& report);     // F
+void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2
 
 // The upload child of C1: uploads one blob as a robot and prints each ACK; main() runs
 // it when the runner is started as `fedec_reliability upload-child ...`.

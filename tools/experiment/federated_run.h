@@ -41,6 +41,9 @@ struct FederatedOptions {
   robot::UpdateCodecOptions codec;
   TrainSettings train;
   uint64_t init_seed = 1;
+  // Stop after the first round whose average validation loss is at or below this (the
+  // E sweep only needs the rounds to its target).
+  std::optional<double> stop_at_loss;
   // One line per round ("round 3/10: ..."); null for silence.
   std::function<void(const std::string&)> progress;
 };
@@ -49,9 +52,9 @@ struct FederatedResult {
   // val_loss[round][robot]: after round round+1, the model robot holds on its validation
   // split, robots in input order.
   std::vector<std::vector<double>> val_loss;
-  std::vector<tensor::ModelState> models;  // What each robot holds at the end.
-  std::vector<int> clusters;               // Last round's cluster id, kNoiseCluster = noise.
-  std::vector<uint64_t> upload_bytes;      // Per robot, over every round.
+  std::vector<tensor::ModelState> models;   // What each robot holds at the end.
+  std::vector<int> clusters;                // Last round's cluster id, kNoiseCluster = noise.
+  std::vector<uint64_t> upload_bytes;       // Per robot, over every round.
   std::vector<uint64_t> first_round_bytes;  // Round 1: whole models (no base yet).
   // Per joining robot: the model it was handed (nullopt: noise, it keeps the initial
   // model) and its cluster id.
