@@ -23,6 +23,7 @@
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "tools/fedec/commands.h"
+#include "tools/fedec/json_command.h"
 
 namespace fedec::tools {
 namespace {
@@ -157,25 +158,7 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
 int RunBenchDbscan(int argc, char** argv) {
   Flags f;
   base::ConfigSchema schema = MakeSchema(&f);
-  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
-  if (!cl.ok()) {
-    std::fprintf(stderr, "%s\n", cl.status().ToString().c_str());
-    return 2;
-  }
-  if (cl->exit) return cl->exit_code;
-  StatusOr<nlohmann::json> out = Run(f);
-  if (!out.ok()) {
-    std::fprintf(stderr, "fedec bench dbscan: %s\n", out.status().ToString().c_str());
-    return 1;
-  }
-  std::printf("%s\n", out->dump(2).c_str());
-  if (!f.json.empty()) {
-    if (Status s = base::WriteFileAtomically(f.json, out->dump(2) + "\n"); !s.ok()) {
-      std::fprintf(stderr, "fedec bench dbscan: %s\n", s.ToString().c_str());
-      return 1;
-    }
-  }
-  return 0;
+  return RunJsonCommand("fedec bench dbscan", schema, argc, argv, &f.json, [&f] { return Run(f); });
 }
 
 }  // namespace fedec::tools
