@@ -49,5 +49,13 @@ else
   cmake "$build_dir" "${cmake_args[@]}" > /dev/null
 fi
 jobs="${FEDEC_JOBS:-$(nproc)}"
-echo "bootstrap: building in $build_dir with $jobs jobs"
-cmake --build "$build_dir" -j "$jobs"
+# FEDEC_BUILD_TARGETS: build only these targets (deploy/demo.sh needs the three binaries,
+# not the tests); empty builds everything.
+# shellcheck disable=SC2206  # a space-separated list of target names
+targets=(${FEDEC_BUILD_TARGETS:-})
+echo "bootstrap: building ${targets[*]:-everything} in $build_dir with $jobs jobs"
+if ((${#targets[@]})); then
+  cmake --build "$build_dir" -j "$jobs" --target "${targets[@]}"
+else
+  cmake --build "$build_dir" -j "$jobs"
+fi

@@ -29,7 +29,8 @@ exp_fraction="${FEDEC_DEMO_EXP_FRACTION:-0.5}"
 exp_sweep="${FEDEC_DEMO_EXP_SWEEP:-}"
 exp_codecs="${FEDEC_DEMO_EXP_CODECS:-}"
 
-"$root/deploy/bootstrap.sh"
+# The three binaries only: the tests are deploy/test.sh's to build.
+FEDEC_BUILD_TARGETS="fedec fedec-server fedec-robot" "$root/deploy/bootstrap.sh"
 fedec="$build_dir/tools/fedec/fedec"
 start=$(date +%s)
 rm -rf "$out"
