@@ -28,6 +28,15 @@ std::string PixelBytes(const cv::Mat& image) {
 }
 
 // Writes one camera frame (colour, depth) of sample `index`.
+// Writes one serialised message and counts it in its stream's account.
+Status WriteCounted(BagWriter& bag, const std::string& topic, const MessageType& type,
+                    RosTime stamp, const std::string& bytes, StreamAccount* stream) {
+  RETURN_IF_ERROR(bag.Write(topic, type, stamp, bytes));
+  stream->messages += 1;
+  stream->serialized_bytes += bytes.size();
+  return OkStatus();
+}
+
 Status WriteFrame(BagWriter& bag, const data::Sample& sample, size_t index, RosTime stamp,
                   BagAccount* account) {
   if (sample.color.type() != CV_8UC3 || sample.depth.type() != CV_16UC1) {
@@ -52,15 +61,9 @@ Status WriteFrame(BagWriter& bag, const data::Sample& sample, size_t index, RosT
                  0,
                  uint32_t(sample.depth.cols * 2),
                  depth_pixels};
-  const std::string color_bytes = Serialize(color);
-  const std::string depth_bytes = Serialize(depth);
-  RETURN_IF_ERROR(bag.Write(kColorTopic, ImageType(), stamp, color_bytes));
-  RETURN_IF_ERROR(bag.Write(kDepthTopic, ImageType(), stamp, depth_bytes));
-  account->color.messages += 1;
-  account->color.serialized_bytes += color_bytes.size();
-  account->depth.messages += 1;
-  account->depth.serialized_bytes += depth_bytes.size();
-  return OkStatus();
+  RETURN_IF_ERROR(
+      WriteCounted(bag, kColorTopic, ImageType(), stamp, Serialize(color), &account->color));
+  return WriteCounted(bag, kDepthTopic, ImageType(), stamp, Serialize(depth), &account->depth);
 }
 
 Status WriteOdometry(BagWriter& bag, uint64_t seq, double t, BagAccount* account) {
@@ -69,22 +72,15 @@ Status WriteOdometry(BagWriter& bag, uint64_t seq, double t, BagAccount* account
   m.child_frame_id = "base_link";
   m.position = {t * 1.0, 0, 0};
   m.linear_velocity = {1.0, 0, 0};
-  const std::string bytes = Serialize(m);
-  RETURN_IF_ERROR(bag.Write(kOdometryTopic, OdometryType(), m.header.stamp, bytes));
-  account->odometry.messages += 1;
-  account->odometry.serialized_bytes += bytes.size();
-  return OkStatus();
+  return WriteCounted(bag, kOdometryTopic, OdometryType(), m.header.stamp, Serialize(m),
+                      &account->odometry);
 }
 
 Status WriteImu(BagWriter& bag, uint64_t seq, double t, BagAccount* account) {
   ImuMsg m;
   m.header = {uint32_t(seq), RosTime::FromSeconds(t), "imu_link"};
   m.linear_acceleration = {0, 0, 9.81};
-  const std::string bytes = Serialize(m);
-  RETURN_IF_ERROR(bag.Write(kImuTopic, ImuType(), m.header.stamp, bytes));
-  account->imu.messages += 1;
-  account->imu.serialized_bytes += bytes.size();
-  return OkStatus();
+  return WriteCounted(bag, kImuTopic, ImuType(), m.header.stamp, Serialize(m), &account->imu);
 }
 
 }  // namespace
