@@ -1,9 +1,11 @@
-// Weight blob: the file and wire format of a model or a model update, version 1.
+// Weight blob: the file and wire format of a model or a model update, versions 1 and 2.
 // Every integer is little-endian. A blob is a 64-byte header and a body:
 //
 //   offset size field
 //   0      4    magic            "FDWB"
-//   4      1    version          1 (a reader rejects any other major version)
+//   4      1    version          1, or 2 when a tensor uses sparse-int8 (the one codec
+//                                version 2 adds); a reader rejects versions it does not know
+//                                and a codec its blob's version does not have
 //   5      1    kind             0 = full model, 1 = update (deltas against a base model)
 //   6      2    flags            bit 0: body is one zlib stream; other bits must be 0
 //   8      8    base_round       for updates, the round of the model the deltas are against
@@ -37,6 +39,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -48,8 +51,10 @@
 namespace fedec::proto {
 
 inline constexpr char kBlobMagic[4] = {'F', 'D', 'W', 'B'};
-inline constexpr uint8_t kBlobVersion = 1;
+// The newest version this code reads; it writes the oldest that holds the blob's codec.
+inline constexpr uint8_t kBlobVersion = 2;
 inline constexpr size_t kBlobHeaderBytes = 64;
+inline constexpr uint32_t kMaxBlobTensors = 65536;
 
 enum class BlobKind : uint8_t { kFull = 0, kUpdate = 1 };
 
@@ -93,6 +98,29 @@ std::string EncodeBlob(const tensor::ModelState& state, BlobKind kind, uint64_t 
 // Decodes a blob; every error is INVALID_ARGUMENT (RESOURCE_EXHAUSTED for caps) naming the
 // offending field or tensor.
 StatusOr<Blob> DecodeBlob(std::string_view blob, const BlobDecodeOptions& options = {});
+
+// The pieces of DecodeBlob that BlobStreamDecoder (blob_stream.h) shares, so that both
+// accept exactly the same blobs.
+struct BlobHeader {
+  uint8_t version = 0;
+  BlobKind kind = BlobKind::kFull;
+  bool compressed = false;
+  uint64_t base_round = 0;
+  uint64_t raw_body_bytes = 0;
+  uint64_t stored_body_bytes = 0;
+  std::array<uint8_t, 32> body_sha256{};
+};
+// Checks the 64-byte header of a blob of `blob_bytes` bytes in all (lengths, caps, magic,
+// version, kind, flags).
+StatusOr<BlobHeader> ParseBlobHeader(std::string_view header, uint64_t blob_bytes,
+                                     const BlobDecodeOptions& options = {});
+// The byte length of the tensor record `bytes` starts with, once enough of it is there to
+// know and all of it is there; nullopt while bytes are missing.
+std::optional<uint64_t> BlobRecordLength(std::string_view bytes);
+// Decodes exactly one tensor record (the index-th), adding its elements to *elements.
+Status DecodeBlobRecord(std::string_view record, uint8_t version, size_t index,
+                        const BlobDecodeOptions& options, uint64_t* elements,
+                        BlobTensorInfo* info, tensor::NamedTensor* tensor);
 
 // SHA-256 of arbitrary bytes (libsodium), for blob digests in UPLOAD_BEGIN.
 std::array<uint8_t, 32> Sha256Of(std::string_view bytes);

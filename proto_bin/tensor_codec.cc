@@ -45,33 +45,57 @@ std::string MaybeUnshuffle(std::string_view data, size_t width, bool shuffled) {
 }
 
 bool IsSparse(TensorCodec c) {
-  return c == TensorCodec::kSparseFp32 || c == TensorCodec::kSparseFp16;
+  return c == TensorCodec::kSparseFp32 || c == TensorCodec::kSparseFp16 ||
+         c == TensorCodec::kSparseInt8;
+}
+
+// Bytes of one sparse value as stored.
+size_t SparseValueWidth(TensorCodec c) {
+  return c == TensorCodec::kSparseFp32 ? 4 : c == TensorCodec::kSparseFp16 ? 2 : 1;
 }
 
 void EncodeSparse(TensorCodec codec, const std::vector<float>& values, bool shuffled,
                   EncodedTensor* out) {
   CHECK_LT(values.size(), uint64_t{1} << 32);
+  const float scale = codec == TensorCodec::kSparseInt8 ? SparseInt8Scale(values) : 0.0f;
   std::string gaps, vals;
   ByteWriter g(&gaps), v(&vals);
   int64_t previous = -1;
   uint64_t count = 0;
   for (size_t i = 0; i < values.size(); ++i) {
-    if (values[i] == 0.0f) continue;
+    const int q = scale > 0 ? QuantizeSymmetricInt8(values[i], scale) : 0;
+    if (values[i] == 0.0f || (codec == TensorCodec::kSparseInt8 && q == 0)) continue;
     g.U32(static_cast<uint32_t>(static_cast<int64_t>(i) - previous - 1));
     if (codec == TensorCodec::kSparseFp32) {
       v.F32(values[i]);
-    } else {
+    } else if (codec == TensorCodec::kSparseFp16) {
       v.U16(FloatToHalf(values[i]));
+    } else {
+      v.U8(static_cast<uint8_t>(static_cast<int8_t>(q)));
     }
     previous = static_cast<int64_t>(i);
     ++count;
   }
-  ByteWriter(&out->params).U64(count);
+  ByteWriter params(&out->params);
+  params.U64(count);
+  if (codec == TensorCodec::kSparseInt8) params.F32(scale);
   out->data = MaybeShuffle(std::move(gaps), 4, shuffled);
-  out->data += MaybeShuffle(std::move(vals), codec == TensorCodec::kSparseFp32 ? 4 : 2, shuffled);
+  const size_t width = SparseValueWidth(codec);
+  out->data += width == 1 ? vals : MaybeShuffle(std::move(vals), width, shuffled);
 }
 
 }  // namespace
+
+float SparseInt8Scale(const std::vector<float>& values) {
+  float max_abs = 0;
+  for (float x : values) max_abs = std::max(max_abs, std::fabs(x));
+  const float scale = max_abs / 127.0f;
+  return std::isfinite(scale) ? scale : 0.0f;
+}
+
+int QuantizeSymmetricInt8(float value, float scale) {
+  return static_cast<int>(std::clamp(std::nearbyint(value / scale), -127.0f, 127.0f));
+}
 
 std::string TensorCodecName(TensorCodec codec) {
   switch (codec) {
@@ -81,6 +105,7 @@ std::string TensorCodecName(TensorCodec codec) {
     case TensorCodec::kInt8PerChannel: return "int8-channel";
     case TensorCodec::kSparseFp32: return "sparse-fp32";
     case TensorCodec::kSparseFp16: return "sparse-fp16";
+    case TensorCodec::kSparseInt8: return "sparse-int8";
   }
   return fmt::format("codec-{}", static_cast<int>(codec));
 }
@@ -90,11 +115,12 @@ StatusOr<TensorCodec> ParseTensorCodec(std::string_view name) {
     if (TensorCodecName(static_cast<TensorCodec>(c)) == name) return static_cast<TensorCodec>(c);
   }
   return InvalidArgumentError(fmt::format(
-      "unknown tensor codec '{}' (fp32, fp16, int8, int8-channel, sparse-fp32, sparse-fp16)",
+      "unknown tensor codec '{}' (fp32, fp16, int8, int8-channel, sparse-fp32, sparse-fp16, "
+      "sparse-int8)",
       name));
 }
 
-bool IsKnownTensorCodec(uint8_t value) { return value <= 5; }
+bool IsKnownTensorCodec(uint8_t value) { return value <= 6; }
 
 EncodedTensor EncodeTensor(TensorCodec codec, const std::vector<float>& values, int64_t dim0,
                            bool shuffled) {
@@ -138,7 +164,8 @@ EncodedTensor EncodeTensor(TensorCodec codec, const std::vector<float>& values, 
       break;
     }
     case TensorCodec::kSparseFp32:
-    case TensorCodec::kSparseFp16: EncodeSparse(codec, values, shuffled, &out); break;
+    case TensorCodec::kSparseFp16:
+    case TensorCodec::kSparseInt8: EncodeSparse(codec, values, shuffled, &out); break;
   }
   return out;
 }
@@ -152,6 +179,7 @@ uint64_t ParamsBytes(TensorCodec codec, int64_t dim0) {
       return 8 * static_cast<uint64_t>(dim0);
     case TensorCodec::kSparseFp32:
     case TensorCodec::kSparseFp16: return 8;
+    case TensorCodec::kSparseInt8: return 12;
     default: return 0;
   }
 }
@@ -172,7 +200,8 @@ StatusOr<uint64_t> ExpectedDataBytes(TensorCodec codec, std::string_view params,
       }
       return numel;
     case TensorCodec::kSparseFp32:
-    case TensorCodec::kSparseFp16: {
+    case TensorCodec::kSparseFp16:
+    case TensorCodec::kSparseInt8: {
       const uint64_t count = r.U64();
       if (count > numel) {
         return InvalidArgumentError(fmt::format("sparse count {} exceeds numel {}", count, numel));
@@ -180,7 +209,14 @@ StatusOr<uint64_t> ExpectedDataBytes(TensorCodec codec, std::string_view params,
       if (numel >= (uint64_t{1} << 32)) {
         return InvalidArgumentError(fmt::format("sparse tensor of {} elements", numel));
       }
-      return count * (codec == TensorCodec::kSparseFp32 ? 8 : 6);
+      if (codec == TensorCodec::kSparseInt8) {
+        const float scale = r.F32();
+        if (!std::isfinite(scale) || scale < 0) {
+          return InvalidArgumentError(
+              fmt::format("sparse-int8 scale {} is not finite and >= 0", scale));
+        }
+      }
+      return count * (4 + SparseValueWidth(codec));
     }
   }
   return InvalidArgumentError(fmt::format("unknown codec {}", static_cast<int>(codec)));
@@ -210,9 +246,10 @@ StatusOr<std::vector<float>> DecodeTensor(TensorCodec codec, std::string_view pa
     }
   } else if (IsSparse(codec)) {
     const uint64_t count = p.U64();
-    const size_t width = codec == TensorCodec::kSparseFp32 ? 4 : 2;
+    const float scale = codec == TensorCodec::kSparseInt8 ? p.F32() : 0.0f;
+    const size_t width = SparseValueWidth(codec);
     std::string gaps = MaybeUnshuffle(data.substr(0, count * 4), 4, shuffled);
-    std::string vals = MaybeUnshuffle(data.substr(count * 4), width, shuffled);
+    std::string vals = MaybeUnshuffle(data.substr(count * 4), width, shuffled && width > 1);
     ByteReader g(gaps), v(vals);
     uint64_t index = 0;
     for (uint64_t k = 0; k < count; ++k) {
@@ -221,7 +258,13 @@ StatusOr<std::vector<float>> DecodeTensor(TensorCodec codec, std::string_view pa
         return InvalidArgumentError(
             fmt::format("sparse entry {} has index {} past numel {}", k, index, numel));
       }
-      values[index] = width == 4 ? v.F32() : HalfToFloat(v.U16());
+      if (width == 4) {
+        values[index] = v.F32();
+      } else if (width == 2) {
+        values[index] = HalfToFloat(v.U16());
+      } else {
+        values[index] = static_cast<float>(static_cast<int8_t>(v.U8())) * scale;
+      }
     }
   }
   return values;

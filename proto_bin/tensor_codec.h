@@ -11,9 +11,14 @@
 //   kSparseFp16        count x value (f32 or binary16). gap_i = index_i - index_{i-1} - 1 with
 //                    index_{-1} = -1, indices strictly increasing and < numel; entries not
 //                    listed are 0. REQUIRES numel < 2^32.
+//   kSparseInt8      params: u64 count, f32 scale; data: count x u32 gap (as above), then
+//                    count x i8 q, value = q * scale. The encoder takes scale = max|v| / 127
+//                    (SparseInt8Scale) and q = round(v / scale) clamped to [-127, 127]
+//                    (QuantizeSymmetricInt8); entries that round to q = 0 are not listed.
+//                    A blob holding this codec is blob version 2 (blob_format.h).
 //
-// With `shuffled`, each run of fixed-width elements (f32, binary16, u32 gaps; u8 is left
-// as is) is byte-shuffled (byte_shuffle.h) before the whole blob is deflated.
+// With `shuffled`, each run of fixed-width elements (f32, binary16, u32 gaps; u8 and i8
+// are left as is) is byte-shuffled (byte_shuffle.h) before the whole blob is deflated.
 //
 // Thread-safety: pure functions.
 #ifndef FEDEC_PROTO_BIN_TENSOR_CODEC_H_
@@ -35,12 +40,19 @@ enum class TensorCodec : uint8_t {
   kInt8PerChannel = 3,
   kSparseFp32 = 4,
   kSparseFp16 = 5,
+  kSparseInt8 = 6,
 };
 
-// "fp32", "fp16", "int8", "int8-channel", "sparse-fp32", "sparse-fp16".
+// "fp32", "fp16", "int8", "int8-channel", "sparse-fp32", "sparse-fp16", "sparse-int8".
 std::string TensorCodecName(TensorCodec codec);
 StatusOr<TensorCodec> ParseTensorCodec(std::string_view name);
 bool IsKnownTensorCodec(uint8_t value);
+
+// kSparseInt8's scale for `values` (max |v| / 127; 0 for all-zero or non-finite), and one
+// value's code at that scale (REQUIRES scale > 0). TopKCompressor rounds with the same two
+// functions, so that what it keeps as sent is what the decoder rebuilds.
+float SparseInt8Scale(const std::vector<float>& values);
+int QuantizeSymmetricInt8(float value, float scale);
 
 struct EncodedTensor {
   std::string params;  // Codec parameters (see above).
@@ -57,7 +69,8 @@ EncodedTensor EncodeTensor(TensorCodec codec, const std::vector<float>& values, 
 // themselves are bad (a non-finite scale, count > numel). `params` must hold exactly the
 // codec's parameters.
 StatusOr<uint64_t> ExpectedDataBytes(TensorCodec codec, std::string_view params, uint64_t numel);
-// The byte length of the codec's parameters (kSparse*: 8; kInt8PerChannel: 8 * dim0).
+// The byte length of the codec's parameters (kSparseFp32/16: 8; kSparseInt8: 12;
+// kInt8PerChannel: 8 * dim0).
 uint64_t ParamsBytes(TensorCodec codec, int64_t dim0);
 
 // Decodes into numel values. REQUIRES: data.size() == *ExpectedDataBytes(...).

@@ -6,6 +6,7 @@
 #include "common/base/check.h"
 #include "fmt/format.h"
 #include "proto_bin/half_float.h"
+#include "proto_bin/tensor_codec.h"
 
 namespace fedec::proto {
 namespace {
@@ -57,6 +58,7 @@ void TopKCompressor::CompressTensor(tensor::NamedTensor& update,
   if (k < n) {
     for (size_t i = 0; i < n; ++i) ties_left -= std::fabs(u[i]) > threshold ? 1 : 0;
   }
+  std::vector<float> kept(n, 0.0f);
   for (size_t i = 0; i < n; ++i) {
     const float m = std::fabs(u[i]);
     bool keep = k == n || m > threshold;
@@ -64,7 +66,16 @@ void TopKCompressor::CompressTensor(tensor::NamedTensor& update,
       keep = true;
       --ties_left;
     }
-    const float sent = keep ? (options_.fp16_values ? RoundToHalf(u[i]) : u[i]) : 0.0f;
+    if (keep) kept[i] = u[i];
+  }
+  const float scale = options_.int8_values ? SparseInt8Scale(kept) : 0.0f;
+  for (size_t i = 0; i < n; ++i) {
+    float sent = kept[i];
+    if (options_.int8_values) {
+      sent = scale > 0 ? static_cast<float>(QuantizeSymmetricInt8(sent, scale)) * scale : 0.0f;
+    } else if (options_.fp16_values) {
+      sent = RoundToHalf(sent);
+    }
     residual[i] = u[i] - sent;
     u[i] = sent;
   }

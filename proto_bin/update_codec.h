@@ -7,7 +7,10 @@
 //             send (including the fp16 rounding of what it did) becomes the new residual,
 //             kept on the robot and added into the next round's delta (error feedback,
 //             as in Deep Gradient Compression / EF-SGD). The sparse result is encoded with
-//             TensorCodec::kSparseFp16 (or kSparseFp32).
+//             TensorCodec::kSparseFp16 (or kSparseFp32); with int8_values, the kept values
+//             are rounded to the tensor's symmetric int8 grid instead (scale = largest kept
+//             magnitude / 127, tensor_codec.h) and encoded with kSparseInt8: 5 bytes per
+//             entry before zlib instead of 6, so that a denser update fits the same bytes.
 //
 // Tensors with fewer than min_elements entries (biases, batch-norm statistics) are sent
 // whole and leave no residual.
@@ -34,6 +37,7 @@ struct TopKOptions {
   double density = 0.01;         // Fraction of each tensor's entries sent, in (0, 1].
   bool fp16_values = true;       // Values as sent are rounded to fp16.
   int64_t min_elements = 1024;   // Same threshold as BlobEncodeOptions::min_lossy_elements.
+  bool int8_values = false;      // Values rounded to int8 (kSparseInt8); overrides fp16.
 };
 
 class TopKCompressor {

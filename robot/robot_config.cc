@@ -50,8 +50,8 @@ void RegisterRobotConfig(base::ConfigSchema& schema, RobotConfig* c) {
       .Int("rounds", &c->rounds, 0, 1000000, "stop after this many rounds; 0 = run forever")
       .Double("upload_mbps", &c->upload_mbps, 0.001, 100000,
               "uplink throttle in Mbit/s (12 emulates the paper's link)")
-      .Choice("codec", &c->codec, {"fp32", "fp16", "int8", "topk"},
-              "update codec on the wire")
+      .Choice("codec", &c->codec, {"fp32", "fp16", "int8", "topk", "topk8"},
+              "update codec on the wire (topk8: top-k with int8 values)")
       .Bool("join", &c->join,
             "new robot: send the embedding only and install the cluster model, no training")
       .Int("init_seed", &c->init_seed, 0, 1 << 30,
@@ -62,7 +62,7 @@ void RegisterRobotConfig(base::ConfigSchema& schema, RobotConfig* c) {
       .Int("chunk_kib", &c->chunk_kib, 4, 4096,
            "upload chunk size; a broken connection re-sends at most one chunk")
       .Double("topk_density", &c->topk_density, 1e-4, 1,
-              "share of each tensor's entries the topk codec sends")
+              "share of each tensor's entries the topk and topk8 codecs send")
       .Double("io_timeout_s", &c->io_timeout_s, 1, 3600,
               "a connection silent for this long is given up and retried")
       .Choice("log_level", &c->log_level, {"debug", "info", "warning", "error"},

@@ -1,4 +1,4 @@
 fedec_add_test(NAME proto_test
-  SOURCES blob_format_test.cc frame_test.cc malformed_frame_test.cc message_codec_test.cc
+  SOURCES blob_format_test.cc blob_stream_test.cc frame_test.cc malformed_frame_test.cc message_codec_test.cc
           key_files_test.cc session_test.cc update_codec_test.cc upload_test.cc
   DEPS fedec::proto)

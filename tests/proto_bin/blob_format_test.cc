@@ -83,13 +83,47 @@ TEST(BlobGolden, SparseTensorIsByteExact) {
   EXPECT_EQ(Hex(e.data), "01000000" "02000000" "003c" "00c0");  // gaps 1, 2; values
 }
 
+// sparse-int8: scale = max |v| / 127 = 2/127 (0x3c810204), q = round(v / scale).
+TEST(BlobGolden, SparseInt8TensorIsByteExact) {
+  EncodedTensor e = EncodeTensor(TensorCodec::kSparseInt8, {0, 1.0f, 0, 0, -2.0f}, 5, false);
+  EXPECT_EQ(Hex(e.params), "0200000000000000" "0402813c");  // count 2, scale 2/127
+  EXPECT_EQ(Hex(e.data), "01000000" "02000000" "40" "81");  // gaps 1, 2; q 64, -127
+  StatusOr<std::vector<float>> back =
+      DecodeTensor(TensorCodec::kSparseInt8, e.params, e.data, 5, 5, false);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_FLOAT_EQ((*back)[1], 64 * (2.0f / 127));
+  EXPECT_FLOAT_EQ((*back)[4], -2.0f);
+  EXPECT_EQ((*back)[0], 0.0f);
+}
+
+TEST(Blob, SparseInt8BlobsAreVersion2AndOthersStayVersion1) {
+  BlobEncodeOptions o;
+  o.codec = TensorCodec::kSparseInt8;
+  const std::string v2 = EncodeBlob(RandomModel(3), BlobKind::kUpdate, 1, o);
+  EXPECT_EQ(static_cast<uint8_t>(v2[4]), 2);
+  ASSERT_TRUE(DecodeBlob(v2).ok());
+  o.codec = TensorCodec::kSparseFp16;
+  EXPECT_EQ(static_cast<uint8_t>(EncodeBlob(RandomModel(3), BlobKind::kUpdate, 1, o)[4]), 1);
+  // The same body under a version-1 header is refused: version 1 has no codec 6.
+  o.codec = TensorCodec::kSparseInt8;
+  o.zlib_level = 0;
+  std::string v1 = EncodeBlob(RandomModel(3), BlobKind::kUpdate, 1, o);
+  v1[4] = 1;
+  StatusOr<Blob> refused = DecodeBlob(v1);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("unknown codec 6 in a version-1 blob"),
+            std::string::npos)
+      << refused.status();
+}
+
 TEST(Blob, EveryCodecRoundTripsWithinItsPrecision) {
   const ModelState m = RandomModel(1);
   struct Case { TensorCodec codec; double max_error; };
   for (Case c : {Case{TensorCodec::kFp32, 0.0}, Case{TensorCodec::kFp16, 1e-4},
                  Case{TensorCodec::kInt8, 0.2 / 255 * 0.51 * 2},
                  Case{TensorCodec::kInt8PerChannel, 0.2 / 255 * 0.51 * 2},
-                 Case{TensorCodec::kSparseFp32, 0.0}, Case{TensorCodec::kSparseFp16, 1e-4}}) {
+                 Case{TensorCodec::kSparseFp32, 0.0}, Case{TensorCodec::kSparseFp16, 1e-4},
+                 Case{TensorCodec::kSparseInt8, 0.25 / 127 * 0.51}}) {
     for (bool shuffle : {false, true}) {
       BlobEncodeOptions o;
       o.codec = c.codec;
@@ -148,7 +182,8 @@ class MalformedBlob : public ::testing::Test {
 
 TEST_F(MalformedBlob, ShorterThanHeader) { ExpectRejected(Valid().substr(0, 63)); }
 TEST_F(MalformedBlob, BadMagic) { std::string b = Valid(); b[0] = 'X'; ExpectRejected(b); }
-TEST_F(MalformedBlob, UnknownVersion) { std::string b = Valid(); b[4] = 2; ExpectRejected(b); }
+TEST_F(MalformedBlob, UnknownVersion) { std::string b = Valid(); b[4] = 3; ExpectRejected(b); }
+TEST_F(MalformedBlob, VersionZero) { std::string b = Valid(); b[4] = 0; ExpectRejected(b); }
 TEST_F(MalformedBlob, UnknownKind) { std::string b = Valid(); b[5] = 9; ExpectRejected(b); }
 TEST_F(MalformedBlob, ReservedFlags) { std::string b = Valid(); b[6] = 4; ExpectRejected(b); }
 TEST_F(MalformedBlob, TruncatedBody) { std::string b = Valid(); ExpectRejected(b.substr(0, b.size() - 1)); }

@@ -104,6 +104,46 @@ TEST(TopK, SparseBlobOfTheUpdateIsLosslessAndSmall) {
   EXPECT_GT(double(fp32) / double(sparse.size()), 20.0);
 }
 
+// int8 values: each tensor's kept entries sit on one symmetric grid of 255 levels, the
+// rounding goes into the residual, and the kSparseInt8 blob rebuilds what was sent.
+TEST(TopK, Int8ValuesAreOnTheTensorsGridAndTheBlobRebuildsThem) {
+  TopKOptions options;
+  options.density = 0.1;
+  options.int8_values = true;
+  TopKCompressor topk(options);
+  std::vector<double> total_delta(10000, 0.0), total_sent(10000, 0.0);
+  ModelState sent;
+  for (uint32_t round = 0; round < 3; ++round) {
+    ModelState delta = Random(20 + round, 0.01f);
+    sent = topk.Compress(delta);
+    float max_abs = 0;
+    int kept = 0;
+    for (float v : sent.tensors[0].values) {
+      max_abs = std::max(max_abs, std::fabs(v));
+      kept += v != 0;
+    }
+    EXPECT_LE(kept, 1000);
+    const float scale = max_abs / 127;
+    for (size_t i = 0; i < 10000; ++i) {
+      const float v = sent.tensors[0].values[i];
+      EXPECT_NEAR(v / scale, std::nearbyint(v / scale), 1e-3) << i;
+      total_delta[i] += delta.tensors[0].values[i];
+      total_sent[i] += v;
+    }
+  }
+  for (size_t i = 0; i < 10000; ++i) {
+    ASSERT_NEAR(total_sent[i] + topk.residual().tensors[0].values[i], total_delta[i], 1e-6);
+  }
+  BlobEncodeOptions o;
+  o.codec = TensorCodec::kSparseInt8;
+  StatusOr<Blob> back = DecodeBlob(EncodeBlob(sent, BlobKind::kUpdate, 3, o));
+  ASSERT_TRUE(back.ok()) << back.status();
+  for (size_t i = 0; i < 10000; ++i) {
+    const float v = sent.tensors[0].values[i];
+    ASSERT_NEAR(back->state.tensors[0].values[i], v, 1e-6f * std::fabs(v)) << i;
+  }
+}
+
 TEST(BlobFile, WriteThenReadGivesTheSameModel) {
   const std::string path = ::testing::TempDir() + "/blob_file_test.fdwb";
   ModelState m = Random(5, 1.0f);

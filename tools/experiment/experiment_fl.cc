@@ -3,6 +3,7 @@
 #include <system_error>
 
 #include "fmt/format.h"
+#include "robot/update_encoder.h"
 #include "server/server_config.h"
 #include "server/server_daemon.h"
 #include "tools/experiment/experiment_internal.h"
@@ -77,8 +78,8 @@ StatusOr<FederatedResult> RunFlMode(const Fleet& fleet, const ExperimentOptions&
   fo.rounds = run.rounds;
   fo.local_epochs = run.local_epochs;
   fo.stop_at_loss = run.stop_at_loss;
-  fo.codec.codec = run.codec;
-  fo.codec.topk_density = options.topk_density;
+  // "NAME@DENSITY" sweeps a top-k codec at another density than --topk-density.
+  ASSIGN_OR_RETURN(fo.codec, robot::ParseUpdateCodec(run.codec, options.topk_density));
   fo.train = options.train;
   fo.init_seed = options.seed;
   fo.progress = Prefixed(options.progress, tag);

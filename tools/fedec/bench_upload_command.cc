@@ -20,6 +20,7 @@
 #include <stdlib.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -115,7 +116,9 @@ StatusOr<Flags> ParseFlags(int argc, char** argv, bool* exit, int* exit_code) {
   schema.Double("rate_mbps", &f.rate_mbps, 0.1, 10000, "the robot's uplink in Mbit/s");
   schema.String("model", &f.model, "the paper-scale model preset");
   schema.String("lite_models", &f.lite_models, "further presets, comma-separated ('' = none)");
-  schema.String("codecs", &f.codecs, "update codecs, comma-separated: fp32,fp16,int8,topk");
+  schema.String("codecs", &f.codecs,
+                "update codecs, comma-separated: fp32,fp16,int8,topk,topk8; a top-k codec may "
+                "name its density, e.g. topk8@0.1");
   schema.String("data", &f.data_dir, "dataset folder (default: synthesise --frames frames)");
   schema.Int("frames", &f.frames, 1, 100000, "frames to synthesise without --data");
   schema.Double("camera_hz", &f.camera_hz, 0.1, 1000, "rate of the colour and depth images");
@@ -171,7 +174,11 @@ struct ModelBench {
   double setup_s = 0;
 };
 
-std::string CodecRobot(const std::string& codec) { return "bench-" + codec; }
+// The robot that uploads with `codec` ("topk8@0.2" uploads as bench-topk8-0.2).
+std::string CodecRobot(std::string codec) {
+  std::replace(codec.begin(), codec.end(), '@', '-');
+  return "bench-" + codec;
+}
 
 StatusOr<ModelBench> SetUpModel(const std::string& preset, const std::vector<std::string>& codecs,
                                 const std::vector<float>& embedding, uint64_t num_samples,
@@ -211,8 +218,8 @@ PayloadMaker FedecMaker(const ModelBench& bench, const std::string& codec,
     Payload p;
     p.record = bench_upload::NamedRecord("fedec", bench.preset, codec);
     std::optional<tensor::ModelState> residual;
-    ASSIGN_OR_RETURN(p.bytes,
-                     robot::EncodeUpdate(bench.local, bench.base, 1, {codec, density}, &residual));
+    ASSIGN_OR_RETURN(robot::UpdateCodecOptions options, robot::ParseUpdateCodec(codec, density));
+    ASSIGN_OR_RETURN(p.bytes, robot::EncodeUpdate(bench.local, bench.base, 1, options, &residual));
     if (keep) (*keep)[codec] = p.bytes;
     p.server = bench.server.get();
     p.robots = {CodecRobot(codec)};

@@ -9,6 +9,7 @@
 #include "common/base/log.h"
 #include "common/nn/parallel.h"
 #include "fmt/format.h"
+#include "robot/update_encoder.h"
 #include "tools/experiment/experiment.h"
 #include "tools/experiment/report.h"
 #include "tools/fedec/commands.h"
@@ -53,7 +54,7 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
            "loopback, robots over proto::ClientSession");
   s.Int("seed", &f.seed, 0, INT64_MAX,
         "seed of the initial model every robot and mode starts from");
-  s.Choice("codec", &o.codec, {"fp32", "fp16", "int8", "topk"},
+  s.Choice("codec", &o.codec, {"fp32", "fp16", "int8", "topk", "topk8"},
            "the robots' update codec in the FedAvg and Fed-EC runs");
   s.Double("topk_density", &o.topk_density, 1e-6, 1, "share of values kept by topk");
   s.Int("batch", &o.train.batch, 1, 4096, "training batch size");
@@ -65,7 +66,8 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
   s.Int("min_pts", &o.min_pts, 1, 1000, "the server's DBSCAN minPts");
   s.String("sweep_epochs", &f.sweep_epochs, "local epochs E of the Fig. 3 sweep ('' = none)");
   s.Int("sweep_rounds", &o.sweep_rounds, 0, 10000, "rounds of each sweep run (0 = --rounds)");
-  s.String("sweep_codecs", &f.sweep_codecs, "codecs of the codec sweep ('' = none)");
+  s.String("sweep_codecs", &f.sweep_codecs,
+           "codecs of the codec sweep, NAME or NAME@DENSITY for top-k ('' = none)");
   s.Double("target_loss", &f.target_loss, 0, 1e9,
            "target loss of the E sweep (0 = 1.1 x Central's final average loss)");
   s.String("server_binary", &o.server_binary,
@@ -111,8 +113,10 @@ int Parse(int argc, char** argv, ExperimentFlags* f) {
     f->o.sweep_epochs.push_back(epochs);
   }
   for (const std::string& c : f->o.sweep_codecs) {
-    if (c != "fp32" && c != "fp16" && c != "int8" && c != "topk") {
-      std::fprintf(stderr, "fedec experiment: --sweep-codecs: unknown codec '%s'\n", c.c_str());
+    StatusOr<robot::UpdateCodecOptions> codec = robot::ParseUpdateCodec(c, f->o.topk_density);
+    if (!codec.ok()) {
+      std::fprintf(stderr, "fedec experiment: --sweep-codecs: %s\n",
+                   std::string(codec.status().message()).c_str());
       return 2;
     }
   }
