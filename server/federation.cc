@@ -72,6 +72,7 @@ StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
     ASSIGN_OR_RETURN(offset, store_->BeginUpload(manifest));
   }
   stats_[robot].last_round = std::max(stats_[robot].last_round, round);
+  StartUploadCheck(robot, manifest, offset);
   log_.With("robot", robot).With("round", round)
       .Info("upload of {} bytes {} at byte {}", begin.total_bytes,
             offset == 0 ? "starts" : "resumes", offset);
@@ -81,9 +82,8 @@ StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
 StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
                                           const proto::UploadChunk& chunk) {
   const int64_t round = static_cast<int64_t>(chunk.round);
-  std::string blob;
-  UploadRecord record;
-  std::optional<GenerationInfo> latest;
+  int64_t durable = 0, total = 0;
+  std::shared_ptr<UploadCheck> check;
   {
     std::lock_guard<std::mutex> lock(mu_);
     std::lock_guard<std::mutex> store_lock(store_mu_);
@@ -92,25 +92,56 @@ StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
       return OutOfRangeError(fmt::format("chunk from {} for round {}, but round {} is open",
                                          robot, round, coordinator_->open_round()));
     }
-    ASSIGN_OR_RETURN(int64_t durable,
-                     store_->AppendChunk(round, robot, static_cast<int64_t>(chunk.offset),
-                                         chunk.bytes));
+    ASSIGN_OR_RETURN(durable, store_->AppendChunk(round, robot, static_cast<int64_t>(chunk.offset),
+                                                  chunk.bytes));
     stats_[robot].bytes_received += chunk.bytes.size();
     ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
     if (!found) return InternalError(fmt::format("upload of {} vanished", robot));
-    if (durable < found->manifest.total_bytes) return durable;
+    total = found->manifest.total_bytes;
+    auto it = upload_checks_.find(robot);
+    if (it != upload_checks_.end() && it->second->round() == round) check = it->second;
+  }
+  // The bytes are durable: check them while the next chunks are on the wire, outside the
+  // locks (other robots' chunks go on meanwhile).
+  if (check) check->Feed(static_cast<int64_t>(chunk.offset), chunk.bytes);
+  if (durable < total) return durable;
+  return CommitAndCount(robot, round, std::move(check));
+}
+
+StatusOr<int64_t> Federation::CommitAndCount(const std::string& robot, int64_t round,
+                                             std::shared_ptr<UploadCheck> check) {
+  std::string blob;
+  UploadRecord record;
+  std::optional<GenerationInfo> latest;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    auto it = upload_checks_.find(robot);
+    if (it != upload_checks_.end() && it->second == check) upload_checks_.erase(it);
+    if (round != coordinator_->open_round()) {
+      Count(UploadRejection::kStaleRound);
+      return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
+                                         robot, round));
+    }
     if (Status commit = store_->CommitUpload(round, robot); !commit.ok()) {
       if (commit.code() == StatusCode::kInvalidArgument) Count(UploadRejection::kChecksum);
       return commit;
     }
+    ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
+    if (!found) return InternalError(fmt::format("upload of {} vanished", robot));
     record = *found;
-    ASSIGN_OR_RETURN(blob, store_->ReadUploadBlob(round, robot));
+    if (check && check->fed_bytes() != record.manifest.total_bytes) check.reset();
+    if (!check) {
+      ASSIGN_OR_RETURN(blob, store_->ReadUploadBlob(round, robot));
+    }
     latest = latest_;
   }
-  // Decoding and validating a large model takes a while: do it without the state lock,
-  // and a few uploads at a time (each holds the blob, the model and its base).
   Status valid;
-  {
+  if (check) {
+    valid = check->Finish();  // The blob was checked as it arrived: only the end is left.
+  } else {
+    // Decoding and validating a large model takes a while: do it without the state lock,
+    // and a few uploads at a time (each holds the blob, the model and its base).
     validation_slots_.acquire();
     StatusOr<LoadedModel> loaded = LoadUpload(robot, blob, latest);
     blob = std::string();
@@ -144,11 +175,49 @@ StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
     return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
                                        robot, round));
   }
-  log.Info("upload committed ({} bytes, {} samples); {}/{} robots in", record.manifest.total_bytes,
-           record.manifest.num_samples, coordinator_->uploads(),
+  log.Info("upload committed ({} bytes, {} samples{}); {}/{} robots in",
+           record.manifest.total_bytes, record.manifest.num_samples,
+           check ? ", checked as it arrived" : "", coordinator_->uploads(),
            options_.policy.expected_robots);
   changed_.notify_all();
   return record.manifest.total_bytes;
+}
+
+void Federation::StartUploadCheck(const std::string& robot, const UploadManifest& manifest,
+                                  int64_t offset) {
+  auto it = upload_checks_.find(robot);
+  if (it != upload_checks_.end()) {
+    if (it->second->round() == manifest.round && it->second->fed_bytes() == offset &&
+        offset > 0) {
+      return;  // A reconnect that resumes exactly where the check is.
+    }
+    upload_checks_.erase(it);
+  }
+  const size_t slots = static_cast<size_t>(std::max(1, options_.max_concurrent_validations));
+  if (offset != 0 || upload_checks_.size() >= slots) {
+    return;  // Validated when it commits instead.
+  }
+  proto::BlobDecodeOptions caps;
+  caps.max_raw_body_bytes = 2 * options_.max_blob_bytes + (1 << 20);
+  caps.max_total_elements = static_cast<uint64_t>(options_.layout.TotalElements());
+  std::optional<GenerationInfo> latest = latest_;
+  upload_checks_[robot] = std::make_shared<UploadCheck>(
+      robot, manifest.round, static_cast<uint64_t>(manifest.total_bytes), &options_.layout,
+      options_.fed_ec.update_limits,
+      [this, robot, latest](int64_t base_round) { return DeltaBaseFor(robot, base_round, latest); },
+      caps);
+}
+
+StatusOr<std::shared_ptr<const tensor::ModelState>> Federation::DeltaBaseFor(
+    const std::string& robot, int64_t base_round, const std::optional<GenerationInfo>& latest) {
+  StatusOr<std::shared_ptr<const tensor::ModelState>> base =
+      ClusterModelFor(base_round, robot, latest);
+  if (!base.ok()) {
+    return InvalidArgumentError(fmt::format(
+        "update from {} is a delta against round {}: {}; send a full model", robot, base_round,
+        base.status().message()));
+  }
+  return base;
 }
 
 StatusOr<LoadedModel> Federation::LoadUpload(const std::string& robot,
@@ -166,15 +235,10 @@ StatusOr<LoadedModel> Federation::LoadUpload(const std::string& robot,
     loaded.model = std::move(blob->state);  // No base known: the delta bound does not apply.
     return loaded;
   }
-  StatusOr<std::shared_ptr<const tensor::ModelState>> base =
-      ClusterModelFor(static_cast<int64_t>(blob->base_round), robot, latest);
-  if (!base.ok()) {
-    return InvalidArgumentError(fmt::format(
-        "update from {} is a delta against round {}: {}; send a full model", robot,
-        blob->base_round, base.status().message()));
-  }
-  ASSIGN_OR_RETURN(loaded.model, proto::ApplyDelta(**base, blob->state));
-  loaded.base = std::move(*base);
+  ASSIGN_OR_RETURN(std::shared_ptr<const tensor::ModelState> base,
+                   DeltaBaseFor(robot, static_cast<int64_t>(blob->base_round), latest));
+  ASSIGN_OR_RETURN(loaded.model, proto::ApplyDelta(*base, blob->state));
+  loaded.base = std::move(base);
   return loaded;
 }
 

@@ -19,7 +19,9 @@
 // Memory is set by the cluster models, not by the number of robots: aggregation streams
 // uploads one at a time (RunFedEcRound); the latest generation's cluster models are kept
 // once, encoded (what is sent) and decoded (the base of delta uploads); at most
-// max_concurrent_validations uploads are decoded at once when they commit, and at most
+// max_concurrent_validations uploads are checked while they arrive (UploadCheck, which
+// holds one record at a time) and as many decoded at once when they commit (uploads that
+// arrived without a check: resumed ones, or beyond that number), and at most
 // max_model_sends model messages are held for sending (ModelSendPermit), however many
 // robots wait when a round closes.
 //
@@ -50,6 +52,7 @@
 #include "server/metrics.h"
 #include "server/round_coordinator.h"
 #include "server/state_store.h"
+#include "server/upload_check.h"
 
 namespace fedec::server {
 
@@ -150,6 +153,17 @@ class Federation {
                                    const std::optional<GenerationInfo>& latest);
   StatusOr<std::shared_ptr<const tensor::ModelState>> ClusterModelFor(
       int64_t round, const std::string& robot, const std::optional<GenerationInfo>& latest);
+  // ClusterModelFor as the base of a delta upload: INVALID_ARGUMENT (the upload is
+  // refused) when there is none. Takes store_mu_; callers must not hold it.
+  StatusOr<std::shared_ptr<const tensor::ModelState>> DeltaBaseFor(
+      const std::string& robot, int64_t base_round, const std::optional<GenerationInfo>& latest);
+  // Starts checking the robot's upload as it arrives when a check is free; keeps the one
+  // it has when it resumes exactly where that check is. REQUIRES: mu_ held.
+  void StartUploadCheck(const std::string& robot, const UploadManifest& manifest, int64_t offset);
+  // The end of AppendChunk once the last byte is durable: commit, validate (with the
+  // upload's check when it saw every byte), count.
+  StatusOr<int64_t> CommitAndCount(const std::string& robot, int64_t round,
+                                   std::shared_ptr<UploadCheck> check);
   // The encoded and the decoded cluster model `cluster_id` of `generation`, read once per
   // generation. REQUIRES: store_mu_ held.
   StatusOr<std::shared_ptr<const std::string>> CachedClusterBlob(int64_t generation,
@@ -192,6 +206,9 @@ class Federation {
   std::vector<std::string> join_robots_;
   bool shutdown_ = false;
   std::optional<std::chrono::nanoseconds> first_upload_at_;  // Of the open round.
+  // The open round's uploads being checked as they arrive, by robot (at most
+  // max_concurrent_validations; cleared when a round opens).
+  std::map<std::string, std::shared_ptr<UploadCheck>> upload_checks_;
 
   // The latest generation's cluster models, guarded by store_mu_.
   int64_t cache_generation_ = -1;

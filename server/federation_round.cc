@@ -196,6 +196,22 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
   }
   generation.round = round;
   for (const auto& c : stored.clusters) generation.cluster_ids.push_back(c.cluster_id);
+  {
+    // The new models are the next round's download and the base of its delta uploads:
+    // keep them as the cache would after reading and decoding them back (fp32 is lossless),
+    // so that the first upload of the round does not pay for decoding its base.
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    cached_blobs_.clear();
+    cached_models_.clear();
+    cache_generation_ = generation.generation;
+    for (size_t i = 0; i < stored.clusters.size(); ++i) {
+      const int id = stored.clusters[i].cluster_id;
+      cached_blobs_[id] =
+          std::make_shared<const std::string>(std::move(stored.clusters[i].model_blob));
+      cached_models_[id] =
+          std::make_shared<const tensor::ModelState>(std::move(result.clusters[i].model));
+    }
+  }
   generation.assignments = stored.assignments;
   InstallGeneration(generation);
   next_cluster_id_ = std::max(next_cluster_id_, ids.next_id);
@@ -231,6 +247,7 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
 
 void Federation::OnRoundOpened() {
   first_upload_at_.reset();
+  upload_checks_.clear();
   if (options_.metrics) options_.metrics->SetOpenRound(coordinator_->open_round());
 }
 
