@@ -46,6 +46,9 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
               ValidateEps)
       .Int("min_pts", &c->min_pts, 1, 1000,
            "DBSCAN minPts: robots within eps (itself included) that make a core point")
+      .Choice("clustering", &c->clustering, {"fed_ec", "fedavg"},
+              "fed_ec: one model per DBSCAN cluster of mean embeddings (the paper); fedavg: "
+              "one global model of every robot (eps and min_pts unused), joiners get it")
       .Choice("model", &c->model, {"wayfast", "wayfast-lite", "badgr", "badgr-lite"},
               "model preset every robot trains; uploads of another layout are refused")
       .Int("embedding_dim", &c->embedding_dim, 1, 512,

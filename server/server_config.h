@@ -22,6 +22,10 @@ struct ServerConfig {
   double round_deadline_s = 600;
   std::string eps = "auto";  // A positive number, or "auto" (from the k-distance curve).
   int min_pts = 2;
+  // fed_ec: DBSCAN clusters of mean embeddings, one model per cluster (the paper);
+  // fedavg: one cluster of every valid robot (no DBSCAN; eps and min_pts unused), the
+  // baseline, and a joining robot is handed the global model.
+  std::string clustering = "fed_ec";
   std::string model = "wayfast-lite";
   int embedding_dim = 65;  // imagestats; 512 for onnx:resnet18.
   double max_model_l2_norm = 1e5;

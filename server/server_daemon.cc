@@ -28,6 +28,7 @@ StatusOr<FederationOptions> FederationOptionsFor(const ServerConfig& config) {
       std::chrono::duration<double>(config.round_deadline_s));
   if (config.eps != "auto") options.fed_ec.eps = std::stod(config.eps);
   options.fed_ec.min_pts = config.min_pts;
+  options.fed_ec.single_cluster = config.clustering == "fedavg";
   options.fed_ec.embedding_limits.dim = config.embedding_dim;
   options.fed_ec.update_limits.max_l2_norm = config.max_model_l2_norm;
   options.fed_ec.update_limits.max_delta_l2_norm = config.max_delta_l2_norm;
@@ -64,8 +65,8 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
   ASSIGN_OR_RETURN(d->listener_, net::Listener::Bind(listen));
   d->round_thread_ = std::thread([raw = d.get()] { raw->RoundLoop(); });
   d->StartMetrics();
-  d->log_.Info("listening on {}:{} for {} robots (model {}, {} keys)", listen.host,
-               d->listener_.port(), config.expected_robots, config.model,
+  d->log_.Info("listening on {}:{} for {} robots (model {}, clustering {}, {} keys)", listen.host,
+               d->listener_.port(), config.expected_robots, config.model, config.clustering,
                d->keys_.entries().size());
   return d;
 }

@@ -11,6 +11,8 @@
 #include "nlohmann/json.hpp"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/update_codec.h"
+#include "server/server_config.h"
+#include "server/server_daemon.h"
 
 namespace fedec::server {
 namespace {
@@ -274,6 +276,31 @@ TEST_F(FederationTest, JoiningRobotGetsTheNearestClusterModel) {
   StatusOr<proto::ModelMsg> again = federation_->Join("new", proto::Join{10, EmbeddingNear(0.05f)});
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_FLOAT_EQ(ValueOf(*again), 2.0f);
+}
+
+TEST_F(FederationTest, FedAvgClusteringAveragesEveryRobotAndHandsJoinersTheGlobalModel) {
+  ServerConfig config;
+  config.clustering = "fedavg";
+  config.model = "badgr-lite";
+  StatusOr<FederationOptions> fedavg = FederationOptionsFor(config);
+  ASSERT_TRUE(fedavg.ok()) << fedavg.status();
+  options_.fed_ec.single_cluster = fedavg->fed_ec.single_cluster;
+  Reopen();
+  ASSERT_TRUE(Upload("a1", 1, FullBlob(1), 0).ok());
+  ASSERT_TRUE(Upload("a2", 1, FullBlob(3), 0.1f).ok());
+  ASSERT_TRUE(Upload("b1", 1, FullBlob(10), 10).ok());
+  ASSERT_TRUE(Upload("b2", 1, FullBlob(22), 10.1f).ok());
+  ASSERT_TRUE(*federation_->CloseRoundIfDue());
+  StatusOr<proto::ModelMsg> a = federation_->WaitForModel("a1", 0, milliseconds(10));
+  StatusOr<proto::ModelMsg> b = federation_->WaitForModel("b2", 0, milliseconds(10));
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->cluster_id, b->cluster_id);
+  EXPECT_FLOAT_EQ(ValueOf(*a), 9.0f);  // (1 + 3 + 10 + 22) / 4: one global model.
+  // Even far from every robot (noise under Fed-EC), a joiner gets the global model.
+  StatusOr<proto::ModelMsg> far = federation_->Join("new", proto::Join{10, EmbeddingNear(50)});
+  ASSERT_TRUE(far.ok()) << far.status();
+  EXPECT_EQ(far->cluster_id, a->cluster_id);
+  EXPECT_FLOAT_EQ(ValueOf(*far), 9.0f);
 }
 
 TEST_F(FederationTest, ClusterIdentitiesStayStableAcrossRounds) {

@@ -38,6 +38,16 @@ TEST(ServerConfig, EpsAcceptsAutoOrAPositiveNumber) {
   EXPECT_FALSE(schema.LoadToml("eps = \"wide\"", "t").ok());
 }
 
+TEST(ServerConfig, ClusteringIsFedEcByDefaultOrFedAvg) {
+  ServerConfig config;
+  base::ConfigSchema schema("fedec-server", "test");
+  RegisterServerConfig(schema, &config);
+  EXPECT_EQ(config.clustering, "fed_ec");
+  EXPECT_TRUE(schema.LoadToml("clustering = \"fedavg\"", "t").ok());
+  EXPECT_EQ(config.clustering, "fedavg");
+  EXPECT_FALSE(schema.LoadToml("clustering = \"kmeans\"", "t").ok());
+}
+
 TEST(ServerConfig, ListenMustBeHostPort) {
   ServerConfig config;
   base::ConfigSchema schema("fedec-server", "test");

@@ -1,9 +1,11 @@
 # `fedec experiment`: Local / Central / FedAvg / Fed-EC side by side on one fleet folder,
 # the robots simulated with fedec-robot's training and update encoding, the server's
-# real Federation in process (or fedec-server over loopback), and the report.
+# real Federation in process (or fedec-server and fedec-robot daemons over loopback),
+# and the report.
 fedec_add_library(NAME fedec_experiment ALIAS fedec::experiment
   SOURCES fleet_manifest.cc robot_data.cc union_source.cc robot_training.cc
-          baseline_runs.cc inproc_link.cc tcp_link.cc federated_run.cc
+          baseline_runs.cc inproc_link.cc child_process.cc subset_folder.cc
+          daemon_federation.cc federated_run.cc
           experiment.cc experiment_fleet.cc experiment_fl.cc experiment_sweeps.cc
           pca.cc chart.cc figures.cc result_json.cc report_markdown.cc
   DEPS fedec::server fedec::robot fedec::common fedec::proto fedec::fl fedec::models

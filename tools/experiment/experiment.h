@@ -45,8 +45,9 @@ struct ExperimentOptions {
   int sweep_rounds = 0;                                                      // 0: `rounds`.
   std::vector<std::string> sweep_codecs = {"fp32", "fp16", "int8", "topk"};  // Empty: none.
   std::optional<double> target_loss;  // Default: kTargetOverCentral x Central's loss.
-  // tcp only: the fedec-server binary and the robots' uplink rate.
+  // tcp only: the daemons' binaries and the robots' uplink rate (0: unthrottled).
   std::string server_binary;
+  std::string robot_binary;
   double upload_mbps = 12;
   std::function<void(const std::string&)> progress;
 };

@@ -6,12 +6,11 @@
 #include "server/server_config.h"
 #include "server/server_daemon.h"
 #include "tools/experiment/experiment_internal.h"
-#include "tools/experiment/tcp_link.h"
+#include "tools/experiment/daemon_federation.h"
+#include "tools/experiment/federation_link.h"
 
 namespace fedec::experiment {
 namespace {
-
-constexpr const char* kFedAvgEps = "1e9";
 
 // The server configuration of a run: fedec-server's defaults, the fleet's size as the
 // expected robots (a round closes all-in) and the experiment's clustering flags.
@@ -22,6 +21,8 @@ server::ServerConfig ServerConfigFor(const Fleet& fleet, const ExperimentOptions
   config.model = options.model;
   config.expected_robots = static_cast<int>(fleet.robots.size());
   config.min_robots = config.expected_robots;
+  // A round ends when every robot is in, however long training takes (the paper's sizes).
+  config.round_deadline_s = 7 * 86400;
   config.eps = options.eps;
   config.min_pts = options.min_pts;
   config.embedding_dim = fleet.embedding_dim;
@@ -29,24 +30,9 @@ server::ServerConfig ServerConfigFor(const Fleet& fleet, const ExperimentOptions
   return config;
 }
 
-StatusOr<std::unique_ptr<FederationLink>> MakeLink(const Fleet& fleet,
-                                                   const ExperimentOptions& options,
-                                                   const std::string& state_dir,
-                                                   bool single_cluster) {
-  server::ServerConfig config = ServerConfigFor(fleet, options, state_dir);
-  if (options.transport == "tcp") {
-    // fedec-server has no FedAvg switch (FedEcOptions::single_cluster is no config key):
-    // an eps above every distance puts every robot in one cluster, which is FedAvg.
-    if (single_cluster) config.eps = kFedAvgEps;
-    std::vector<std::string> ids;
-    for (const RobotData* r : fleet.robots) ids.push_back(r->member.id);
-    for (const RobotData* r : fleet.joiners) ids.push_back(r->member.id);
-    TcpLinkOptions tcp{options.server_binary, options.upload_mbps, ids};
-    return MakeTcpLink(config, tcp);
-  }
+StatusOr<std::unique_ptr<FederationLink>> MakeInproc(const server::ServerConfig& config) {
   ASSIGN_OR_RETURN(server::FederationOptions fed, server::FederationOptionsFor(config));
-  fed.fed_ec.single_cluster = single_cluster;
-  return MakeInprocLink(std::move(fed), state_dir);
+  return MakeInprocLink(std::move(fed), config.state_dir);
 }
 
 }  // namespace
@@ -71,8 +57,8 @@ StatusOr<FederatedResult> RunFlMode(const Fleet& fleet, const ExperimentOptions&
   const std::string state_dir = fmt::format("{}/{:02d}-{}", WorkDir(options), ++runs, tag);
   std::error_code ignored;
   std::filesystem::remove_all(state_dir, ignored);
-  ASSIGN_OR_RETURN(std::unique_ptr<FederationLink> link,
-                   MakeLink(fleet, options, state_dir, run.single_cluster));
+  server::ServerConfig config = ServerConfigFor(fleet, options, state_dir + "/server");
+  config.clustering = run.single_cluster ? "fedavg" : "fed_ec";
   FederatedOptions fo;
   fo.rounds = run.rounds;
   fo.local_epochs = run.local_epochs;
@@ -82,10 +68,24 @@ StatusOr<FederatedResult> RunFlMode(const Fleet& fleet, const ExperimentOptions&
   fo.train = options.train;
   fo.init_seed = options.seed;
   fo.progress = Prefixed(options.progress, tag);
-  StatusOr<FederatedResult> result =
-      RunFederated(fleet.robots, run.joins ? fleet.joiners : std::vector<const RobotData*>{},
-                   fleet.preset, link.get(), fo);
-  link.reset();
+  const std::vector<const RobotData*> joiners =
+      run.joins ? fleet.joiners : std::vector<const RobotData*>{};
+  StatusOr<FederatedResult> result = InternalError("no transport ran");
+  if (options.transport == "tcp") {
+    DaemonFederationOptions daemons;
+    daemons.server = config;
+    daemons.server_binary = options.server_binary;
+    daemons.robot_binary = options.robot_binary;
+    daemons.work_dir = state_dir;
+    daemons.upload_mbps = options.upload_mbps;
+    daemons.embedder = options.embedder;
+    daemons.subset_data = options.data_fraction < 1;
+    result = RunDaemonFederation(fleet.robots, joiners, fleet.preset, fo, daemons);
+  } else {
+    StatusOr<std::unique_ptr<FederationLink>> link = MakeInproc(config);
+    result = link.ok() ? RunFederated(fleet.robots, joiners, fleet.preset, link->get(), fo)
+                       : StatusOr<FederatedResult>(link.status());
+  }
   std::filesystem::remove_all(state_dir, ignored);
   if (!result.ok()) return result.status().WithContext("run " + tag);
   return result;

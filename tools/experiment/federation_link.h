@@ -6,8 +6,8 @@
 //   inproc  the server's server::Federation in this process, over its own StateStore in
 //           a scratch folder: the same validation, delta decoding, DBSCAN clustering,
 //           stable cluster ids and per-cluster averaging as the daemon, without sockets.
-//   tcp     (tcp_link.h) a fedec-server process on loopback, robots connecting with
-//           proto::ClientSession and proto::SendUpload like fedec-robot.
+// The tcp transport does not go through a link: it runs the daemons themselves
+// (daemon_federation.h).
 //
 // Thread-safety: one thread at a time.
 #ifndef FEDEC_TOOLS_EXPERIMENT_FEDERATION_LINK_H_

@@ -49,8 +49,8 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
            "OUT/work; a tmpfs such as /dev/shm/x spares the disk the fsyncs)");
   s.String("json", &f.json_path, "also write the results as JSON to this file");
   s.Choice("transport", &o.transport, {"inproc", "tcp"},
-           "inproc: the server's Federation in this process; tcp: a fedec-server process on "
-           "loopback, robots over proto::ClientSession");
+           "inproc: the server's Federation in this process, robots simulated (fast); tcp: a "
+           "fedec-server process and one fedec-robot daemon per robot on loopback");
   s.Int("seed", &f.seed, 0, INT64_MAX,
         "seed of the initial model every robot and mode starts from");
   s.Choice("codec", &o.codec, {"fp32", "fp16", "int8", "topk"},
@@ -69,8 +69,9 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
   s.Double("target_loss", &f.target_loss, 0, 1e9,
            "target loss of the E sweep (0 = 1.1 x Central's final average loss)");
   s.String("server_binary", &o.server_binary,
-           "tcp: the fedec-server binary (default: found "
-           "beside this one)");
+           "tcp: the fedec-server binary (default: found beside this one)");
+  s.String("robot_binary", &o.robot_binary,
+           "tcp: the fedec-robot binary (default: found beside this one)");
   s.Double("upload_mbps", &o.upload_mbps, 0, 1e5, "tcp: the robots' uplink rate (0 = unlimited)");
   s.Int("threads", &f.threads, 1, 256, "training threads");
 }

@@ -16,6 +16,7 @@
 #include "tools/experiment/baseline_runs.h"
 #include "tools/experiment/fleet_manifest.h"
 #include "tools/experiment/report.h"
+#include "tools/experiment/subset_folder.h"
 
 namespace fedec::experiment {
 namespace {
@@ -92,6 +93,30 @@ TEST_F(TinyFleet, CentralTrainsOnTheUnionOfEveryRobotsTrainingSplit) {
   EXPECT_EQ(central->val_loss[0].size(), robots.size());
 }
 
+TEST_F(TinyFleet, LeadingRowsFolderHoldsTheKeptRowsSplitAsTheDaemonSplitsThem) {
+  StatusOr<FleetManifest> fleet = ReadFleetManifest(*dir_ + "/fleet");
+  ASSERT_TRUE(fleet.ok());
+  StatusOr<std::unique_ptr<embed::Embedder>> embedder = embed::MakeEmbedder("imagestats");
+  ASSERT_TRUE(embedder.ok());
+  RobotDataOptions half;
+  half.data_fraction = 0.5;
+  StatusOr<RobotData> r = LoadRobotData(*fleet, fleet->robots[0], **embedder, half);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const std::string dir = *dir_ + "/subset";
+  ASSERT_TRUE(WriteLeadingRowsFolder(*r, dir).ok());
+  StatusOr<std::unique_ptr<data::Dataset>> subset = data::Dataset::Open(dir);
+  ASSERT_TRUE(subset.ok()) << subset.status().ToString();
+  EXPECT_EQ((*subset)->size(), r->train_rows.size() + r->validation_rows.size());
+  EXPECT_LT((*subset)->size(), r->dataset->size());
+  data::SplitIndices split = data::SplitDataset(**subset, kRobotValFraction, kRobotSplitSeed);
+  EXPECT_EQ(split.train, r->train_rows);
+  EXPECT_EQ(split.validation, r->validation_rows);
+  // Its mean embedding, what the daemon uploads, is the one the experiment computed.
+  StatusOr<std::vector<float>> embedding = embed::MeanEmbedding(**subset, **embedder);
+  ASSERT_TRUE(embedding.ok());
+  EXPECT_EQ(*embedding, r->embedding);
+}
+
 TEST_F(TinyFleet, EndToEndWritesTheJsonFieldsReportFiguresAndModels) {
   ExperimentOptions o = Options("out");
   StatusOr<ExperimentResult> result = RunExperiment(o);
@@ -144,25 +169,37 @@ TEST_F(TinyFleet, EndToEndWritesTheJsonFieldsReportFiguresAndModels) {
   }
 }
 
-TEST_F(TinyFleet, TcpThroughFedecServerGivesTheSameModelsAsInproc) {
-  // Same seeds, codec and aggregation: the transport must not change a single loss.
+TEST_F(TinyFleet, TcpThroughTheDaemonsGivesTheSameModelsAsInproc) {
+  // fedec-server and one fedec-robot process per robot, against the simulated robots:
+  // same rows, seeds, training, codec and aggregation, so not a single loss may change.
   ExperimentOptions inproc = Options("inproc");
+  inproc.data_fraction = 0.75;  // The daemons train on folders of the kept rows.
   inproc.sweep_epochs.clear();
   inproc.sweep_codecs.clear();
   ExperimentOptions tcp = inproc;
   tcp.out_dir = *dir_ + "/tcp";
   tcp.transport = "tcp";
   tcp.server_binary = std::string(FEDEC_BINARY_DIR) + "/server/fedec-server";
+  tcp.robot_binary = std::string(FEDEC_BINARY_DIR) + "/robot/fedec-robot";
   tcp.upload_mbps = 0;  // Unthrottled: the test is about the protocol, not the link.
   StatusOr<ExperimentResult> a = RunExperiment(inproc);
   StatusOr<ExperimentResult> b = RunExperiment(tcp);
   ASSERT_TRUE(a.ok()) << a.status().ToString();
   ASSERT_TRUE(b.ok()) << b.status().ToString();
-  for (size_t i = 0; i < a->robots.size(); ++i) {
-    EXPECT_DOUBLE_EQ(a->fedec.final_loss()[i], b->fedec.final_loss()[i]) << a->robots[i].id;
-    EXPECT_DOUBLE_EQ(a->fedavg.final_loss()[i], b->fedavg.final_loss()[i]) << a->robots[i].id;
+  ASSERT_EQ(b->fedec.val_loss.size(), 2u);
+  for (size_t round = 0; round < 2; ++round) {
+    for (size_t i = 0; i < a->robots.size(); ++i) {
+      SCOPED_TRACE(a->robots[i].id + " round " + std::to_string(round + 1));
+      EXPECT_DOUBLE_EQ(a->fedec.val_loss[round][i], b->fedec.val_loss[round][i]);
+      EXPECT_DOUBLE_EQ(a->fedavg.val_loss[round][i], b->fedavg.val_loss[round][i]);
+    }
   }
   EXPECT_EQ(a->fedec.clusters, b->fedec.clusters);
+  EXPECT_EQ(a->fedec.upload_bytes, b->fedec.upload_bytes);  // The blobs the server received.
+  ASSERT_EQ(b->transfer.size(), 1u);
+  EXPECT_EQ(a->transfer[0].cluster, b->transfer[0].cluster);
+  EXPECT_DOUBLE_EQ(a->transfer[0].cluster_model_loss, b->transfer[0].cluster_model_loss);
+  EXPECT_DOUBLE_EQ(a->transfer[0].fedavg_model_loss, b->transfer[0].fedavg_model_loss);
   EXPECT_DOUBLE_EQ(a->fedec_ipr, b->fedec_ipr);
 }
 
