@@ -32,7 +32,12 @@ nlohmann::json TransferJson(const TransferRecord& t, double rate_mbps) {
           {"prepare_cpu_s", t.prepare_cpu_s},
           {"link_wait_s", t.link_wait_s},
           {"window_stall_s", t.window_stall_s},
-          {"verdict", t.verdict}};
+          {"verdict", t.verdict},
+          {"whole_bytes", t.counted_bytes()},
+          {"extrapolated_seconds",
+           t.whole_bytes > 0 && t.bytes > 0
+               ? nlohmann::json(t.seconds * double(t.whole_bytes) / double(t.bytes))
+               : nlohmann::json(nullptr)}};
 }
 
 std::optional<TransferRecord> BestFedecTransfer(const ReportInputs& in, const std::string& model) {
@@ -90,12 +95,13 @@ nlohmann::json UploadReportJson(const ReportInputs& in) {
   const std::optional<TransferRecord> best = BestFedecTransfer(in, in.paper_scale_model);
   out["best_codec"] = best ? nlohmann::json(best->codec) : nlohmann::json(nullptr);
   out["ratio_raw_over_fedec"] = raw && best
-                                    ? nlohmann::json(double(raw->bytes) / double(best->bytes))
+                                    ? nlohmann::json(double(raw->counted_bytes()) /
+                                                     double(best->bytes))
                                     : nlohmann::json(nullptr);
   nlohmann::json ratios = nlohmann::json::object();
   for (const TransferRecord& t : in.transfers) {
     if (t.what != "fedec" || !raw) continue;
-    ratios[t.model + "/" + t.codec] = double(raw->bytes) / double(t.bytes);
+    ratios[t.model + "/" + t.codec] = double(raw->counted_bytes()) / double(t.bytes);
   }
   out["ratio_raw_over_each"] = ratios;
   if (best) {

@@ -10,8 +10,10 @@
 // refusal at commit), summed over the parts of a payload split to fit the server's blob
 // cap. goodput_mbps = bytes * 8 / seconds / 1e6. link_goodput_mbps uses the time to the
 // last chunk written instead; commit_s is the rest (the last chunk's ACK waits for the
-// server to verify, decode and validate the whole upload). The ratio is the raw
-// rosbag's bytes over the bytes of the best Fed-EC payload of the paper-scale model: the
+// server to commit the upload). A raw payload may be sent as its first bytes only: then
+// `bytes` is what was sent and measured, `whole_bytes` the payload's size, and
+// `extrapolated_seconds` = seconds * whole_bytes / bytes (the whole at the measured
+// goodput). The ratio is the raw rosbag's whole bytes over the bytes of the best Fed-EC payload of the paper-scale model: the
 // smallest one whose codec costs at most max_val_loss_cost_pct of validation loss, among
 // codecs whose cost is known.
 //
@@ -43,6 +45,10 @@ struct TransferRecord {
   double link_wait_s = 0;      // Link idle waiting for this payload to be prepared.
   double window_stall_s = 0;   // Link idle waiting for ACKs with the window full.
   std::string verdict;         // "committed" or the server's refusal at commit.
+  // Raw data sent as a prefix (--raw-upload-mbytes): the whole payload's size, whose time
+  // is extrapolated at the prefix's measured goodput; 0 when the whole payload was sent.
+  uint64_t whole_bytes = 0;
+  uint64_t counted_bytes() const { return whole_bytes > 0 ? whole_bytes : bytes; }
 };
 
 // A record of `what` / `model` / `codec`, the measured fields zero.

@@ -24,6 +24,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
@@ -76,6 +77,7 @@ struct Flags {
   bool raw = true;
   bool tbf = true;
   double tbf_mbytes = 24;
+  double raw_upload_mbytes = 0;
   std::string val_loss_cost;
   std::string val_loss_source;
   std::string json_path;
@@ -120,7 +122,8 @@ StatusOr<Flags> ParseFlags(int argc, char** argv, bool* exit, int* exit_code) {
                 "update codecs, comma-separated: fp32,fp16,int8,topk,topk8; a top-k codec may "
                 "name its density, e.g. topk8@0.1");
   schema.String("data", &f.data_dir, "dataset folder (default: synthesise --frames frames)");
-  schema.Int("frames", &f.frames, 1, 100000, "frames to synthesise without --data");
+  schema.Int("frames", &f.frames, 1, 100000,
+             "frames to synthesise without --data (3482 at 15 Hz make the paper's 1.8 GB bag)");
   schema.Double("camera_hz", &f.camera_hz, 0.1, 1000, "rate of the colour and depth images");
   schema.Double("odometry_hz", &f.odometry_hz, 0.1, 10000, "rate of nav_msgs/Odometry");
   schema.Double("imu_hz", &f.imu_hz, 0.1, 10000, "rate of sensor_msgs/Imu");
@@ -129,6 +132,9 @@ StatusOr<Flags> ParseFlags(int argc, char** argv, bool* exit, int* exit_code) {
   schema.Int("chunk_kib", &f.chunk_kib, 1, 4096, "upload chunk size in KiB");
   schema.Int("window_chunks", &f.window_chunks, 1, 64, "chunks in flight ahead of their ACK");
   schema.Bool("raw", &f.raw, "upload the raw data (rosbag, tar.gz)");
+  schema.Double("raw_upload_mbytes", &f.raw_upload_mbytes, 0, 1e6,
+                "send only the first MB of each raw payload and extrapolate its time at the "
+                "measured goodput (0 = send it all)");
   schema.Bool("tbf", &f.tbf, "also measure under a kernel tc tbf shaper (needs root)");
   schema.Double("tbf_mbytes", &f.tbf_mbytes, 0.1, 10000, "MB of the raw bag sent under tbf");
   schema.String("val_loss_cost", &f.val_loss_cost,
@@ -230,11 +236,26 @@ PayloadMaker FedecMaker(const ModelBench& bench, const std::string& codec,
   };
 }
 
+// The first `max_bytes` bytes of the file at `path` (all of it when 0).
+StatusOr<std::string> ReadPrefix(const std::string& path, uint64_t max_bytes) {
+  if (max_bytes == 0) return base::ReadFile(path);
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes(max_bytes, '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(max_bytes));
+  if (in.bad()) return ErrnoToStatus(errno, "reading " + path);
+  bytes.resize(static_cast<size_t>(in.gcount()));
+  return bytes;
+}
+
+// A raw payload of `bytes`, the first bytes of one of `whole_bytes` (0: all of it).
 Payload RawPayload(const std::string& form, const std::string& codec, std::string bytes,
                    const BenchServer* server, uint64_t round, const std::vector<float>& embedding,
-                   const std::string& robot_prefix) {
+                   const std::string& robot_prefix, uint64_t whole_bytes = 0) {
   Payload p;
   p.record = bench_upload::NamedRecord("raw", form, codec);
+  if (whole_bytes > bytes.size()) {
+    p.record.whole_bytes = whole_bytes + embedding.size() * sizeof(float);
+  }
   p.bytes = std::move(bytes);
   p.server = server;
   for (int i = 1; i <= kRawRobots; ++i) p.robots.push_back(fmt::format("{}{}", robot_prefix, i));
@@ -245,6 +266,12 @@ Payload RawPayload(const std::string& form, const std::string& codec, std::strin
 }
 
 void PrintTransfer(const TransferRecord& t, double rate_mbps) {
+  if (t.whole_bytes > 0) {
+    std::printf("%-5s %-12s first %llu B of %llu B sent; the whole extrapolated: %.1f s\n",
+                t.what.c_str(), t.model.c_str(), static_cast<unsigned long long>(t.bytes),
+                static_cast<unsigned long long>(t.whole_bytes),
+                t.seconds * double(t.whole_bytes) / double(t.bytes));
+  }
   const double goodput = bench_upload::GoodputMbps(t.bytes, t.seconds);
   const double link = bench_upload::GoodputMbps(t.bytes, t.sending_seconds);
   std::printf("%-5s %-12s %-4s %-12s %11llu B %7.2f s %7.3f Mbit/s (%+6.2f %%) link %7.3f "
@@ -347,20 +374,25 @@ int RunBenchUpload(int argc, char** argv) {
   std::string raw_prefix;                          // For the tbf reference.
   std::map<std::string, std::string> paper_blobs;  // Ditto.
   std::vector<PayloadMaker> makers;
+  const auto raw_limit = static_cast<uint64_t>(f.raw_upload_mbytes * 1e6);
   if (f.raw) {
     makers.push_back([&]() -> StatusOr<Payload> {
       const std::string path = work + "/robot.bag";
       ASSIGN_OR_RETURN(bag_account, rosbag::WriteDatasetBag(
                                         **dataset, {f.camera_hz, f.odometry_hz, f.imu_hz}, path));
-      ASSIGN_OR_RETURN(std::string bag, base::ReadFile(path));
+      ASSIGN_OR_RETURN(std::string bag, ReadPrefix(path, raw_limit));
       std::filesystem::remove(path);
       raw_prefix = bag.substr(0, static_cast<size_t>(f.tbf_mbytes * 1e6));
-      return RawPayload("rosbag", "none", std::move(bag), raw_server, 2, *embedding, "bench-raw-");
+      return RawPayload("rosbag", "none", std::move(bag), raw_server, 2, *embedding, "bench-raw-",
+                        bag_account.file_bytes);
     });
     makers.push_back([&]() -> StatusOr<Payload> {
       ASSIGN_OR_RETURN(archive, bench_upload::TarGzFolder(data_dir));
-      return RawPayload("tar.gz", "gzip", std::move(archive.bytes), raw_server, 2, *embedding,
-                        "bench-tgz-");
+      std::string bytes = std::move(archive.bytes);
+      const uint64_t whole = bytes.size();
+      if (raw_limit > 0 && whole > raw_limit) bytes.resize(raw_limit);
+      return RawPayload("tar.gz", "gzip", std::move(bytes), raw_server, 2, *embedding,
+                        "bench-tgz-", whole);
     });
   }
   for (const ModelBench& b : benches) {
@@ -448,7 +480,8 @@ int RunBenchUpload(int argc, char** argv) {
       run->startup_s, out["cpu"]["prepare_cpu_s"].get<double>(),
       out["cpu"]["link_idle_s"].get<double>(), out["cpu"]["link_busy_s"].get<double>());
   if (!out["ratio_raw_over_fedec"].is_null()) {
-    std::printf("raw rosbag / Fed-EC %s (%s): %.0fx (paper: 23x)\n", f.model.c_str(),
+    std::printf("raw rosbag (%llu B) / Fed-EC %s (%s): %.0fx (paper: 23x)\n",
+                static_cast<unsigned long long>(bag_account.file_bytes), f.model.c_str(),
                 out["best_codec"].get<std::string>().c_str(),
                 out["ratio_raw_over_fedec"].get<double>());
   } else {

@@ -55,6 +55,21 @@ TEST(UploadReport, RatioIsRawRosbagOverTheSmallestCodecWithinTheLossBudget) {
   EXPECT_DOUBLE_EQ(j["paper_rosbag_over_best"].get<double>(), 3000.0);
 }
 
+// A raw payload sent as its first bytes: its time is extrapolated at the measured goodput
+// and the ratio counts the whole payload.
+TEST(UploadReport, RawPrefixIsExtrapolatedAndTheRatioCountsTheWhole) {
+  ReportInputs in = Inputs();
+  in.transfers[0].bytes = 15'000'000;  // The first 15 MB of a 1.8 GB bag, in 10 s.
+  in.transfers[0].seconds = 10;
+  in.transfers[0].whole_bytes = 1'800'000'000;
+  const nlohmann::json j = UploadReportJson(in);
+  EXPECT_DOUBLE_EQ(j["transfers"][0]["extrapolated_seconds"].get<double>(), 1200);
+  EXPECT_EQ(j["transfers"][0]["whole_bytes"], 1'800'000'000u);
+  EXPECT_TRUE(j["transfers"][1]["extrapolated_seconds"].is_null());
+  EXPECT_EQ(j["transfers"][1]["whole_bytes"], 60'000'000u);
+  EXPECT_DOUBLE_EQ(j["ratio_raw_over_fedec"].get<double>(), 3000.0);
+}
+
 TEST(UploadReport, CodecOverTheLossBudgetOrOfUnknownCostIsNotBest) {
   ReportInputs in = Inputs();
   in.val_loss_cost_pct["topk"] = 2.5;  // Over the 2 % budget.
