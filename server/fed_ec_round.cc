@@ -8,7 +8,6 @@
 #include "common/fl/dbscan.h"
 #include "common/fl/eps_auto.h"
 #include "common/fl/pairwise_distance.h"
-#include "common/fl/weighted_average.h"
 #include "fmt/format.h"
 
 namespace fedec::server {
@@ -89,6 +88,10 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
   auto seconds_since = [](SteadyClock::time_point t) {
     return std::chrono::duration<double>(SteadyClock::now() - t).count();
   };
+  if (!(options.trim_fraction >= 0 && options.trim_fraction < 0.5)) {
+    return InvalidArgumentError(
+        fmt::format("trim_fraction = {} is not in [0, 0.5)", options.trim_fraction));
+  }
   FedEcRoundResult result;
   std::vector<Status> rejections;
   const auto cluster_start = SteadyClock::now();
@@ -103,7 +106,9 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
   }
   const std::vector<size_t>& valid = clustering.robot_index;
 
-  std::map<int, std::unique_ptr<fl::WeightedAverager>> averagers;
+  std::map<int, std::unique_ptr<ClusterAggregator>> averagers;
+  const AggregationOptions aggregation{options.aggregation, options.trim_fraction,
+                                       options.clip_delta_l2_norm};
   std::map<int, ClusterResult> clusters;
   for (size_t v = 0; v < valid.size(); ++v) {
     const size_t i = valid[v];
@@ -115,9 +120,11 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
                                   base, options.update_limits);
     auto& averager = averagers[label];
     if (s.ok() && averager == nullptr) {
-      averager = std::make_unique<fl::WeightedAverager>(base, options.clip_delta_l2_norm);
+      averager = std::make_unique<ClusterAggregator>(base, aggregation);
     }
-    if (s.ok()) s = averager->Add(loaded.model, static_cast<double>(robots[i].num_samples));
+    if (s.ok()) {
+      s = averager->Add(std::move(loaded.model), static_cast<double>(robots[i].num_samples));
+    }
     if (!s.ok()) {
       result.robots[i].rejection = s;
       continue;

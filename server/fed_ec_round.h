@@ -6,7 +6,9 @@
 //
 // Models are pulled one at a time through a loader and folded into their cluster's
 // streaming average, so memory holds one accumulator per cluster plus one model in
-// flight, never one model per robot; noise robots' models are not loaded at all.
+// flight, never one model per robot; noise robots' models are not loaded at all. With
+// `aggregation` = median or trimmed mean a cluster's valid models are all held until the
+// cluster's model is computed (cluster size x model size; see cluster_aggregator.h).
 // Cluster numbers here are DBSCAN's (0..k-1, in order of discovery); keeping identities
 // stable across rounds is the caller's (the cluster registry's) business.
 //
@@ -27,6 +29,7 @@
 #include "common/fl/dbscan.h"
 #include "common/fl/update_validation.h"
 #include "common/tensor/model_state.h"
+#include "server/cluster_aggregator.h"
 
 namespace fedec::server {
 
@@ -53,6 +56,10 @@ struct FedEcOptions {
   fl::UpdateLimits update_limits;
   fl::EmbeddingLimits embedding_limits;
   double clip_delta_l2_norm = 0;  // Per-update clipping inside a cluster; 0 = off.
+  // The rule inside a cluster (cluster_aggregator.h). The robust ones hold every model of
+  // a cluster at once instead of one accumulator.
+  AggregationRule aggregation = AggregationRule::kMean;
+  double trim_fraction = 0.1;  // kTrimmedMean: fraction cut at each end, in [0, 0.5).
   int threads = 2;
 };
 

@@ -56,6 +56,14 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
               "a delta update whose L2 norm exceeds this is refused; 0 = no bound")
       .Double("clip_delta_l2_norm", &c->clip_delta_l2_norm, 0, 1e12,
               "each update's step is clipped to this L2 norm before averaging; 0 = off")
+      .Choice("aggregation", &c->aggregation, {"mean", "median", "trimmed_mean"},
+              "rule that makes a cluster's model: the sample-weighted mean (streamed, 2x model "
+              "size of memory), or the unweighted coordinate-wise median or trimmed mean, "
+              "robust to a few poisoned robots but holding every model of the cluster at once "
+              "(cluster size x model size)")
+      .Double("trim_fraction", &c->trim_fraction, 0, 0.49,
+              "trimmed_mean: fraction of each coordinate's values cut at each end; nothing is "
+              "cut in clusters of fewer than 1 / trim_fraction robots")
       .Int("max_num_samples", &c->max_num_samples, 1, 1'000'000'000,
            "largest sample count a robot may claim (it weights the average)")
       .Int("max_connections", &c->max_connections, 1, 1'000'000,

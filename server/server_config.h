@@ -27,6 +27,8 @@ struct ServerConfig {
   double max_model_l2_norm = 1e5;
   double max_delta_l2_norm = 0;
   double clip_delta_l2_norm = 0;
+  std::string aggregation = "mean";  // "mean", "median" or "trimmed_mean".
+  double trim_fraction = 0.1;
   int64_t max_num_samples = 1'000'000;
   int max_connections = 4096;
   int max_model_sends = 32;

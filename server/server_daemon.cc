@@ -9,6 +9,7 @@
 #include "common/base/shutdown.h"
 #include "common/models/presets.h"
 #include "fmt/format.h"
+#include "server/cluster_aggregator.h"
 #include "server/connection_handler.h"
 
 namespace fedec::server {
@@ -33,6 +34,8 @@ StatusOr<FederationOptions> FederationOptionsFor(const ServerConfig& config) {
   options.fed_ec.update_limits.max_delta_l2_norm = config.max_delta_l2_norm;
   options.fed_ec.update_limits.max_num_samples = config.max_num_samples;
   options.fed_ec.clip_delta_l2_norm = config.clip_delta_l2_norm;
+  ASSIGN_OR_RETURN(options.fed_ec.aggregation, ParseAggregationRule(config.aggregation));
+  options.fed_ec.trim_fraction = config.trim_fraction;
   options.max_model_sends = config.max_model_sends;
   options.max_concurrent_validations =
       static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 8u));
@@ -67,6 +70,13 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
   d->log_.Info("listening on {}:{} for {} robots (model {}, {} keys)", listen.host,
                d->listener_.port(), config.expected_robots, config.model,
                d->keys_.entries().size());
+  const int64_t model_bytes = 4 * options.layout.TotalElements();
+  d->log_.Info("aggregation {}: at most {:.1f} MiB held per cluster being aggregated "
+               "(a cluster of all {} robots, {:.1f} MiB models)",
+               config.aggregation,
+               AggregationMemoryBytes(options.fed_ec.aggregation, config.expected_robots,
+                                      model_bytes) / 1048576.0,
+               config.expected_robots, model_bytes / 1048576.0);
   return d;
 }
 

@@ -1,5 +1,5 @@
 fedec_add_test(NAME server_test
-  SOURCES fed_ec_round_test.cc federation_test.cc round_coordinator_test.cc
+  SOURCES cluster_aggregator_test.cc fed_ec_round_test.cc federation_test.cc round_coordinator_test.cc
           server_config_test.cc metrics_test.cc metrics_http_test.cc
   DEPS fedec::server)
 fedec_add_test(NAME state_store_test

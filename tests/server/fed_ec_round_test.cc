@@ -134,6 +134,31 @@ TEST_F(FedEcRoundTest, JoiningRobotGetsTheClusterOfItsNearestCorePoint) {
   EXPECT_EQ(JoinLabel(r->clustering, short_one).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST_F(FedEcRoundTest, MedianRuleKeepsAPoisonedRobotFromMovingItsCluster) {
+  options_.single_cluster = true;
+  values_[6] = 1e4;  // The outlier robot, now in the one cluster, sends a huge model.
+  StatusOr<FedEcRoundResult> mean = RunFedEcRound(robots_, Loader(), options_);
+  options_.aggregation = AggregationRule::kMedian;
+  StatusOr<FedEcRoundResult> median = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(mean.ok() && median.ok());
+  EXPECT_GT(mean->clusters[0].model.tensors[0].values[0], 1000) << "weighted by 700 samples";
+  // Unweighted median of {0, 1, 2, 3, 4, 5, 1e4}.
+  EXPECT_FLOAT_EQ(median->clusters[0].model.tensors[0].values[0], 3.0f);
+  EXPECT_EQ(median->clusters[0].members.size(), 7u);
+}
+
+TEST_F(FedEcRoundTest, TrimmedMeanRuleCutsEachEndOfACluster) {
+  options_.single_cluster = true;
+  options_.aggregation = AggregationRule::kTrimmedMean;
+  options_.trim_fraction = 0.15;  // floor(0.15 * 7) = 1 cut at each end: {1..5}.
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_FLOAT_EQ(r->clusters[0].model.tensors[0].values[0], 3.0f);
+  options_.trim_fraction = 0.5;
+  EXPECT_EQ(RunFedEcRound(robots_, Loader(), options_).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(FedEcRound, EmptyRoundIsAnError) {
   EXPECT_EQ(RunFedEcRound({}, nullptr, FedEcOptions{}).status().code(),
             StatusCode::kInvalidArgument);

@@ -38,6 +38,19 @@ TEST(ServerConfig, EpsAcceptsAutoOrAPositiveNumber) {
   EXPECT_FALSE(schema.LoadToml("eps = \"wide\"", "t").ok());
 }
 
+TEST(ServerConfig, AggregationIsOneOfThreeRulesWithATrimFractionBelowHalf) {
+  ServerConfig config;
+  base::ConfigSchema schema("fedec-server", "test");
+  RegisterServerConfig(schema, &config);
+  EXPECT_EQ(config.aggregation, "mean");
+  EXPECT_TRUE(schema.LoadToml("aggregation = \"median\"", "t").ok());
+  EXPECT_EQ(config.aggregation, "median");
+  EXPECT_TRUE(schema.LoadToml("aggregation = \"trimmed_mean\"\ntrim_fraction = 0.2", "t").ok());
+  EXPECT_EQ(config.trim_fraction, 0.2);
+  EXPECT_FALSE(schema.LoadToml("aggregation = \"krum\"", "t").ok());
+  EXPECT_FALSE(schema.LoadToml("trim_fraction = 0.5", "t").ok());
+}
+
 TEST(ServerConfig, ListenMustBeHostPort) {
   ServerConfig config;
   base::ConfigSchema schema("fedec-server", "test");
