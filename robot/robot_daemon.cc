@@ -24,7 +24,7 @@ std::chrono::milliseconds Ms(double seconds) {
 
 RobotDaemon::RobotDaemon(RobotConfig config, base::Clock* clock)
     : config_(std::move(config)), clock_(clock),
-      log_(base::Logger().With("robot", config_.id)), backoff_(net::BackoffOptions{}) {}
+      log_(base::Logger().With("robot", config_.id)) {}
 
 StatusOr<std::unique_ptr<RobotDaemon>> RobotDaemon::Start(const RobotConfig& config,
                                                           base::Clock* clock) {
@@ -74,14 +74,14 @@ StatusOr<proto::ClientSession> RobotDaemon::ConnectPatiently() {
   while (!base::ShutdownRequested()) {
     StatusOr<proto::ClientSession> session = Connect();
     if (session.ok()) {
-      backoff_.Reset();
+      retry_.OnConnected();
       return session;
     }
     if (session.status().code() == StatusCode::kUnauthenticated ||
         session.status().code() == StatusCode::kFailedPrecondition) {
       return session.status();  // Retrying with the same key or version cannot help.
     }
-    std::chrono::nanoseconds delay = backoff_.NextDelay();
+    std::chrono::nanoseconds delay = retry_.NextDelay(Failure::kUnreachable);
     log_.Warning("server unreachable ({}); training locally, retrying in {:.1f} s",
                  session.status().message(), std::chrono::duration<double>(delay).count());
     if (!config_.join) {
@@ -89,7 +89,7 @@ StatusOr<proto::ClientSession> RobotDaemon::ConnectPatiently() {
       RETURN_IF_ERROR(TrainLocally(*dataset, 1).status());
     }
     notifier_->MaybePingWatchdog();
-    clock_->SleepFor(delay);
+    Wait(delay);
   }
   return CancelledError("shutting down");
 }
@@ -149,6 +149,12 @@ StatusOr<int64_t> RobotDaemon::TrainLocally(const data::Dataset& dataset, int ep
       .Info("trained {} epochs on {} samples: train loss {:.5f} ({:.1f} s/epoch)", epochs,
             report.train_samples, last.train_loss, last.seconds);
   return static_cast<int64_t>(split.train.size());
+}
+
+void RobotDaemon::Wait(std::chrono::nanoseconds delay) {
+  Pause(
+      clock_, delay, [this] { notifier_->MaybePingWatchdog(); },
+      [] { return base::ShutdownRequested(); });
 }
 
 void RobotDaemon::EvaluateAndLog(const std::string& what) {

@@ -8,7 +8,8 @@
 //   5. uploads it (throttled, chunked, resuming after a broken connection),
 //   6. waits for the round's result: its cluster model, installed, or NOISE (keep its
 //      own), and evaluates the model on its validation split.
-// With the server unreachable it trains on locally and retries with capped backoff.
+// With the server unreachable it trains on locally and retries with capped backoff; a
+// refused update is retried after a longer backoff of its own (retry_policy.h).
 // `--join` runs the new-robot path: embedding only, install the cluster model, stop.
 //
 // Thread-safety: Run on one thread; the daemon has no others.
@@ -25,10 +26,10 @@
 #include "common/embed/embedder.h"
 #include "common/models/model.h"
 #include "common/models/presets.h"
-#include "common/net/backoff.h"
 #include "proto_bin/key_files.h"
 #include "proto_bin/session.h"
 #include "robot/robot_config.h"
+#include "robot/retry_policy.h"
 #include "robot/robot_state.h"
 
 namespace fedec::robot {
@@ -58,6 +59,8 @@ class RobotDaemon {
   // An ERROR frame from the server, as proto::ErrorCodeToStatus maps it.
   static Status ServerError(const proto::Error& error);
   void EvaluateAndLog(const std::string& what);
+  // Waits `delay` (RetryPolicy's Pause), pinging the watchdog; early on shutdown.
+  void Wait(std::chrono::nanoseconds delay);
   Status Save();
 
   RobotConfig config_;
@@ -69,7 +72,7 @@ class RobotDaemon {
   std::unique_ptr<models::Model> model_;
   std::unique_ptr<embed::Embedder> embedder_;
   RobotState state_;
-  net::Backoff backoff_;
+  RetryPolicy retry_;
 };
 
 }  // namespace fedec::robot

@@ -56,6 +56,7 @@ Status RobotDaemon::UploadPending() {
     return OkStatus();
   }
   RETURN_IF_ERROR(report.status());
+  retry_.OnAccepted();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double mbps = seconds > 0 ? report->sent_bytes * 8 / seconds / 1e6 : 0;
@@ -109,7 +110,7 @@ Status RobotDaemon::RunJoin() {
                        : UnavailableError("unexpected reply to JOIN");
     if (error.code() != StatusCode::kNotFound) return error;
     log_.Info("no cluster exists yet; asking again later");
-    clock_->SleepFor(backoff_.NextDelay());
+    Wait(retry_.NextDelay(Failure::kUnreachable));
   }
   return OkStatus();
 }
@@ -130,10 +131,16 @@ Status RobotDaemon::Run(base::ServiceNotifier* notifier) {
       return s;  // A refused key, a corrupt state or a version skew: retrying cannot help.
     }
     if (!s.ok()) {
-      std::chrono::nanoseconds delay = backoff_.NextDelay();
-      log_.Warning("round failed ({}); retrying in {:.1f} s", s.ToString(),
-                   std::chrono::duration<double>(delay).count());
-      clock_->SleepFor(delay);
+      // UploadPending returns REJECTED_UPDATE as INVALID_ARGUMENT (the update is dropped).
+      const Failure failure =
+          s.code() == StatusCode::kInvalidArgument ? Failure::kRefused : Failure::kUnreachable;
+      std::chrono::nanoseconds delay = retry_.NextDelay(failure);
+      log_.Warning("{} ({}); next attempt in {:.1f} s",
+                   failure == Failure::kRefused
+                       ? fmt::format("update refused, {} in a row", retry_.refusals_in_a_row())
+                       : std::string("round failed"),
+                   s.ToString(), std::chrono::duration<double>(delay).count());
+      Wait(delay);
     }
   }
   notifier->Stopping("stopping");
