@@ -18,7 +18,7 @@ packages=(
   libsodium-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libsqlite3-dev libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  iproute2
+  iproute2 nftables
 )
 
 missing=()

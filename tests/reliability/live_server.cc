@@ -40,7 +40,7 @@ std::string LiveServer::robot(int i) const { return fmt::format("r{:03d}", i); }
 
 std::vector<std::string> LiveServer::Args() const {
   std::vector<std::string> args = {
-      "--listen", fmt::format("127.0.0.1:{}", port_), "--state-dir", state_dir(), "--keys",
+      "--listen", fmt::format("{}:{}", setup_.listen_host, port_), "--state-dir", state_dir(), "--keys",
       dir_ + "/keys.toml", "--model", "badgr-lite", "--expected-robots",
       std::to_string(setup_.expected_robots), "--min-robots", std::to_string(setup_.min_robots),
       "--round-deadline-s", fmt::format("{}", setup_.round_deadline_s), "--embedding-dim",

@@ -32,6 +32,7 @@ struct ServerSetup {
   double handshake_timeout_s = 1;
   double io_timeout_s = 30;
   int embedding_dim = 4;
+  std::string listen_host = "127.0.0.1";  // A veth address for the netns cases (F3).
   std::vector<std::string> extra_args;  // More fedec-server flags.
 };
 
@@ -62,7 +63,7 @@ class LiveServer {
 
   std::string robot(int i) const;
   const proto::Psk& key(int i) const { return robot_keys_.at(static_cast<size_t>(i)); }
-  base::HostPort address() const { return {"127.0.0.1", port_}; }
+  base::HostPort address() const { return {setup_.listen_host, port_}; }
   uint16_t port() const { return port_; }
   const std::string& dir() const { return dir_; }
   std::string state_dir() const { return dir_ + "/state"; }

@@ -30,6 +30,7 @@ void RunCrashPointSuite(const RunOptions& options, Report& report);  // C2, C8, 
 void RunSecuritySuite(const RunOptions& options, Report& report);    // D1-D5, D7
 void RunPoisoningSuite(const RunOptions& options, Report& report);   // D6, robust rules
 void RunNetworkSuite(const RunOptions& options, Report& report);     // F
+void RunPacketLossSuite(const RunOptions& options, Report& report);  // F3 (netns + nft)
 void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2
 void RunOutageSuite(const RunOptions& options, Report& report);      // C7 (long)
 

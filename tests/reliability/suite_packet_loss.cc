@@ -1,0 +1,113 @@
+// RELIABILITY.md F3, packet loss: uploads at 12 Mbit/s from inside a network namespace
+// whose veth link drops 0 %, 1 % and 5 % of the packets in each direction (nftables
+// `numgen random`, net::VethNamespace: this kernel has no netem) to the live server on
+// the host end, paced two ways: by the session's token bucket over the unshaped veth
+// (what a robot does), and by a kernel tbf of 12 mbit on the namespace's egress with no
+// app bucket (a real bottleneck, where TCP's loss recovery costs link time). Every upload
+// must commit (the server verifies the blob's SHA-256 at the commit) within 1.5x the
+// time 12 Mbit/s needs; goodput is the figure. Skipped, with the reason, where
+// namespaces or nft are unavailable (not root, no CAP_SYS_ADMIN, no nft).
+#include <thread>
+
+#include "common/net/veth_namespace.h"
+#include "tests/reliability/live_server.h"
+#include "tests/reliability/suites.h"
+#include "tests/reliability/workload.h"
+
+namespace fedec::reliability {
+namespace {
+
+constexpr double kRateBitsPerS = 12e6;
+constexpr uint32_t kChunk = 64 * 1024;
+
+struct LossRun {
+  int committed = 0;
+  int intact = 0;
+  std::vector<double> seconds;
+  std::string drops;
+};
+
+// Uploads `uploads` times as robots first_robot, ... from a thread inside `ns`.
+LossRun UploadThroughLoss(const LiveServer& s, const net::VethNamespace& ns, int first_robot,
+                          int uploads, const std::string& blob, double app_rate_bits_per_s) {
+  LossRun run;
+  std::thread client([&] {
+    if (!net::EnterNetworkNamespace(ns.fd())) return;
+    proto::SessionOptions options;
+    options.send_rate_bits_per_s = app_rate_bits_per_s;
+    options.io_timeout = std::chrono::seconds(10);
+    for (int i = 0; i < uploads; ++i) {
+      UploadOutcome o = UploadVia(s, s.address(), first_robot + i, 1, blob, kChunk, options);
+      if (!o.status.ok()) continue;
+      ++run.committed;
+      run.seconds.push_back(o.seconds);
+      // The server has the whole blob committed: UPLOAD_BEGIN again resumes at its end.
+      StatusOr<uint64_t> at = ResumeOffset(s, first_robot + i, 1, blob, kChunk);
+      run.intact += at.ok() && *at == blob.size();
+    }
+  });
+  client.join();
+  run.drops = ns.DropCounters();
+  return run;
+}
+
+}  // namespace
+
+void RunPacketLossSuite(const RunOptions& options, Report& report) {
+  if (std::string why = net::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
+    report.Skip("F3 packet loss through nftables in a netns", why);
+    return;
+  }
+  const int uploads = options.Count(2, 10);
+  const std::string blob = ValidBlob(81);
+  const double ideal_s = double(blob.size()) * 8 / kRateBitsPerS;
+  struct Pacing {
+    const char* name;
+    bool kernel_tbf;
+  };
+  int subnet = static_cast<int>(getpid() % 150);
+  for (const Pacing pacing : {Pacing{"app bucket", false}, Pacing{"kernel tbf", true}}) {
+    std::vector<std::string> parts;
+    for (const double loss : {0.0, 1.0, 5.0}) {
+      net::VethNamespaceOptions link{.subnet = fmt::format("10.214.{}", subnet++),
+                                     .drop_percent = loss};
+      if (pacing.kernel_tbf) {
+        link.tbf_rate_mbps = kRateBitsPerS / 1e6;
+        link.shape_ns_end = true;
+      }
+      net::VethNamespace ns(link);
+      if (!ns.error().empty()) {
+        report.Skip(fmt::format("F3 {} % loss, {}", loss, pacing.name), ns.error());
+        return;
+      }
+      ServerSetup setup;
+      setup.robots = uploads + 1;
+      setup.listen_host = ns.host_address();
+      auto server = LiveServer::Create("loss", setup);
+      if (!report.Check(server.ok() && (*server)->Start().ok(), "F3: start on the veth")) return;
+      LossRun run = UploadThroughLoss(**server, ns, 1, uploads, blob,
+                                      pacing.kernel_tbf ? 0 : kRateBitsPerS);
+      const std::string what = fmt::format("F3: {} % loss, {}", loss, pacing.name);
+      report.Check(run.committed == uploads && run.intact == uploads,
+                   fmt::format("{}: {}/{} uploads committed, {} intact", what, run.committed,
+                               uploads, run.intact));
+      const double worst_s = Percentile(run.seconds, 1.0);
+      report.Check(worst_s <= 1.5 * ideal_s,
+                   fmt::format("{}: slowest upload {:.2f} s <= 1.5 x the {:.2f} s of 12 Mbit/s",
+                               what, worst_s, ideal_s));
+      const double p50 = Percentile(run.seconds, 0.5);
+      parts.push_back(fmt::format("{} %: {}/{} committed intact, p50/max {:.2f}/{:.2f} s = "
+                                  "{:.2f} Mbit/s{}", loss, run.intact, uploads, p50, worst_s,
+                                  p50 > 0 ? blob.size() * 8 / p50 / 1e6 : 0,
+                                  run.drops.empty() ? "" : " (" + run.drops + ")"));
+    }
+    std::string text = fmt::format(
+        "{} uploads of {} KB per level from a netns over veth to the live server, 12 Mbit/s "
+        "by the {} (ideal {:.2f} s), nft numgen drop both ways: ",
+        uploads, blob.size() / 1000, pacing.name, ideal_s);
+    for (size_t i = 0; i < parts.size(); ++i) text += (i ? "; " : "") + parts[i];
+    report.Figure("Loss", text);
+  }
+}
+
+}  // namespace fedec::reliability
