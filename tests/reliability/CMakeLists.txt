@@ -5,7 +5,7 @@ add_executable(fedec_reliability
     main.cc report.cc live_server.cc raw_wire.cc workload.cc bad_frames.cc connection_flood.cc
     suite_bad_input.cc
     suite_crash_points.cc upload_child.cc
-    suite_security.cc suite_poisoning.cc
+    suite_security.cc suite_poisoning.cc suite_robust_rules.cc
     suite_faults.cc fault_proxy.cc suite_soak.cc
     suite_network.cc suite_packet_loss.cc suite_fuzz_live.cc
     suite_systemd.cc suite_outage.cc)

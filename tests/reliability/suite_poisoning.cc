@@ -26,28 +26,6 @@ double L2(const ModelState& m) {
   return std::sqrt(sum);
 }
 
-// a + scale * (b - a), tensor by tensor.
-ModelState Lerp(const ModelState& a, const ModelState& b, float scale) {
-  ModelState out = a;
-  for (size_t i = 0; i < out.tensors.size(); ++i) {
-    for (size_t j = 0; j < out.tensors[i].values.size(); ++j) {
-      out.tensors[i].values[j] += scale * (b.tensors[i].values[j] - a.tensors[i].values[j]);
-    }
-  }
-  return out;
-}
-
-double Distance(const ModelState& a, const ModelState& b) {
-  double sum = 0;
-  for (size_t i = 0; i < a.tensors.size(); ++i) {
-    for (size_t j = 0; j < a.tensors[i].values.size(); ++j) {
-      const double d = a.tensors[i].values[j] - b.tensors[i].values[j];
-      sum += d * d;
-    }
-  }
-  return std::sqrt(sum);
-}
-
 // A full blob with a chosen byte of its body patched and the body hash redone: the blob
 // decoder then judges the content (an unknown codec = a wrong dtype), not the hash.
 std::string WithCodecByte(const ModelState& m, uint8_t codec) {
@@ -60,22 +38,6 @@ std::string WithCodecByte(const ModelState& m, uint8_t codec) {
   auto sha = proto::Sha256Of(std::string_view(blob).substr(64));
   blob.replace(32, 32, reinterpret_cast<const char*>(sha.data()), 32);
   return blob;
-}
-
-// Uploads `blob` as `robot` claiming `num_samples`; the final reply.
-StatusOr<proto::Message> Upload(const LiveServer& s, int robot, const std::string& blob,
-                                uint64_t num_samples) {
-  ASSIGN_OR_RETURN(proto::ClientSession c, s.Connect(robot));
-  proto::UploadBegin begin =
-      proto::MakeUploadBegin(1, s.robot(robot), num_samples, TestEmbedding(robot), blob);
-  RETURN_IF_ERROR(c.Send(begin));
-  ASSIGN_OR_RETURN(proto::Message reply, c.Receive());
-  for (uint64_t off = 0; off < blob.size() && std::holds_alternative<proto::ChunkAck>(reply);
-       off += proto::kDefaultChunkBytes) {
-    RETURN_IF_ERROR(c.Send(proto::UploadChunk{1, off, blob.substr(off, proto::kDefaultChunkBytes)}));
-    ASSIGN_OR_RETURN(reply, c.Receive());
-  }
-  return reply;
 }
 
 struct RuleResult {
@@ -93,7 +55,7 @@ std::vector<RuleResult> RobustRules(int honest, int poisoned, uint64_t seed) {
   for (auto& t : direction.tensors) for (float& v : t.values) v += noise(rng);
   std::vector<ModelState> clean;
   for (int i = 0; i < honest; ++i) {
-    ModelState m = Lerp(base, direction, 1.0f);
+    ModelState m = ModelLerp(base, direction, 1.0f);
     for (auto& t : m.tensors) for (float& v : t.values) v += 0.5f * noise(rng);
     clean.push_back(std::move(m));
   }
@@ -101,7 +63,7 @@ std::vector<RuleResult> RobustRules(int honest, int poisoned, uint64_t seed) {
   for (int i = 0; i < poisoned; ++i) {
     // Alternate: a x1000 step and a sign-flipped x10 step (both finite: validation passes
     // them when no norm bound is set, which is what the rules must then absorb).
-    attacked[static_cast<size_t>(i)] = Lerp(base, clean[static_cast<size_t>(i)], i % 2 == 0 ? 1000.0f : -10.0f);
+    attacked[static_cast<size_t>(i)] = ModelLerp(base, clean[static_cast<size_t>(i)], i % 2 == 0 ? 1000.0f : -10.0f);
   }
   auto mean = [&](const std::vector<ModelState>& ms, double clip) {
     fl::WeightedAverager avg(base, clip);
@@ -114,11 +76,11 @@ std::vector<RuleResult> RobustRules(int honest, int poisoned, uint64_t seed) {
     return p;
   };
   const ModelState truth = mean(clean, 0);
-  const double step = Distance(base, truth);
-  const double clip = 1.5 * Distance(base, clean[0]);
+  const double step = ModelDistance(base, truth);
+  const double clip = 1.5 * ModelDistance(base, clean[0]);
   std::vector<RuleResult> results;
   auto add = [&](const std::string& rule, const ModelState& c, const ModelState& p) {
-    results.push_back({rule, 100 * Distance(c, truth) / step, 100 * Distance(p, truth) / step});
+    results.push_back({rule, 100 * ModelDistance(c, truth) / step, 100 * ModelDistance(p, truth) / step});
   };
   add("mean", truth, mean(attacked, 0));
   add(fmt::format("mean, delta clipped to {:.2f}", clip), mean(clean, clip), mean(attacked, clip));
@@ -164,7 +126,7 @@ void RunPoisoningSuite(const RunOptions& options, Report& report) {
   cases.push_back({"num_samples 1e9", proto::EncodeBlob(good, proto::BlobKind::kFull, 0), 1'000'000'000});
   int rejected = 0, robot = 1;
   for (const Case& c : cases) {
-    StatusOr<proto::Message> reply = Upload(s, robot++, c.blob, c.num_samples);
+    StatusOr<proto::Message> reply = UploadWhole(s, robot++, c.blob, c.num_samples);
     const auto* e = reply.ok() ? std::get_if<proto::Error>(&*reply) : nullptr;
     const bool ok = e != nullptr && e->code == proto::ErrorCode::kRejectedUpdate;
     rejected += ok;
@@ -172,10 +134,10 @@ void RunPoisoningSuite(const RunOptions& options, Report& report) {
                          (e ? e->text : reply.ok() ? "accepted" : reply.status().ToString()));
   }
   // A sign flip of a full model keeps its norm: validation cannot tell; measured below.
-  StatusOr<proto::Message> flipped = Upload(s, robot++, mutated([](ModelState& m) {
+  StatusOr<proto::Message> flipped = UploadWhole(s, robot++, mutated([](ModelState& m) {
     for (auto& t : m.tensors) for (float& v : t.values) v = -v; }), 100);
   const bool flip_accepted = flipped.ok() && std::holds_alternative<proto::ChunkAck>(*flipped);
-  StatusOr<proto::Message> honest = Upload(s, robot++, proto::EncodeBlob(good, proto::BlobKind::kFull, 0), 100);
+  StatusOr<proto::Message> honest = UploadWhole(s, robot++, proto::EncodeBlob(good, proto::BlobKind::kFull, 0), 100);
   report.Check(honest.ok() && std::holds_alternative<proto::ChunkAck>(*honest), "D6: an honest upload is accepted");
   const int counted_expected = 1 + flip_accepted;
   StatusOr<nlohmann::json> st = s.StatusJson();
@@ -201,6 +163,7 @@ void RunPoisoningSuite(const RunOptions& options, Report& report) {
                             "step: {}",
                             rejected, cases.size(), flip_accepted ? "accepted" : "refused",
                             honest_n, poisoned_n, rules));
+  MeasureServerAggregationRules(options, report);
 }
 
 }  // namespace fedec::reliability

@@ -29,6 +29,8 @@ void RunSoakSuite(const RunOptions& options, Report& report);        // C9
 void RunCrashPointSuite(const RunOptions& options, Report& report);  // C2, C8, E4
 void RunSecuritySuite(const RunOptions& options, Report& report);    // D1-D5, D7
 void RunPoisoningSuite(const RunOptions& options, Report& report);   // D6, robust rules
+// Part of P: the server's `aggregation` rules on a clean and a poisoned live round.
+void MeasureServerAggregationRules(const RunOptions& options, Report& report);
 void RunNetworkSuite(const RunOptions& options, Report& report);     // F
 void RunPacketLossSuite(const RunOptions& options, Report& report);  // F3 (netns + nft)
 void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2

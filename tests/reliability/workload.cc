@@ -1,5 +1,7 @@
 #include "tests/reliability/workload.h"
 
+#include <cmath>
+
 #include "common/base/check.h"
 #include "common/models/presets.h"
 #include "proto_bin/blob_format.h"
@@ -18,6 +20,28 @@ std::string ValidBlob(uint64_t seed) {
 
 std::vector<float> TestEmbedding(int robot) {
   return {1.0f + 0.01f * static_cast<float>(robot % 7), 0.5f, 0.25f, 0.125f};
+}
+
+tensor::ModelState ModelLerp(const tensor::ModelState& a, const tensor::ModelState& b,
+                             float scale) {
+  tensor::ModelState out = a;
+  for (size_t i = 0; i < out.tensors.size(); ++i) {
+    for (size_t j = 0; j < out.tensors[i].values.size(); ++j) {
+      out.tensors[i].values[j] += scale * (b.tensors[i].values[j] - a.tensors[i].values[j]);
+    }
+  }
+  return out;
+}
+
+double ModelDistance(const tensor::ModelState& a, const tensor::ModelState& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.tensors.size(); ++i) {
+    for (size_t j = 0; j < a.tensors[i].values.size(); ++j) {
+      const double d = a.tensors[i].values[j] - b.tensors[i].values[j];
+      sum += d * d;
+    }
+  }
+  return std::sqrt(sum);
 }
 
 UploadOutcome UploadVia(const LiveServer& server, const base::HostPort& via, int robot,
@@ -63,6 +87,21 @@ StatusOr<uint64_t> ResumeOffset(const LiveServer& server, int robot, uint64_t ro
     return proto::ErrorCodeToStatus(e->code, e->text);
   }
   return InternalError("UPLOAD_BEGIN answered with neither CHUNK_ACK nor ERROR");
+}
+
+StatusOr<proto::Message> UploadWhole(const LiveServer& s, int robot, const std::string& blob,
+                                uint64_t num_samples) {
+  ASSIGN_OR_RETURN(proto::ClientSession c, s.Connect(robot));
+  proto::UploadBegin begin =
+      proto::MakeUploadBegin(1, s.robot(robot), num_samples, TestEmbedding(robot), blob);
+  RETURN_IF_ERROR(c.Send(begin));
+  ASSIGN_OR_RETURN(proto::Message reply, c.Receive());
+  for (uint64_t off = 0; off < blob.size() && std::holds_alternative<proto::ChunkAck>(reply);
+       off += proto::kDefaultChunkBytes) {
+    RETURN_IF_ERROR(c.Send(proto::UploadChunk{1, off, blob.substr(off, proto::kDefaultChunkBytes)}));
+    ASSIGN_OR_RETURN(reply, c.Receive());
+  }
+  return reply;
 }
 
 StatusOr<std::vector<double>> GoodputMeter::Measure(int uploads, double rate_bits_per_s) {

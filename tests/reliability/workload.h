@@ -26,6 +26,11 @@ std::string ValidBlob(uint64_t seed);
 // The 4-float embedding the suites use (the server runs with --embedding-dim 4).
 std::vector<float> TestEmbedding(int robot);
 
+// a + scale * (b - a), tensor by tensor (same layouts), and the L2 distance of a and b.
+tensor::ModelState ModelLerp(const tensor::ModelState& a, const tensor::ModelState& b,
+                             float scale);
+double ModelDistance(const tensor::ModelState& a, const tensor::ModelState& b);
+
 struct UploadOutcome {
   Status status;
   proto::UploadResult result;
@@ -47,6 +52,11 @@ UploadOutcome UploadVia(const LiveServer& server, const base::HostPort& via, int
 // (total size when the upload is committed).
 StatusOr<uint64_t> ResumeOffset(const LiveServer& server, int robot, uint64_t round,
                                 const std::string& blob, uint32_t chunk_bytes);
+
+// Uploads `blob` for round 1 as `robot` claiming `num_samples`, unthrottled, in default
+// chunks, stopping at the first reply that is not a CHUNK_ACK; the last reply.
+StatusOr<proto::Message> UploadWhole(const LiveServer& s, int robot, const std::string& blob,
+                                     uint64_t num_samples);
 
 // Goodput of complete uploads by robots first_robot, first_robot + 1, ... (each robot
 // uploads once per round, so every measurement uses a fresh one).
