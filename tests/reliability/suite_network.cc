@@ -4,6 +4,7 @@
 #include <random>
 #include <thread>
 
+#include "common/net/token_bucket.h"
 #include "proto_bin/upload.h"
 #include "tests/reliability/fault_proxy.h"
 #include "tests/reliability/live_server.h"
@@ -104,8 +105,12 @@ void SilentPartition(Report& report) {
                                          "committed", detect_s, after.result.resumed_from_bytes));
 }
 
-// F1: an upload at 12 Mbit/s through the session's token bucket; the rate from the ACK
-// times, over the whole transfer and per 10 s window.
+// F1: an upload at 12 Mbit/s through the session's token bucket. The throttle's rate is
+// the wire bytes it paced (every chunk frame) over the time from the server's reply to
+// UPLOAD_BEGIN to the last chunk handed to the socket; the end-to-end time adds what is
+// not the throttle's: the client's SHA-256 of the whole blob before UPLOAD_BEGIN and the
+// server's verification and commit after the last byte (reported apart: they were what
+// made an earlier whole-transfer figure read -3.7 %). Windows of 10 s use ACK times.
 void Throttle(const RunOptions& options, Report& report) {
   const size_t bytes = options.long_mode ? 100u << 20 : 3u << 20;
   ServerSetup setup;
@@ -122,21 +127,35 @@ void Throttle(const RunOptions& options, Report& report) {
   StatusOr<proto::ClientSession> session = s.Connect(1, session_options);
   if (!report.Check(session.ok(), "F1: connect")) return;
   std::vector<std::pair<double, uint64_t>> acks;
+  auto since = [](SteadyClock::time_point t) {
+    return std::chrono::duration<double>(SteadyClock::now() - t).count();
+  };
   const auto t0 = SteadyClock::now();
   proto::UploadBegin begin = proto::MakeUploadBegin(1, s.robot(1), 100, TestEmbedding(1), blob, 1 << 20);
+  const double hash_s = since(t0);
+  const auto t_send = SteadyClock::now();
+  const uint64_t wire_before = session->bytes_sent();
+  proto::UploadResult partial;
   // Random bytes are not a model: the server refuses the commit, after every chunk was ACKed.
   (void)proto::SendUpload(*session, begin, blob, [&](uint64_t durable, uint64_t) {
-    acks.push_back({std::chrono::duration<double>(SteadyClock::now() - t0).count(), durable});
-  });
+    acks.push_back({since(t_send), durable});
+  }, {.partial = &partial});
+  const double t_end = since(t_send);
   if (!report.Check(acks.size() >= 2, "F1: ACKs received")) return;
-  // The last chunk's ACK is replaced by the refusal, which comes after the commit of every
-  // byte: the whole-transfer rate is the blob over the time to it. (The robot reads ACKs
-  // when its window is full, so the last ACK seen lags the bytes sent by up to a window.)
-  const double t_end = std::chrono::duration<double>(SteadyClock::now() - t0).count();
-  const double achieved = double(blob.size()) * 8.0 / t_end;
+  const double begin_s = acks.front().first;       // UPLOAD_BEGIN and its ACK.
+  const double paced_end = std::chrono::duration<double>(partial.sending).count();
+  const double paced_s = paced_end - begin_s;
+  // Chunk frames only: UPLOAD_BEGIN went out before the clock of the pacing started.
+  const double paced_bytes =
+      double(session->bytes_sent() - wire_before);
+  const double paced_rate = (paced_bytes - 200) * 8 / paced_s;  // ~200 B of UPLOAD_BEGIN.
+  // The bucket starts full: its 64 KiB go at once, the rest at the rate.
+  const double steady_rate =
+      (paced_bytes - 200 - double(net::kDefaultBurstBytes)) * 8 / paced_s;
+  const double goodput = double(blob.size()) * 8 / (hash_s + t_end);
   double worst_window = 0;
   int windows = 0;
-  for (double w = 10; w + 10 <= t_end; w += 10) {
+  for (double w = 10; w + 10 <= paced_end; w += 10) {
     auto at = [&](double t) {
       uint64_t b = 0;
       for (const auto& [ta, ba] : acks) if (ta <= t) b = ba;
@@ -146,18 +165,25 @@ void Throttle(const RunOptions& options, Report& report) {
     worst_window = std::max(worst_window, std::abs(window_rate / rate - 1));
     ++windows;
   }
-  // Only the bucket's bound is asserted: a loaded machine can make the transfer slower
-  // (the accuracy is the figure), never faster than the bucket allows.
-  report.Check(achieved < 1.05 * rate,
-               fmt::format("F1: whole-transfer rate {:.2f} Mbit/s does not exceed 12 by 5 %",
-                           achieved / 1e6));
+  // Only the bucket's bound is asserted: a loaded machine can make the pacing slower (the
+  // accuracy is the figure), never faster than the bucket allows (64 KiB of burst).
+  report.Check(paced_rate < 1.03 * rate,
+               fmt::format("F1: the bucket's rate {:.3f} Mbit/s does not exceed 12 by 3 %",
+                           paced_rate / 1e6));
   report.Figure("Throttle",
-                fmt::format("{:.0f} MiB at 12 Mbit/s to the live server (1 MiB chunks, ACK-timed): "
-                            "achieved {:.3f} Mbit/s ({:+.2f} %); {}", bytes / 1048576.0,
-                            achieved / 1e6, 100 * (achieved / rate - 1),
+                fmt::format("{:.0f} MiB at 12 Mbit/s to the live server through the session's "
+                            "bucket (1 MiB chunks): paced {:.3f} Mbit/s ({:+.2f} %) over {:.2f} s, {:+.2f} % "
+                            "without the initial 64 KiB burst; "
+                            "{}; end to end {:.2f} s = {:.3f} Mbit/s ({:+.2f} %): client SHA-256 "
+                            "{:.2f} s + UPLOAD_BEGIN {:.2f} s + pacing + server verify and "
+                            "commit {:.2f} s",
+                            bytes / 1048576.0, paced_rate / 1e6, 100 * (paced_rate / rate - 1),
+                            paced_s, 100 * (steady_rate / rate - 1),
                             windows > 0 ? fmt::format("worst of {} 10 s windows {:.1f} %", windows,
                                                       100 * worst_window)
-                                        : std::string("(no full 10 s window in the fast mode)")));
+                                        : std::string("no full 10 s window in the fast mode"),
+                            hash_s + t_end, goodput / 1e6, 100 * (goodput / rate - 1), hash_s,
+                            begin_s, t_end - paced_end));
 }
 
 }  // namespace
