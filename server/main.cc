@@ -1,4 +1,6 @@
 // fedec-server: the Fed-EC server daemon (systemd Type=notify).
+#include <malloc.h>
+
 #include <cstdio>
 
 #include "common/base/config.h"
@@ -8,8 +10,21 @@
 #include "server/server_config.h"
 #include "server/server_daemon.h"
 
+namespace {
+
+// Allocations from this size up get their own mapping, returned to the kernel on free.
+// glibc's default threshold (128 KiB) rises to the size of every large block freed, so
+// after the first round the 64 KiB-4 MiB chunk and frame buffers of each connection
+// thread came from its arena and stayed there: a 200 rounds x 20 robots soak drifted
+// 25-34 MiB with the moment of sampling (+28 % from round 20 to 200); fixed here and
+// with a trim after every round, 16.0-16.5 MiB (README "Reliability", Soak).
+constexpr int kMmapThresholdBytes = 256 * 1024;
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace fedec;
+  mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
   server::ServerConfig config;
   base::ConfigSchema schema("fedec-server",
                             "The Fed-EC server daemon: clusters robots by their mean "

@@ -1,5 +1,6 @@
 #include "server/server_daemon.h"
 
+#include <malloc.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -110,7 +111,12 @@ void ServerDaemon::RoundLoop() {
       Fail(closed.status().WithContext("closing a round"));
       return;
     }
-    if (*closed) continue;
+    if (*closed) {
+      // The round's uploads, decodes and aggregation are freed: give the arenas' free
+      // pages back, so that RSS follows what the server holds (see main.cc).
+      malloc_trim(0);
+      continue;
+    }
     // Uploads notify the federation; polling at the federation's pace (at most 1 s, or
     // the deadline) keeps this thread simple.
     std::this_thread::sleep_for(std::min(federation_->TimeToNextCheck(),

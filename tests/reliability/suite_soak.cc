@@ -3,6 +3,7 @@
 // missing the round — while RSS and descriptors are watched. Every round must close
 // (aggregated early when all are in, at its deadline otherwise) and every acknowledged
 // upload must be stored with its sha256.
+#include <cmath>
 #include <random>
 #include <thread>
 
@@ -61,7 +62,7 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
   for (int r = 0; r <= n; ++r) blobs.push_back(ValidBlob(500 + static_cast<uint64_t>(r)));
   std::mt19937_64 rng(options.seed);
   int faults = 0, closed = 0, lost = 0;
-  int64_t rss_early = 0, rss_end = 0;
+  int64_t rss_early = 0, rss_end = 0, rss_min = 0, rss_max = 0;
   int fd_early = 0, fd_end = 0;
   const double dropout_p = options.long_mode ? 0.01 : 0.05;
   for (int64_t round = 1; round <= rounds; ++round) {
@@ -98,9 +99,13 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
       const bool ok = stored.ok() && proto::Sha256Of(*stored) == proto::Sha256Of(blobs[static_cast<size_t>(r)]);
       lost += !ok;
     }
+    const int64_t rss = s.RssKib();
     if (round == std::max<int64_t>(2, rounds / 10)) {
-      rss_early = s.RssKib();
+      rss_early = rss_min = rss_max = rss;
       fd_early = s.FdCount();
+    } else if (rss_early > 0) {
+      rss_min = std::min(rss_min, rss);
+      rss_max = std::max(rss_max, rss);
     }
     if (!next) break;
   }
@@ -108,15 +113,20 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
   fd_end = s.FdCount();
   report.Check(s.running(), "C9: the server survived the soak");
   report.Check(lost == 0, fmt::format("C9: {} ACKed uploads missing or corrupt", lost));
+  const double drift_pct = rss_early > 0 ? 100.0 * (rss_end - rss_early) / rss_early : 0;
+  if (options.long_mode) {
+    report.Check(std::abs(drift_pct) < 5,
+                 fmt::format("C9: RSS drift {:+.1f} % from round {} to {} is within 5 %",
+                             drift_pct, std::max(2, rounds / 10), rounds));
+  }
   report.Figure("Soak",
                 fmt::format("{} rounds x {} robots, {} injected faults (resets at random bytes, "
                             "duplicates, dropouts): {} crashes, {}/{} rounds closed, {} ACKed "
-                            "uploads lost; RSS {} -> {} KiB (drift {:+.1f} % from round {}); fds "
-                            "{} -> {}",
+                            "uploads lost; RSS after each round {} -> {} KiB (drift {:+.1f} % from round {}; "
+                            "range {}-{} KiB over those rounds); fds {} -> {}",
                             rounds, n, faults, s.running() ? 0 : 1,
-                            closed, rounds, lost, rss_early, rss_end,
-                            rss_early > 0 ? 100.0 * (rss_end - rss_early) / rss_early : 0,
-                            std::max(2, rounds / 10), fd_early, fd_end));
+                            closed, rounds, lost, rss_early, rss_end, drift_pct,
+                            std::max(2, rounds / 10), rss_min, rss_max, fd_early, fd_end));
 }
 
 }  // namespace fedec::reliability
