@@ -51,6 +51,16 @@ TEST(ServerConfig, AggregationIsOneOfThreeRulesWithATrimFractionBelowHalf) {
   EXPECT_FALSE(schema.LoadToml("trim_fraction = 0.5", "t").ok());
 }
 
+TEST(ServerConfig, ClusteringIsFedEcByDefaultOrFedAvg) {
+  ServerConfig config;
+  base::ConfigSchema schema("fedec-server", "test");
+  RegisterServerConfig(schema, &config);
+  EXPECT_EQ(config.clustering, "fed_ec");
+  EXPECT_TRUE(schema.LoadToml("clustering = \"fedavg\"", "t").ok());
+  EXPECT_EQ(config.clustering, "fedavg");
+  EXPECT_FALSE(schema.LoadToml("clustering = \"kmeans\"", "t").ok());
+}
+
 TEST(ServerConfig, ListenMustBeHostPort) {
   ServerConfig config;
   base::ConfigSchema schema("fedec-server", "test");
