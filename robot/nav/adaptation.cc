@@ -35,6 +35,14 @@ double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
 
 }  // namespace
 
+ModelUpdate LocalUpdate(const models::TrainOptions& train) {
+  return [train](const data::SampleSource& with_run, NavModel* model) -> StatusOr<double> {
+    models::Trainer trainer(model->model.get(), model->preset, train);
+    ASSIGN_OR_RETURN(models::TrainReport report, trainer.Train(with_run));
+    return report.epochs.empty() ? 0.0 : report.epochs.back().train_loss;
+  };
+}
+
 int PlaceLowBranch(const sim::Pose2D& start, const Eigen::Vector2d& goal_m,
                    const BranchScene& scene, sim::World* world) {
   const Eigen::Vector2d a(start.x, start.y);
@@ -63,6 +71,7 @@ StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch,
                                          const AdaptationOptions& adaptation, NavModel* model,
                                          uint64_t seed) {
   CHECK(model->preset.kind == models::ModelKind::kWayfast) << model->preset.name;
+  CHECK(adaptation.update != nullptr);
   AdaptationReport report;
   report.branch = branch;
   auto drive = [&](TrialResult* out, bool* hit) -> Status {
@@ -81,11 +90,10 @@ StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch,
   report.dataset_samples = static_cast<int>(dataset.size());
   if (!run.empty()) {
     const WithRun source(dataset, run, adaptation.repeat_run);
-    models::Trainer trainer(model->model.get(), model->preset, adaptation.train);
-    StatusOr<models::TrainReport> trained = trainer.Train(source);
+    StatusOr<double> loss = adaptation.update(source, model);
     model->model->SetTraining(false);
-    if (!trained.ok()) return trained.status().WithContext("updating the model with the run");
-    report.train_loss = trained->epochs.empty() ? 0 : trained->epochs.back().train_loss;
+    if (!loss.ok()) return loss.status().WithContext("updating the model with the run");
+    report.train_loss = *loss;
   }
   RETURN_IF_ERROR(drive(&report.after, &report.after_hit_branch));
   return report;

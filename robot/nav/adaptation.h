@@ -7,17 +7,18 @@
 // each side of it. So the one thing in the robot's way is the branch.
 //
 // The scenario: run 1 drives with the model; the run's frames are labelled as the fleet's
-// data is (run_samples.h: a collision paints the branch's face mu = 0); the round is its
-// local step on this robot, `train.epochs` epochs of the model on its dataset plus the
-// run's frames repeated `repeat_run` times (the other cluster members' updates and the
-// server's average are not part of it); run 2 drives from the same start with the updated
-// model.
+// data is (run_samples.h: a collision paints the branch's face mu = 0) and join the
+// robot's dataset, repeated `repeat_run` times; `update` changes the model with that
+// data (in `fedec nav adapt`, a Fed-EC round of the fleet, cluster_round.h, after which
+// the robot holds its cluster's model; LocalUpdate is the robot's local step alone, the
+// control); run 2 drives from the same start with the updated model.
 //
 // Thread-safety: not thread-safe (the model is trained in place).
 #ifndef FEDEC_ROBOT_NAV_ADAPTATION_H_
 #define FEDEC_ROBOT_NAV_ADAPTATION_H_
 
 #include <cstdint>
+#include <functional>
 
 #include "common/base/statusor.h"
 #include "common/data/sample.h"
@@ -40,10 +41,18 @@ struct BranchScene {
 int PlaceLowBranch(const sim::Pose2D& start, const Eigen::Vector2d& goal_m,
                    const BranchScene& scene, sim::World* world);
 
+// Updates *model from `with_run` (the robot's data followed by the run's samples); returns
+// the loss of its last training epoch.
+using ModelUpdate =
+    std::function<StatusOr<double>(const data::SampleSource& with_run, NavModel* model)>;
+
+// The update as the robot's own training alone: `train.epochs` epochs on `with_run`.
+ModelUpdate LocalUpdate(const models::TrainOptions& train);
+
 struct AdaptationOptions {
   RunSampleOptions run_samples;
   int repeat_run = 4;
-  models::TrainOptions train;  // Set by the caller: epochs, batch, learning rate, seed.
+  ModelUpdate update;  // Required.
 };
 
 struct AdaptationReport {

@@ -75,8 +75,10 @@ CostToGo::CostToGo(const TraversabilityMap& map, const Eigen::Vector2d& goal_m,
         const int j = nr * spec_.cols + nc;
         if (mu[j] < options.blocked_mu) continue;
         const double length = spec_.resolution_m * ((dc != 0 && dr != 0) ? std::sqrt(2.0) : 1.0);
-        const double edge =
-            length * (1 + options.traversability_per_m * (1 - 0.5 * (mu[i] + mu[j])));
+        const double mean_mu = 0.5 * (mu[i] + mu[j]);  // >= blocked_mu / 2 > 0.
+        const double edge = options.metric == GuideMetric::kTravelTime
+                                ? length / std::max(mean_mu, 1e-3)
+                                : length * (1 + options.traversability_per_m * (1 - mean_mu));
         if (v + edge < value_[j]) {
           value_[j] = v + edge;
           open.push({value_[j], j});

@@ -6,10 +6,19 @@
 //
 // Computed by Dijkstra over the 8-connected grid of `resolution_m` cells (a coarser copy of
 // the map: each coarse cell takes the mean mu of the fine cells it covers, unknown ones at
-// the prior, or 0 if any of them is blocked), from the goal's cell outward; an edge between neighbours a, b costs
-// length_m * (1 + traversability_per_m * (1 - (mu_a + mu_b) / 2)), and cells with mu below
-// `blocked_mu` cannot be entered. The value is in metre-equivalents (on open ground with
-// mu = 1 it is the octile distance to the goal). Unreachable cells and points off the grid
+// the prior, or 0 if any of them is blocked), from the goal's cell outward; cells with mu
+// below `blocked_mu` cannot be entered. An edge between neighbours a, b of length L costs,
+// by `metric`:
+//   kWeightedLength  L (1 + traversability_per_m (1 - (mu_a + mu_b) / 2)), the default,
+//                    which charges slow ground less than the time it takes (undergrowth,
+//                    mu 0.22: 4.1 per metre against 4.5 s; leaf litter, mu 0.62: 2.5
+//                    against 1.6 s), so it cuts through slow patches;
+//   kTravelTime      L / ((mu_a + mu_b) / 2): the time at full speed, in seconds x v_max,
+//                    since the robot moves at mu v (kinodynamics.h). Measured in the
+//                    forest (robot/nav/README.md) it did worse (7/20 against 10/20): the
+//                    map is mostly unknown, at the prior, when the guide is computed.
+// The value is in metre-equivalents (on open ground with mu = 1 it is the octile distance
+// to the goal in both). Unreachable cells and points off the grid
 // get the largest reachable value plus their straight-line distance to the goal, so the
 // field stays finite and keeps pointing at the goal.
 //
@@ -26,9 +35,12 @@
 
 namespace fedec::robot::nav {
 
+enum class GuideMetric { kTravelTime, kWeightedLength };
+
 struct CostToGoOptions {
   double resolution_m = 0.5;
-  double traversability_per_m = 4.0;  // Extra cost per metre of mu = 0 ground.
+  GuideMetric metric = GuideMetric::kWeightedLength;
+  double traversability_per_m = 4.0;  // kWeightedLength: extra cost per metre of mu = 0.
   double blocked_mu = 0.05;
 };
 

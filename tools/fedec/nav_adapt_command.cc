@@ -1,26 +1,37 @@
-// `fedec nav adapt --model FILE --data DIR [--seed S] [--distance-m D] [--max-trial-s S]
-//  [--epochs E] [--repeat R] [--learning-rate LR] [--batch B] [--predict-every K]
-//  [--threads T] [--json OUT] [--png-dir DIR]`: the paper's adaptation scenario
-// (robot/nav/adaptation.h). In a forest world (--seed) a corridor from the start to a goal
-// D m east is cleared and one low branch is laid across it halfway; the robot drives with
-// its WayFAST model (--model, e.g. its Fed-EC cluster model), the run's frames are labelled
-// and join its dataset (--data, a WayFAST-format folder), its model trains E epochs on
-// both, and it drives again from the same start. Prints and writes both runs' outcomes,
-// whether each hit the branch, and a PNG of each path.
+// `fedec nav adapt --fleet DIR --models DIR --robot ID [--update round|local] [--seed S]
+//  [--distance-m D] [--max-trial-s S] [--epochs E] [--repeat R] [--learning-rate LR]
+//  [--batch B] [--codec C] [--eps E] [--min-pts K] [--embedder SPEC] [--work-dir DIR]
+//  [--predict-every K] [--threads T] [--json OUT] [--png-dir DIR]`: the paper's adaptation
+// scenario (robot/nav/adaptation.h). In a forest world (--seed) a corridor from the start
+// to a goal D m east is cleared and one low branch is laid across it halfway; robot ID of
+// the fleet (--fleet, a `fedec synth` folder) drives with the model it holds
+// (--models DIR/ID.blob, e.g. an experiment's OUT/models/fedec); the run's frames are
+// labelled and join its training split (fedec-robot's split), R times; then the update:
+//   round  one Fed-EC round of the whole fleet (robot/nav/cluster_round.h): every robot
+//          trains E epochs from its model in DIR on its own data (ID on its data plus the
+//          run), uploads to a server::Federation in process, which clusters the robots'
+//          embeddings and averages within each cluster; ID installs its cluster's model;
+//   local  ID's own E epochs alone (the control: no peers, no server);
+// and it drives again from the same start. Prints and writes both runs' outcomes, whether
+// each hit the branch, the round's clusters, and a PNG of each path.
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include "common/base/config.h"
 #include "common/base/files.h"
-#include "common/data/dataset.h"
+#include "common/embed/embedder.h"
 #include "common/nn/parallel.h"
 #include "common/sim/environment.h"
 #include "common/sim/rng.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
+#include "proto_bin/blob_file.h"
 #include "robot/nav/adaptation.h"
+#include "robot/nav/cluster_round.h"
 #include "robot/nav/trial_png.h"
+#include "tools/experiment/fleet_manifest.h"
+#include "tools/experiment/robot_data.h"
 #include "tools/fedec/commands.h"
 
 namespace fedec::tools {
@@ -31,11 +42,12 @@ namespace nav = robot::nav;
 constexpr nav::GeodeticPoint kDatum{40.1106, -88.2073, 220.0};
 
 struct AdaptFlags {
-  std::string model, data, json_path, png_dir;
+  std::string fleet, models, robot, update = "round", json_path, png_dir;
+  std::string codec = "int8", eps = "auto", embedder = "imagestats", work_dir;
   int64_t seed = 1;
   double distance_m = 12;
   double max_trial_s = 60;
-  int epochs = 2, repeat = 4, batch = 16, predict_every = 3, threads = 2;
+  int epochs = 2, repeat = 4, batch = 16, predict_every = 3, threads = 2, min_pts = 2;
   double learning_rate = 1e-3;
 };
 
@@ -45,6 +57,97 @@ nlohmann::json RunJson(const nav::TrialResult& r, bool hit_branch, const std::st
           {"time_s", r.time_s},
           {"path_m", r.path_m},
           {"png", png}};
+}
+
+// The fleet's robots that train from the start, with their splits and embeddings.
+struct FleetData {
+  std::vector<experiment::RobotData> robots;
+  size_t self = 0;  // Index of --robot.
+};
+
+StatusOr<FleetData> LoadFleetData(const AdaptFlags& flags) {
+  ASSIGN_OR_RETURN(experiment::FleetManifest manifest, experiment::ReadFleetManifest(flags.fleet));
+  ASSIGN_OR_RETURN(std::unique_ptr<embed::Embedder> embedder, embed::MakeEmbedder(flags.embedder));
+  FleetData fleet;
+  bool found = false;
+  for (const experiment::FleetMember& member : manifest.robots) {
+    if (member.joins_later) continue;
+    if (member.id == flags.robot) fleet.self = fleet.robots.size(), found = true;
+    ASSIGN_OR_RETURN(experiment::RobotData r,
+                     experiment::LoadRobotData(manifest, member, *embedder, {}));
+    fleet.robots.push_back(std::move(r));
+  }
+  if (!found) {
+    return NotFoundError(fmt::format("robot {} is not a robot of the fleet {} that trains",
+                                     flags.robot, flags.fleet));
+  }
+  return fleet;
+}
+
+std::string ModelPath(const AdaptFlags& flags, const std::string& robot) {
+  return flags.models + "/" + robot + ".blob";
+}
+
+models::TrainOptions TrainOptionsOf(const AdaptFlags& flags) {
+  models::TrainOptions train;
+  train.epochs = flags.epochs;
+  train.batch_size = flags.batch;
+  train.learning_rate = static_cast<float>(flags.learning_rate);
+  train.validation_fraction = 0;
+  train.seed = static_cast<uint64_t>(flags.seed);
+  return train;
+}
+
+// The Fed-EC round as the update; what it did goes to *log.
+nav::ModelUpdate RoundUpdate(const AdaptFlags& flags, const FleetData& fleet,
+                             nlohmann::json* log) {
+  return [&flags, &fleet, log](const data::SampleSource& with_run,
+                               nav::NavModel* model) -> StatusOr<double> {
+    std::vector<nav::RoundMember> members;
+    for (size_t i = 0; i < fleet.robots.size(); ++i) {
+      const experiment::RobotData& r = fleet.robots[i];
+      nav::RoundMember m{r.member.id, r.train.get(), r.embedding, {}};
+      if (i == fleet.self) {
+        m.data = &with_run;
+        m.model = model->model->ToModelState();
+      } else {
+        ASSIGN_OR_RETURN(m.model, proto::ReadBlobFile(ModelPath(flags, r.member.id)));
+      }
+      members.push_back(std::move(m));
+    }
+    nav::ClusterRoundOptions options;
+    options.train = TrainOptionsOf(flags);
+    options.codec.codec = flags.codec;
+    options.eps = flags.eps;
+    options.min_pts = flags.min_pts;
+    options.state_dir = flags.work_dir;
+    options.progress = [](const std::string& line) {
+      std::printf("round: %s\n", line.c_str());
+      std::fflush(stdout);
+    };
+    std::error_code ignored;
+    std::filesystem::remove_all(options.state_dir, ignored);
+    StatusOr<nav::ClusterRoundResult> round =
+        nav::RunClusterRound(model->preset, options, &members);
+    std::filesystem::remove_all(options.state_dir, ignored);
+    if (!round.ok()) return round.status();
+    const int cluster = round->clusters[fleet.self];
+    nlohmann::json per_robot = nlohmann::json::array();
+    for (size_t i = 0; i < members.size(); ++i) {
+      per_robot.push_back({{"robot", members[i].id},
+                           {"environment", fleet.robots[i].member.environment},
+                           {"samples", members[i].data->size()},
+                           {"cluster", round->clusters[i]},
+                           {"train_loss", round->train_loss[i]},
+                           {"upload_bytes", round->upload_bytes[i]}});
+      std::printf("round: %s (%s) -> cluster %d%s\n", members[i].id.c_str(),
+                  fleet.robots[i].member.environment.c_str(), round->clusters[i],
+                  round->clusters[i] == cluster && i != fleet.self ? ", a peer" : "");
+    }
+    *log = {{"seconds", round->seconds}, {"cluster", cluster}, {"robots", per_robot}};
+    RETURN_IF_ERROR(model->model->LoadModelState(members[fleet.self].model));
+    return round->train_loss[fleet.self];
+  };
 }
 
 StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
@@ -60,32 +163,28 @@ StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
   spec.timeout_s = flags.max_trial_s;
   const int branch =
       nav::PlaceLowBranch(spec.start, {flags.distance_m / 2, 0}, nav::BranchScene{}, world.get());
-  ASSIGN_OR_RETURN(nav::NavModel model, nav::LoadNavModel(flags.model));
+  ASSIGN_OR_RETURN(FleetData fleet, LoadFleetData(flags));
+  const std::string model_path = ModelPath(flags, flags.robot);
+  ASSIGN_OR_RETURN(nav::NavModel model, nav::LoadNavModel(model_path));
   if (model.preset.kind != models::ModelKind::kWayfast) {
-    return InvalidArgumentError("fedec nav adapt: " + flags.model + " is a " + model.preset.name +
+    return InvalidArgumentError("fedec nav adapt: " + model_path + " is a " + model.preset.name +
                                 " model; the scenario needs a WayFAST one");
   }
-  ASSIGN_OR_RETURN(std::unique_ptr<data::Dataset> dataset, data::Dataset::Open(flags.data));
   nav::AdaptationOptions adaptation;
   adaptation.repeat_run = flags.repeat;
-  adaptation.train.epochs = flags.epochs;
-  adaptation.train.batch_size = flags.batch;
-  adaptation.train.learning_rate = static_cast<float>(flags.learning_rate);
-  adaptation.train.validation_fraction = 0;
-  adaptation.train.seed = static_cast<uint64_t>(flags.seed);
-  adaptation.train.progress = [](const std::string& line) {
-    std::printf("update: %s\n", line.c_str());
-    std::fflush(stdout);
-  };
-  std::printf("run 1 with %s (%s) ...\n", flags.model.c_str(), model.preset.name.c_str());
+  nlohmann::json round_log;
+  adaptation.update = flags.update == "round" ? RoundUpdate(flags, fleet, &round_log)
+                                              : nav::LocalUpdate(TrainOptionsOf(flags));
+  std::printf("run 1 with %s (%s) ...\n", model_path.c_str(), model.preset.name.c_str());
   std::fflush(stdout);
+  const experiment::RobotData& self = fleet.robots[fleet.self];
   ASSIGN_OR_RETURN(nav::AdaptationReport r,
-                   nav::RunAdaptation(*world, branch, spec, options, *dataset, adaptation, &model,
-                                      static_cast<uint64_t>(flags.seed)));
+                   nav::RunAdaptation(*world, branch, spec, options, *self.train, adaptation,
+                                      &model, static_cast<uint64_t>(flags.seed)));
   std::string png[2];
   const nav::TrialResult* runs[2] = {&r.before, &r.after};
   for (int i = 0; i < 2 && !flags.png_dir.empty(); ++i) {
-    png[i] = fmt::format("{}/nav_adapt_run{}.png", flags.png_dir, i + 1);
+    png[i] = fmt::format("{}/nav_adapt_{}_run{}.png", flags.png_dir, flags.update, i + 1);
     RETURN_IF_ERROR(
         nav::WritePng(png[i], nav::DrawTrial(*world, spec.start, *runs[i], options.reached_m)));
   }
@@ -94,8 +193,10 @@ StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
                 nav::TrialOutcomeName(runs[i]->outcome), runs[i]->time_s, runs[i]->path_m,
                 (i == 0 ? r.before_hit_branch : r.after_hit_branch) ? ", hit the low branch" : "");
   }
-  return nlohmann::json{{"model", flags.model},
-                        {"data", flags.data},
+  return nlohmann::json{{"model", model_path},
+                        {"robot", flags.robot},
+                        {"fleet", flags.fleet},
+                        {"update", flags.update},
                         {"seed", flags.seed},
                         {"distance_m", flags.distance_m},
                         {"run_samples", r.run_samples},
@@ -103,6 +204,7 @@ StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
                         {"repeat_run", flags.repeat},
                         {"epochs", flags.epochs},
                         {"train_loss", r.train_loss},
+                        {"round", round_log},
                         {"before", RunJson(r.before, r.before_hit_branch, png[0])},
                         {"after", RunJson(r.after, r.after_hit_branch, png[1])}};
 }
@@ -115,8 +217,14 @@ int RunNavAdapt(int argc, char** argv) {
                             "The adaptation scenario: a run into a low branch, its data added "
                             "to the robot's dataset, a model update, and the next run.",
                             /*with_config_file=*/false);
-  schema.String("model", &flags.model, "the robot's WayFAST model (a weight blob)");
-  schema.String("data", &flags.data, "the robot's dataset folder (WayFAST format)");
+  schema.String("fleet", &flags.fleet, "the fleet folder (`fedec synth`, holds fleet.json)");
+  schema.String("models", &flags.models,
+                "folder of the models the robots hold, one ID.blob each (e.g. an experiment's "
+                "OUT/models/fedec)");
+  schema.String("robot", &flags.robot, "the robot that drives (a forest robot of the fleet)");
+  schema.Choice("update", &flags.update, {"round", "local"},
+                "round: a Fed-EC round of the fleet updates the robot's cluster model; local: "
+                "the robot's own training alone");
   schema.Int("seed", &flags.seed, 0, 1'000'000'000, "seed of the forest world and the runs");
   schema.Double("distance_m", &flags.distance_m, 4, 40, "start-to-goal distance, east");
   schema.Double("max_trial_s", &flags.max_trial_s, 5, 600, "time limit of each run");
@@ -126,19 +234,29 @@ int RunNavAdapt(int argc, char** argv) {
   schema.Double("learning_rate", &flags.learning_rate, 1e-8, 1, "Adam learning rate");
   schema.Int("predict_every", &flags.predict_every, 1, 100, "render and predict every K steps");
   schema.Int("threads", &flags.threads, 1, 256, "worker threads of the model");
+  schema.String("codec", &flags.codec, "the robots' update codec in the round (fp32|fp16|int8)");
+  schema.String("eps", &flags.eps, "the server's DBSCAN eps: a number or auto");
+  schema.Int("min_pts", &flags.min_pts, 1, 1000, "the server's DBSCAN minPts");
+  schema.String("embedder", &flags.embedder, "embedder spec: imagestats | onnx:PATH");
+  schema.String("work_dir", &flags.work_dir,
+                "the round's server state, removed after it (default: --json's folder/adapt_work)");
   schema.String("json", &flags.json_path, "write the results as JSON to this file");
   schema.String("png_dir", &flags.png_dir, "write both runs' PNGs here (default: --json's folder)");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
   if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
   if (cl->exit) return cl->exit_code;
-  if (flags.model.empty() || flags.data.empty()) {
-    std::fprintf(stderr, "fedec nav adapt: --model FILE and --data DIR are required\n");
+  if (flags.fleet.empty() || flags.models.empty() || flags.robot.empty()) {
+    std::fprintf(stderr, "fedec nav adapt: --fleet DIR, --models DIR and --robot ID are required\n");
     return 2;
   }
   nn::SetNumThreads(flags.threads);
   if (flags.png_dir.empty() && !flags.json_path.empty()) {
     std::filesystem::path dir = std::filesystem::path(flags.json_path).parent_path();
     flags.png_dir = dir.empty() ? "." : dir.string();
+  }
+  if (flags.work_dir.empty()) {
+    std::filesystem::path dir = std::filesystem::path(flags.json_path).parent_path();
+    flags.work_dir = (dir.empty() ? std::filesystem::path(".") : dir).string() + "/adapt_work";
   }
   StatusOr<nlohmann::json> out = Adapt(flags);
   if (!out.ok()) {

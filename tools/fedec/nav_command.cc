@@ -37,6 +37,7 @@
 #include "robot/nav/prediction_audit.h"
 #include "robot/nav/wayfast_predictor.h"
 #include "robot/nav/trial_png.h"
+#include "robot/nav/travel_time_bound.h"
 #include "tools/fedec/commands.h"
 
 namespace fedec::tools {
@@ -59,10 +60,12 @@ struct NavFlags {
   int badgr_random_samples = 24;
   double obstacle_mu = -1;  // < 0: the planner's defaults.
   double blocked_mu = -1;
+  std::string guide_metric = "weighted";
   int trials = 5;
   int64_t seed = 1;
   std::string json_path;
   std::string png_dir;
+  std::string tag;  // Of the PNG names; empty: "oracle" or the model file's stem.
   double max_trial_s = 0;  // 0: three times the straight-line time plus 30 s.
   double goal_distance_m = 30;
 };
@@ -176,6 +179,8 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   options.predict_every_steps = flags.predict_every;
   if (flags.obstacle_mu >= 0) options.mpc.weights.obstacle_mu = flags.obstacle_mu;
   if (flags.blocked_mu >= 0) options.cost_to_go.blocked_mu = flags.blocked_mu;
+  options.cost_to_go.metric = flags.guide_metric == "time" ? nav::GuideMetric::kTravelTime
+                                                           : nav::GuideMetric::kWeightedLength;
   ASSIGN_OR_RETURN(std::unique_ptr<Driver> driver, Driver::Create(flags, options));
   const std::string model = flags.oracle ? "oracle" : flags.model;
   nlohmann::json out = {{"world", flags.world},
@@ -189,9 +194,11 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
                         {"goal_distance_m", flags.goal_distance_m},
                         {"obstacle_mu", options.mpc.weights.obstacle_mu},
                         {"blocked_mu", options.cost_to_go.blocked_mu},
+                        {"guide_metric", flags.guide_metric},
                         {"successes", 0},
                         {"collisions", 0},
                         {"timeouts", 0},
+                        {"beyond_any_planner", 0},
                         {"per_trial", nlohmann::json::array()}};
   std::vector<double> plan_ms, predict_ms;
   const auto started = std::chrono::steady_clock::now();
@@ -201,6 +208,12 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
                                flags.max_trial_s));
     const auto trial_started = std::chrono::steady_clock::now();
     ASSIGN_OR_RETURN(nav::TrialResult r, driver->Run(*world, spec, options, rng.Next()));
+    nav::TravelTimeOptions bound_options;
+    bound_options.v_max_m_per_s = options.mpc.limits.v_max_m_per_s;
+    bound_options.reached_m = options.reached_m;
+    const double bound_s = nav::TravelTimeBound(*world, options.robot, {spec.start.x, spec.start.y},
+                                                r.goal_m, bound_options);
+    if (!(bound_s <= spec.timeout_s)) out["beyond_any_planner"] = out["beyond_any_planner"].get<int>() + 1;
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                                         trial_started).count();
     const char* outcome = nav::TrialOutcomeName(r.outcome);
@@ -217,22 +230,26 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
                         {"goal_lat_deg", spec.goal.latitude_deg},
                         {"goal_lon_deg", spec.goal.longitude_deg},
                         {"time_s", r.time_s},
+                        {"time_limit_s", spec.timeout_s},
+                        {"time_bound_s", std::isfinite(bound_s) ? nlohmann::json(bound_s) : nullptr},
                         {"path_m", r.path_m},
                         {"steps", r.steps},
                         {"wall_s", wall_s},
                         {"plan_ms_median", Quantile(r.plan_ms, 0.5)},
                         {"predict_ms_median", Quantile(r.predict_ms, 0.5)}};
     if (!flags.png_dir.empty()) {
-      const std::string png =
-          fmt::format("{}/nav_{}_{}_trial{}.png", flags.png_dir, flags.world,
-                      flags.oracle ? "oracle" : std::filesystem::path(flags.model).stem().string(), i);
+      const std::string tag = !flags.tag.empty() ? flags.tag
+                              : flags.oracle     ? "oracle"
+                                                 : std::filesystem::path(flags.model).stem().string();
+      const std::string png = fmt::format("{}/nav_{}_{}_trial{}.png", flags.png_dir, flags.world,
+                                          tag, i);
       RETURN_IF_ERROR(nav::WritePng(png, nav::DrawTrial(*world, spec.start, r, options.reached_m)));
       t["png"] = png;
     }
-    std::printf("trial %d/%d: %-9s after %5.1f s, %5.1f m driven, plan ms median %.2f, "
-                "predict ms median %.1f, wall %.1f s\n",
-                i + 1, flags.trials, outcome, r.time_s, r.path_m, Quantile(r.plan_ms, 0.5),
-                Quantile(r.predict_ms, 0.5), wall_s);
+    std::printf("trial %d/%d: %-9s after %5.1f s (fastest possible %5.1f s), %5.1f m driven, "
+                "plan ms median %.2f, predict ms median %.1f, wall %.1f s\n",
+                i + 1, flags.trials, outcome, r.time_s, bound_s, r.path_m,
+                Quantile(r.plan_ms, 0.5), Quantile(r.predict_ms, 0.5), wall_s);
     std::fflush(stdout);
     out["per_trial"].push_back(std::move(t));
   }
@@ -264,6 +281,11 @@ int RunNav(int argc, char** argv) {
   schema.String("json", &flags.json_path, "write the results as JSON to this file");
   schema.String("png_dir", &flags.png_dir,
                 "write a top-down PNG of each trial here (default: the --json file's folder)");
+  schema.Choice("guide_metric", &flags.guide_metric, {"time", "weighted"},
+                "the cost-to-go's edge cost (robot/nav/cost_to_go.h): weighted length (default) or "
+                "travel time");
+  schema.String("tag", &flags.tag,
+                "the PNGs are nav_WORLD_TAG_trialI.png (default: oracle, or the model file's stem)");
   schema.Double("max_trial_s", &flags.max_trial_s, 0, 3600,
                 "time limit of a trial; 0 = three times the straight-line time plus 30 s");
   schema.Double("goal_distance_m", &flags.goal_distance_m, 4, 50,

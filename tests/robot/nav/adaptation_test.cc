@@ -103,9 +103,11 @@ TEST(RunAdaptation, RunsTrainsOnTheRunAndDrivesAgain) {
   AdaptationOptions a;
   a.run_samples.every_steps = 5;
   a.repeat_run = 2;
-  a.train.epochs = 1;
-  a.train.batch_size = 4;
-  a.train.validation_fraction = 0;
+  models::TrainOptions train;
+  train.epochs = 1;
+  train.batch_size = 4;
+  train.validation_fraction = 0;
+  a.update = LocalUpdate(train);
   const TinyDataset dataset;
   StatusOr<AdaptationReport> r =
       RunAdaptation(*s.world, s.branch, s.spec, options, dataset, a, &*model, 3);

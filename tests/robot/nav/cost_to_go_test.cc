@@ -26,11 +26,39 @@ TEST(CostToGo, OnOpenGroundIsTheOctileDistance) {
   EXPECT_LT(s.gradient.x(), -0.9);  // Falls toward the goal (+x).
 }
 
-TEST(CostToGo, SlowGroundCostsMorePerMetre) {
+TEST(CostToGo, SlowGroundCostsItsTravelTime) {
+  const CostToGo field(Open(0.25), {2.25, 0.25}, CostToGoOptions{});
+  EXPECT_NEAR(field.Sample(-2.75, 0.25).value, 5.0 / 0.25, 1e-9);  // 5 m at a quarter speed.
+}
+
+TEST(CostToGo, WeightedLengthChargesSlowGroundItsWeight) {
   CostToGoOptions options;
+  options.metric = GuideMetric::kWeightedLength;
   options.traversability_per_m = 4.0;
   const CostToGo field(Open(0.5), {2.25, 0.25}, options);
   EXPECT_NEAR(field.Sample(-2.75, 0.25).value, 5.0 * (1 + 4.0 * 0.5), 1e-9);
+}
+
+TEST(CostToGo, TravelTimeGoesRoundASlowPatchThatWeightedLengthCutsThrough) {
+  // A 2 x 4 m patch of mu 0.22 (undergrowth) across the line, leaf litter (0.62) elsewhere.
+  TraversabilityMap map = Open(0.62);
+  for (int r = 0; r < 100; ++r) {
+    for (int c = 0; c < 100; ++c) {
+      const Eigen::Vector2d p = map.CellCenter(c, r);
+      if (std::abs(p.x()) < 1.0 && std::abs(p.y()) < 2.0) map.SetCell(c, r, 0.22);
+    }
+  }
+  const Eigen::Vector2d goal(4.25, 0.25);
+  CostToGoOptions weighted;
+  weighted.metric = GuideMetric::kWeightedLength;
+  const CostToGo time_field(map, goal, CostToGoOptions{}), weighted_field(map, goal, weighted);
+  // Straight along the row from (-2.75, 0.25): 14 edges of 0.5 m, 9 on leaf litter, 3 in
+  // the patch, 2 across its edges (mean mu 0.42).
+  const double straight_time = 0.5 * (9 / 0.62 + 3 / 0.22 + 2 / 0.42);
+  const double straight_weighted = 0.5 * (9 * (1 + 4 * 0.38) + 3 * (1 + 4 * 0.78) +
+                                          2 * (1 + 4 * 0.58));
+  EXPECT_NEAR(weighted_field.Sample(-2.75, 0.25).value, straight_weighted, 1e-9);  // Through.
+  EXPECT_LT(time_field.Sample(-2.75, 0.25).value, straight_time - 1.0);           // Round.
 }
 
 TEST(CostToGo, GoesAroundAWallAndStaysFiniteBehindIt) {
