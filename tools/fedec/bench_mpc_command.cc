@@ -1,4 +1,4 @@
-// `fedec bench mpc [--json PATH] [--seed S] [--trees N] [--max-steps N]`: the planning time
+// `fedec bench mpc [--json PATH] [--png PATH] [--seed S] [--trees N] [--max-steps N]`: the planning time
 // of the navigation MPC per control step, measured in closed loop over a realistic scene,
 // so that the 10 Hz target is a measurement rather than an assertion.
 //
@@ -8,7 +8,8 @@
 // The robot drives from (2, 15) to (38, 15) with the planner's model as the world until it
 // is within 1.5 m of the goal. Every Plan call is timed on one thread (CHOLMOD's simplicial
 // LDL' uses no BLAS threads). The same drive is repeated with the KKT system solved by
-// Eigen's dense partial-pivot LU, the peer, and the ratio of medians is reported.
+// Eigen's dense partial-pivot LU, the peer, and the ratio of medians is reported. --png
+// draws the median and p95 CPU time per plan of both beside the 10 Hz budget (100 ms).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,8 +21,10 @@
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "robot/nav/mpc.h"
+#include "tools/experiment/chart.h"
 #include "tools/fedec/commands.h"
 
 namespace fedec::tools {
@@ -139,10 +142,30 @@ nlohmann::json Summary(const Drive& d) {
           {"iterations_mean", mean_iterations}};
 }
 
+// Median and p95 CPU ms per plan of each solver beside the 10 Hz control budget.
+Status WriteBudgetChart(const std::string& path, const nlohmann::json& out) {
+  experiment::BarChart chart;
+  chart.title = fmt::format("MPC plan time, {} trees: CPU ms per plan vs the 10 Hz budget",
+                            out["scene"]["trees"].get<int>());
+  chart.y_label = "ms per plan (one core)";
+  for (const char* solver : {"cholmod", "dense_lu"}) {
+    for (const char* q : {"median", "p95"}) {
+      const double ms = out[solver][fmt::format("plan_cpu_ms_{}", q)].get<double>();
+      chart.categories.push_back(fmt::format("{} {}", solver, q));
+      chart.values.push_back(ms);
+      chart.value_labels.push_back(fmt::format("{:.2f} ms", ms));
+    }
+  }
+  chart.categories.push_back("10 Hz budget");
+  chart.values.push_back(100.0);
+  chart.value_labels.push_back("100 ms");
+  return experiment::WriteBarChart(path, chart);
+}
+
 }  // namespace
 
 int RunBenchMpc(int argc, char** argv) {
-  std::string json_path;
+  std::string json_path, png_path;
   int64_t seed = 1;
   int trees = 40, max_steps = 800;
   base::ConfigSchema schema("fedec bench mpc",
@@ -150,6 +173,7 @@ int RunBenchMpc(int argc, char** argv) {
                             "40 x 30 m scene with trees; CHOLMOD against a dense LU peer.",
                             /*with_config_file=*/false);
   schema.String("json", &json_path, "also write the results as JSON to this file");
+  schema.String("png", &png_path, "also draw the plan times beside the 10 Hz budget here");
   schema.Int("seed", &seed, 0, 1'000'000'000, "seed of the scene");
   schema.Int("trees", &trees, 0, 200, "number of trees (mu = 0 disks) in the scene");
   schema.Int("max_steps", &max_steps, 1, 100'000, "stop a drive after this many 0.1 s steps");
@@ -197,6 +221,10 @@ int RunBenchMpc(int argc, char** argv) {
               out["ratio_dense_over_cholmod_median"].get<double>());
   if (!json_path.empty()) {
     Status s = base::WriteFileAtomically(json_path, out.dump(2) + "\n");
+    if (!s.ok()) return std::fprintf(stderr, "fedec bench mpc: %s\n", s.ToString().c_str()), 1;
+  }
+  if (!png_path.empty()) {
+    Status s = WriteBudgetChart(png_path, out);
     if (!s.ok()) return std::fprintf(stderr, "fedec bench mpc: %s\n", s.ToString().c_str()), 1;
   }
   return 0;

@@ -27,13 +27,14 @@ TEST(CostToGo, OnOpenGroundIsTheOctileDistance) {
 }
 
 TEST(CostToGo, SlowGroundCostsItsTravelTime) {
-  const CostToGo field(Open(0.25), {2.25, 0.25}, CostToGoOptions{});
+  CostToGoOptions options;
+  options.metric = GuideMetric::kTravelTime;
+  const CostToGo field(Open(0.25), {2.25, 0.25}, options);
   EXPECT_NEAR(field.Sample(-2.75, 0.25).value, 5.0 / 0.25, 1e-9);  // 5 m at a quarter speed.
 }
 
 TEST(CostToGo, WeightedLengthChargesSlowGroundItsWeight) {
-  CostToGoOptions options;
-  options.metric = GuideMetric::kWeightedLength;
+  CostToGoOptions options;  // The default metric.
   options.traversability_per_m = 4.0;
   const CostToGo field(Open(0.5), {2.25, 0.25}, options);
   EXPECT_NEAR(field.Sample(-2.75, 0.25).value, 5.0 * (1 + 4.0 * 0.5), 1e-9);
@@ -49,9 +50,10 @@ TEST(CostToGo, TravelTimeGoesRoundASlowPatchThatWeightedLengthCutsThrough) {
     }
   }
   const Eigen::Vector2d goal(4.25, 0.25);
-  CostToGoOptions weighted;
+  CostToGoOptions weighted, time;
   weighted.metric = GuideMetric::kWeightedLength;
-  const CostToGo time_field(map, goal, CostToGoOptions{}), weighted_field(map, goal, weighted);
+  time.metric = GuideMetric::kTravelTime;
+  const CostToGo time_field(map, goal, time), weighted_field(map, goal, weighted);
   // Straight along the row from (-2.75, 0.25): 14 edges of 0.5 m, 9 on leaf litter, 3 in
   // the patch, 2 across its edges (mean mu 0.42).
   const double straight_time = 0.5 * (9 / 0.62 + 3 / 0.22 + 2 / 0.42);
