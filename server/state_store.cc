@@ -324,7 +324,16 @@ Status StateStore::ResetUpload(const UploadManifest& m) {
                       .Bind(5, m.round)
                       .BindText(6, m.robot_id)
                       .Run());
-  return TruncateDurably(UploadPath(m.round, m.robot_id, false), 0);
+  const std::string part = UploadPath(m.round, m.robot_id, false);
+  RETURN_IF_ERROR(TruncateDurably(part, 0));
+  StartRunningSha(part);
+  return OkStatus();
+}
+
+void StateStore::StartRunningSha(const std::string& part) {
+  RunningSha& r = running_sha_[part];
+  r.bytes = 0;
+  crypto_hash_sha256_init(&r.state);
 }
 
 StatusOr<int64_t> StateStore::BeginUpload(const UploadManifest& m) {
@@ -365,8 +374,10 @@ StatusOr<int64_t> StateStore::BeginUpload(const UploadManifest& m) {
     RETURN_IF_ERROR(base::MakeDirectories(round_dir, 0700));
     RETURN_IF_ERROR(base::FsyncDirectory(base::JoinPath(dir_, "uploads")));
   }
-  RETURN_IF_ERROR(TruncateDurably(UploadPath(m.round, m.robot_id, false), 0));
+  const std::string part = UploadPath(m.round, m.robot_id, false);
+  RETURN_IF_ERROR(TruncateDurably(part, 0));
   RETURN_IF_ERROR(base::FsyncDirectory(round_dir));
+  StartRunningSha(part);
   return int64_t{0};
 }
 
@@ -411,10 +422,19 @@ StatusOr<int64_t> StateStore::AppendChunk(int64_t round, std::string_view robot_
   sql::Statement st(db_,
                     "UPDATE uploads SET durable_bytes = ? WHERE round = ? AND robot = ?");
   RETURN_IF_ERROR(st.Bind(1, end).Bind(2, round).BindText(3, robot_id).Run());
+  auto running = running_sha_.find(path);
+  if (running != running_sha_.end() && running->second.bytes == offset) {
+    crypto_hash_sha256_update(&running->second.state,
+                              reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+    running->second.bytes = end;
+  } else if (running != running_sha_.end()) {
+    running_sha_.erase(running);  // Not contiguous: the commit reads the file back.
+  }
   return end;
 }
 
 Status StateStore::DiscardUpload(int64_t round, std::string_view robot_id) {
+  running_sha_.erase(UploadPath(round, robot_id, false));
   // The row first: a crash after it leaves a file without a row, which recovery deletes.
   sql::Statement st(db_, "DELETE FROM uploads WHERE round = ? AND robot = ?");
   RETURN_IF_ERROR(st.Bind(1, round).BindText(2, robot_id).Run());
@@ -445,7 +465,14 @@ Status StateStore::CommitUpload(int64_t round, std::string_view robot_id) {
         r->durable_bytes, r->manifest.total_bytes));
   }
   const std::string part = UploadPath(round, robot_id, false);
-  ASSIGN_OR_RETURN(Sha256 actual, Sha256OfFile(part, r->manifest.total_bytes));
+  Sha256 actual;
+  auto running = running_sha_.find(part);
+  if (running != running_sha_.end() && running->second.bytes == r->manifest.total_bytes) {
+    crypto_hash_sha256_final(&running->second.state, actual.data());
+  } else {
+    ASSIGN_OR_RETURN(actual, Sha256OfFile(part, r->manifest.total_bytes));
+  }
+  if (running != running_sha_.end()) running_sha_.erase(running);
   if (actual != r->manifest.sha256) {
     RETURN_IF_ERROR(ResetUpload(r->manifest));
     return InvalidArgumentError(fmt::format(

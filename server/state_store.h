@@ -24,7 +24,10 @@
 //   AppendChunk   pwrite at the durable offset, fdatasync, then durable_bytes updated in
 //                 one transaction; only then is the new offset returned (= may be ACKed)
 //   CommitUpload  sha256 of the .part verified, rename to .blob, dir fsync, then the row
-//                 marked committed
+//                 marked committed. The sha256 is that of the bytes AppendChunk wrote and
+//                 fsynced, hashed as it wrote them, when this process wrote the whole file
+//                 in order from byte 0; otherwise (after a restart, a resume across
+//                 processes, a non-contiguous write) the .part is read back and hashed
 //   RecordGeneration  every cluster blob written with WriteFileAtomically into a fresh
 //                 generations/<id>/, then ONE transaction inserts the generation, its
 //                 clusters and assignments and marks the round aggregated; until that
@@ -42,9 +45,12 @@
 #ifndef FEDEC_SERVER_STATE_STORE_H_
 #define FEDEC_SERVER_STATE_STORE_H_
 
+#include <sodium.h>
+
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -192,8 +198,17 @@ class StateStore {
   // Truncates (or extends) `path` to `size` bytes and fsyncs it.
   static Status TruncateDurably(const std::string& path, int64_t size);
 
+  // The sha256 of an upload's .part being written in order from byte 0 by this process,
+  // by path; CommitUpload uses it instead of reading the file back.
+  struct RunningSha {
+    int64_t bytes = 0;
+    crypto_hash_sha256_state state;
+  };
+  void StartRunningSha(const std::string& part);
+
   std::string dir_;
   StateStoreOptions options_;
+  std::map<std::string, RunningSha> running_sha_;
   int lock_fd_;
   sqlite3* db_ = nullptr;
 };

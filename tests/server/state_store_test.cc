@@ -178,6 +178,11 @@ TEST_F(StateStoreTest, ShaMismatchIsRejectedAndTheUploadRestarts) {
   EXPECT_THAT(std::string(s.message()), HasSubstr("the upload restarts from 0"));
   EXPECT_EQ(store->FindUpload(1, "r4").value()->durable_bytes, 0);
   EXPECT_TRUE(store->ListCommittedUploads(1)->empty());
+  // The restart hashes afresh: the right bytes now commit (verified as written).
+  blob[123] ^= 1;
+  ASSERT_EQ(SendFrom(*store, m, blob, 0), kBlobBytes);
+  ASSERT_TRUE(store->CommitUpload(1, "r4").ok());
+  EXPECT_EQ(store->ReadUploadBlob(1, "r4").value(), blob);
 }
 
 TEST_F(StateStoreTest, NewManifestForAnUncommittedUploadRestartsIt) {
