@@ -72,7 +72,7 @@ struct Flags {
   double camera_hz = 15, odometry_hz = 50, imu_hz = 200;
   int train_steps = 2;
   double density = 0.01;
-  int chunk_kib = 1024;
+  int chunk_kib = 256;  // As fedec-robot sends them (robot_config.h).
   int window_chunks = proto::kDefaultWindowChunks;
   bool raw = true;
   bool tbf = true;
@@ -129,7 +129,7 @@ StatusOr<Flags> ParseFlags(int argc, char** argv, bool* exit, int* exit_code) {
   schema.Double("imu_hz", &f.imu_hz, 0.1, 10000, "rate of sensor_msgs/Imu");
   schema.Int("train_steps", &f.train_steps, 1, 1000, "Adam steps making the local update");
   schema.Double("density", &f.density, 1e-5, 1.0, "top-k: fraction of each tensor sent");
-  schema.Int("chunk_kib", &f.chunk_kib, 1, 4096, "upload chunk size in KiB");
+  schema.Int("chunk_kib", &f.chunk_kib, 1, 4096, "upload chunk size in KiB (fedec-robot: 256)");
   schema.Int("window_chunks", &f.window_chunks, 1, 64, "chunks in flight ahead of their ACK");
   schema.Bool("raw", &f.raw, "upload the raw data (rosbag, tar.gz)");
   schema.Double("raw_upload_mbytes", &f.raw_upload_mbytes, 0, 1e6,
