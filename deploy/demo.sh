@@ -9,6 +9,7 @@
 #   deploy/demo.sh                       # defaults below
 #   FEDEC_DEMO_ROUNDS=5 FEDEC_DEMO_MODEL=wayfast-lite deploy/demo.sh
 #   FEDEC_DEMO_EXPERIMENT=0 deploy/demo.sh   # the federation only
+#   FEDEC_DEMO_EXP_TRANSPORT=tcp deploy/demo.sh  # the comparison through the daemons too
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${FEDEC_BUILD_DIR:-$root/build}"
@@ -28,6 +29,11 @@ exp_epochs="${FEDEC_DEMO_EXP_EPOCHS:-2}"
 exp_fraction="${FEDEC_DEMO_EXP_FRACTION:-0.5}"
 exp_sweep="${FEDEC_DEMO_EXP_SWEEP:-}"
 exp_codecs="${FEDEC_DEMO_EXP_CODECS:-}"
+# inproc: the comparison's FedAvg and Fed-EC run the server's Federation in the experiment's
+# process with simulated robots (fast; step 3 already runs the real daemons); tcp runs
+# them through fedec-server and one fedec-robot daemon per robot each round, with the same
+# numbers (a test checks they are bit-identical) and more time.
+exp_transport="${FEDEC_DEMO_EXP_TRANSPORT:-inproc}"
 
 # The three binaries only: the tests are deploy/test.sh's to build.
 FEDEC_BUILD_TARGETS="fedec fedec-server fedec-robot" "$root/deploy/bootstrap.sh"
@@ -99,13 +105,13 @@ wait $server_pid 2>/dev/null || true
 if [ "$experiment" = 1 ]; then
   echo
   echo "== 6. the comparison: fedec experiment on the same fleet ($model, ${exp_rounds} rounds," \
-       "E = ${exp_epochs}, ${exp_fraction} of each robot's samples) =="
+       "E = ${exp_epochs}, ${exp_fraction} of each robot's samples, transport $exp_transport) =="
   echo "(progress: $out/logs/experiment.log)"
   exp_start=$(date +%s)
   "$fedec" experiment --data "$out/fleet" --model "$model" --rounds "$exp_rounds" \
     --local-epochs "$exp_epochs" --data-fraction "$exp_fraction" --sweep-epochs "$exp_sweep" \
-    --sweep-codecs "$exp_codecs" --codec "$codec" --out "$out/experiment" --json "$out/experiment.json" \
-    2> "$out/logs/experiment.log"
+    --sweep-codecs "$exp_codecs" --codec "$codec" --transport "$exp_transport" \
+    --out "$out/experiment" --json "$out/experiment.json" 2> "$out/logs/experiment.log"
   echo "Report: $out/experiment/report.md (figures and models/<mode>/<robot>.blob beside it)"
   echo "Experiment run time: $(( $(date +%s) - exp_start )) s"
 fi
@@ -113,9 +119,11 @@ echo
 echo "Total run time: $(( $(date +%s) - start )) s"
 echo
 echo "The full, paper-sized comparison (30 rounds; Local and Central 30 epochs, FedAvg and"
-echo "Fed-EC E = 5 local epochs per round; every sample; hours on 2 cores):"
+echo "Fed-EC E = 5 local epochs per round; every sample; the E sweep 1, 2, 5, 10 and the four"
+echo "codecs; many hours on 2 cores, days with the paper-scale presets wayfast and badgr):"
 echo "  $fedec experiment --data $out/fleet --model wayfast-lite --rounds 30 --local-epochs 5 \\"
-echo "    --out out/paper-wayfast-lite    # and --model badgr-lite; wayfast / badgr = paper scale"
+echo "    --out out/paper-wayfast-lite    # and --model badgr-lite, --model wayfast, --model badgr"
+echo "  (add --transport tcp to run FedAvg and Fed-EC through fedec-server and fedec-robot daemons)"
 echo
 echo "Not run here: the upload benchmark against raw data at 12 Mbit/s:"
 echo "  $fedec bench upload --rate-mbps 12 --model wayfast"

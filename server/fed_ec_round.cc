@@ -1,6 +1,8 @@
 #include "server/fed_ec_round.h"
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -138,14 +140,63 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
   return result;
 }
 
-StatusOr<int> JoinLabel(const RoundClustering& clustering, std::span<const float> embedding) {
-  if (clustering.robot_index.empty()) return kNoCluster;
-  fl::PointMatrix points{clustering.points.data(),
-                         static_cast<int64_t>(clustering.robot_index.size()), clustering.dim};
+namespace {
+
+double Distance(const float* a, const float* b, int dim) {
+  return std::sqrt(fl::ExactSquaredDistance(a, b, dim));
+}
+
+// The smallest distance between a member of cluster `label` and a member of another.
+double Separation(const RoundClustering& c, int label) {
+  const std::vector<int>& labels = c.dbscan.labels;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] != label) continue;
+    for (size_t j = 0; j < labels.size(); ++j) {
+      if (labels[j] == label || labels[j] == fl::kNoise) continue;
+      best = std::min(best, Distance(&c.points[i * c.dim], &c.points[j * c.dim], c.dim));
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+StatusOr<JoinDecision> DecideJoin(const RoundClustering& clustering,
+                                  std::span<const float> embedding) {
+  JoinDecision d;
+  d.eps = clustering.eps;
+  d.nearest_core_distance = d.nearest_distance = std::numeric_limits<double>::infinity();
+  if (clustering.robot_index.empty()) return d;
+  const int64_t rows = static_cast<int64_t>(clustering.robot_index.size());
+  fl::PointMatrix points{clustering.points.data(), rows, clustering.dim};
   ASSIGN_OR_RETURN(int label, fl::AssignJoin(embedding, points, clustering.dbscan,
                                              clustering.eps));
-  if (clustering.single_cluster) return 0;
-  return label == fl::kNoise ? kNoCluster : label;
+  int64_t nearest = 0;
+  for (int64_t i = 0; i < rows; ++i) {
+    const double dist = Distance(embedding.data(), points.Row(i), clustering.dim);
+    if (dist < d.nearest_distance) d.nearest_distance = dist, nearest = i;
+    if (clustering.dbscan.is_core[i]) d.nearest_core_distance = std::min(d.nearest_core_distance, dist);
+  }
+  if (clustering.single_cluster) {
+    d.label = 0;
+    return d;
+  }
+  if (label != fl::kNoise) {
+    d.label = label;
+    d.within_eps = true;
+    return d;
+  }
+  const int candidate = clustering.dbscan.labels[nearest];
+  if (clustering.dbscan.num_clusters < 2 || candidate == fl::kNoise) return d;
+  d.join_radius = Separation(clustering, candidate) / 2;
+  if (d.nearest_distance <= d.join_radius) d.label = candidate;
+  return d;
+}
+
+StatusOr<int> JoinLabel(const RoundClustering& clustering, std::span<const float> embedding) {
+  ASSIGN_OR_RETURN(JoinDecision d, DecideJoin(clustering, embedding));
+  return d.label;
 }
 
 }  // namespace fedec::server

@@ -107,10 +107,37 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
                                          const ModelLoader& load,
                                          const FedEcOptions& options);
 
-// The DBSCAN label (this round's cluster number) a joining robot's embedding falls in:
-// the cluster of its nearest core point within eps, or kNoCluster. In a single-cluster
-// (FedAvg) round every robot joins the one cluster. INVALID_ARGUMENT for an embedding of
-// the wrong length or with non-finite values.
+// Where a joining robot goes (paper Algorithm 1, the new robot's JOIN), in two steps:
+//   1. DBSCAN's own rule: the cluster of its nearest core point within eps.
+//   2. Otherwise, with two clusters or more: the cluster C of its nearest clustered robot,
+//      if that robot is its nearest robot of all (no noise robot is nearer) and it lies
+//      within half of C's separation from the other clusters (the smallest distance
+//      between a member of C and a member of another cluster). Within that radius the
+//      triangle inequality makes C the nearest cluster whatever the direction, so the
+//      assignment is unambiguous; a robot of an environment no cluster covers lies
+//      farther out and stays noise.
+// Why step 2: eps is the radius that forms clusters from the robots of the round, chosen
+// (--eps auto) at the scale of the tightest neighbours; a robot's mean embedding is a
+// noisy sample of its environment, so a new robot of a known environment is typically a
+// little farther from the nearest member than eps although it is many times closer to
+// that cluster than to any other (measured on the default fleet: 0.07-0.13 from the
+// nearest member against eps 0.06-0.08, and > 0.4 from the other environments).
+struct JoinDecision {
+  int label = kNoCluster;  // This round's cluster number, or kNoCluster (noise).
+  bool within_eps = false;  // Step 1 placed it; otherwise step 2 did, or nothing.
+  double eps = 0;
+  double nearest_core_distance = 0;  // To the nearest core point (infinity: none).
+  double nearest_distance = 0;       // To the nearest clustered or noise robot.
+  double join_radius = 0;  // Step 2's half-separation of the candidate cluster (0: none).
+};
+
+// The JoinDecision for `embedding`. In a single-cluster (FedAvg) round every robot joins
+// the one cluster. INVALID_ARGUMENT for an embedding of the wrong length or with
+// non-finite values.
+StatusOr<JoinDecision> DecideJoin(const RoundClustering& clustering,
+                                  std::span<const float> embedding);
+
+// DecideJoin's label.
 StatusOr<int> JoinLabel(const RoundClustering& clustering, std::span<const float> embedding);
 
 }  // namespace fedec::server

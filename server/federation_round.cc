@@ -302,7 +302,8 @@ StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto
   if (!join_clustering_ || !latest_) {
     return NotFoundError("no round has been aggregated yet: nothing to join");
   }
-  ASSIGN_OR_RETURN(int label, JoinLabel(*join_clustering_, join.embedding));
+  ASSIGN_OR_RETURN(JoinDecision decision, DecideJoin(*join_clustering_, join.embedding));
+  const int label = decision.label;
   proto::ModelMsg msg;
   msg.round = static_cast<uint64_t>(latest_->round);
   msg.cluster_id = proto::kNoiseCluster;
@@ -318,9 +319,13 @@ StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto
     msg.cluster_id = it->second;
     break;
   }
-  log_.With("robot", robot).Info("joined: {}", msg.cluster_id == proto::kNoiseCluster
-                                                   ? std::string("no cluster near (noise)")
-                                                   : fmt::format("cluster {}", msg.cluster_id));
+  log_.With("robot", robot)
+      .Info("joined: {} (nearest robot at {:.4g}, nearest core point at {:.4g}, eps {:.4g}, "
+            "join radius {:.4g})",
+            msg.cluster_id == proto::kNoiseCluster ? std::string("no cluster near (noise)")
+                                                   : fmt::format("cluster {}", msg.cluster_id),
+            decision.nearest_distance, decision.nearest_core_distance, decision.eps,
+            decision.join_radius);
   lock.unlock();
   Status attached = AttachBlob(std::move(blob), permit, max_wait, &msg);
   if (!attached.ok()) return UnavailableError(attached.message());

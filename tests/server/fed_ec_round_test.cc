@@ -134,6 +134,49 @@ TEST_F(FedEcRoundTest, JoiningRobotGetsTheClusterOfItsNearestCorePoint) {
   EXPECT_EQ(JoinLabel(r->clustering, short_one).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST_F(FedEcRoundTest, JoinerBeyondEpsJoinsWithinHalfItsClustersSeparation) {
+  // Groups at 1 / 11 / 21 (spread 0.1, eps 1), the outlier robot r6 at 101.
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok());
+  const int second = r->robots[2].cluster;
+  struct Case {
+    float x, y;
+    int label;  // -2: the second group's cluster.
+    bool within_eps;
+    const char* why;
+  };
+  const Case cases[] = {
+      {11.5f, 1, -2, true, "within eps of a core point"},
+      {14.0f, 1, -2, false, "2.9 from the group, half its separation from the others is 4.95"},
+      {16.0f, 1, -2, false, "4.9 from the second group, 5.0 from the third"},
+      {16.0f, 5, kNoCluster, false, "off to the side between two groups: 6.3 from both"},
+      {-5.0f, 1, kNoCluster, false, "6 from the first group: beyond half its separation"},
+      {95.0f, 1, kNoCluster, false, "nearest robot is the noise robot r6"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.why);
+    std::vector<float> e = {c.x, c.y, 1, 1};
+    StatusOr<JoinDecision> d = DecideJoin(r->clustering, e);
+    ASSERT_TRUE(d.ok());
+    EXPECT_EQ(d->label, c.label == -2 ? second : c.label);
+    EXPECT_EQ(d->within_eps, c.within_eps);
+    EXPECT_DOUBLE_EQ(d->eps, 1.0);
+  }
+  StatusOr<JoinDecision> d = DecideJoin(r->clustering, std::vector<float>{14.0f, 1, 1, 1});
+  EXPECT_NEAR(d->nearest_distance, 2.9, 1e-5);
+  EXPECT_NEAR(d->join_radius, 4.95, 1e-5);
+}
+
+TEST_F(FedEcRoundTest, WithOneClusterAJoinerBeyondEpsIsNoise) {
+  robots_.resize(2);  // Only the first group.
+  robots_.push_back({"far", {60, 1, 1, 1}, 100});
+  values_.resize(3);
+  StatusOr<FedEcRoundResult> r = RunFedEcRound(robots_, Loader(), options_);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(*JoinLabel(r->clustering, std::vector<float>{3.0f, 1, 1, 1}), kNoCluster);
+  EXPECT_EQ(*JoinLabel(r->clustering, std::vector<float>{1.5f, 1, 1, 1}), r->robots[0].cluster);
+}
+
 TEST(FedEcRound, EmptyRoundIsAnError) {
   EXPECT_EQ(RunFedEcRound({}, nullptr, FedEcOptions{}).status().code(),
             StatusCode::kInvalidArgument);

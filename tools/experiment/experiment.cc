@@ -10,6 +10,9 @@
 #include "common/fl/ipr.h"
 #include "fmt/format.h"
 #include "proto_bin/blob_file.h"
+#include "server/fed_ec_round.h"
+#include "server/server_config.h"
+#include "server/server_daemon.h"
 #include "tools/experiment/baseline_runs.h"
 #include "tools/experiment/experiment_internal.h"
 #include "tools/experiment/pca.h"
@@ -126,6 +129,31 @@ StatusOr<double> LossOf(const Fleet& fleet, const tensor::ModelState& state,
   return ValidationLoss(model.get(), fleet.preset, robot);
 }
 
+// The JOIN decisions of the joiners against the Fed-EC clustering of the training robots
+// (their embeddings do not change between rounds, so this is the last round's).
+StatusOr<std::vector<server::JoinDecision>> JoinDecisions(const Fleet& fleet,
+                                                          const ExperimentOptions& o) {
+  server::ServerConfig config;
+  config.model = o.model;
+  config.eps = o.eps;
+  config.min_pts = o.min_pts;
+  config.embedding_dim = fleet.embedding_dim;
+  ASSIGN_OR_RETURN(server::FederationOptions options, server::FederationOptionsFor(config));
+  std::vector<server::RobotRoundInput> inputs;
+  for (const RobotData* r : fleet.robots) {
+    inputs.push_back({r->member.id, r->embedding, static_cast<int64_t>(r->train_rows.size())});
+  }
+  std::vector<Status> rejections;
+  ASSIGN_OR_RETURN(server::RoundClustering clustering,
+                   server::ClusterRobots(inputs, options.fed_ec, &rejections));
+  std::vector<server::JoinDecision> decisions;
+  for (const RobotData* j : fleet.joiners) {
+    ASSIGN_OR_RETURN(server::JoinDecision d, server::DecideJoin(clustering, j->embedding));
+    decisions.push_back(d);
+  }
+  return decisions;
+}
+
 Status RunTransfer(const Fleet& fleet, ExperimentResult* result, ModelSet* models) {
   if (fleet.joiners.empty()) return OkStatus();
   const ExperimentOptions& o = result->options;
@@ -135,9 +163,15 @@ Status RunTransfer(const Fleet& fleet, ExperimentResult* result, ModelSet* model
   ASSIGN_OR_RETURN(std::unique_ptr<models::Model> initial,
                    models::MakeModel(fleet.preset.name, o.seed));
   const tensor::ModelState initial_state = initial->ToModelState();
+  ASSIGN_OR_RETURN(std::vector<server::JoinDecision> decisions, JoinDecisions(fleet, o));
   for (size_t j = 0; j < fleet.joiners.size(); ++j) {
     const RobotData& r = *fleet.joiners[j];
     TransferOutcome t;
+    t.nearest_distance = decisions[j].nearest_distance;
+    t.nearest_core_distance = decisions[j].nearest_core_distance;
+    t.eps = decisions[j].eps;
+    t.join_radius = decisions[j].join_radius;
+    t.within_eps = decisions[j].within_eps;
     t.id = r.member.id;
     t.environment = r.member.environment;
     t.cluster = models->join_clusters[j];

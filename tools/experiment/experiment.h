@@ -89,6 +89,14 @@ struct TransferOutcome {
   double fedavg_model_loss = 0;   // The FedAvg global model.
   double local_only_loss = 0;     // Trained `rounds` epochs on its own training split.
   double initial_model_loss = 0;  // The untrained initial model.
+  // Why JOIN placed it (server::DecideJoin on the training robots' embeddings with the
+  // run's eps rule): its distances to the nearest robot and core point, eps, and the
+  // join radius (half its nearest cluster's separation; 0 when it does not apply).
+  double nearest_distance = 0;
+  double nearest_core_distance = 0;
+  double eps = 0;
+  double join_radius = 0;
+  bool within_eps = false;
 };
 
 struct SweepPoint {

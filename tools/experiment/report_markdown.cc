@@ -102,6 +102,18 @@ void Transfer(const ExperimentResult& r, std::ostringstream& md) {
                       Cluster(t.cluster), Loss(t.cluster_model_loss), Loss(t.fedavg_model_loss),
                       Loss(t.local_only_loss), Loss(t.initial_model_loss));
   }
+  md << "\nWhy JOIN placed them (server::DecideJoin, fed_ec_round.h): a joiner goes to the "
+        "cluster of its nearest core point within eps; else, with two clusters or more, to "
+        "the cluster of its nearest robot when that robot is clustered and within the join "
+        "radius, half that cluster's separation from the other clusters.\n\n"
+     << "| robot | nearest robot | nearest core point | eps | join radius | placed by |\n"
+        "|---|---|---|---|---|---|\n";
+  for (const TransferOutcome& t : r.transfer) {
+    md << fmt::format("| {} | {:.4f} | {:.4f} | {:.4f} | {} | {} |\n", t.id, t.nearest_distance,
+                      t.nearest_core_distance, t.eps,
+                      t.join_radius > 0 ? fmt::format("{:.4f}", t.join_radius) : "-",
+                      t.within_eps ? "eps" : (t.cluster >= 0 ? "join radius" : "- (noise)"));
+  }
   md << "\n";
 }
 

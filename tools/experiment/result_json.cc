@@ -108,7 +108,12 @@ json TransferJson(const ExperimentResult& r) {
                         {"cluster_model_loss", t.cluster_model_loss},
                         {"fedavg_model_loss", t.fedavg_model_loss},
                         {"local_only_loss", t.local_only_loss},
-                        {"initial_model_loss", t.initial_model_loss}});
+                        {"initial_model_loss", t.initial_model_loss},
+                        {"join", {{"nearest_robot_distance", t.nearest_distance},
+                                  {"nearest_core_distance", t.nearest_core_distance},
+                                  {"eps", t.eps},
+                                  {"join_radius", t.join_radius},
+                                  {"within_eps", t.within_eps}}}});
   }
   return transfer;
 }

@@ -133,10 +133,13 @@ void PrintSummary(const experiment::ExperimentResult& r) {
   row("Fed-EC", r.fedec, &r.fedec_ipr);
   std::printf("clusters vs environments: ARI %.3f\n", r.ari);
   for (const auto& t : r.transfer) {
-    std::printf("join %s (%s): cluster %s, loss %.5f (FedAvg model %.5f, own data only %.5f)\n",
-                t.id.c_str(), t.environment.c_str(),
-                t.cluster < 0 ? "noise" : std::to_string(t.cluster).c_str(), t.cluster_model_loss,
-                t.fedavg_model_loss, t.local_only_loss);
+    std::printf(
+        "join %s (%s): cluster %s, loss %.5f (FedAvg model %.5f, own data only %.5f); nearest "
+        "robot %.4f, nearest core point %.4f, eps %.4f, join radius %.4f\n",
+        t.id.c_str(), t.environment.c_str(),
+        t.cluster < 0 ? "noise" : std::to_string(t.cluster).c_str(), t.cluster_model_loss,
+        t.fedavg_model_loss, t.local_only_loss, t.nearest_distance, t.nearest_core_distance,
+        t.eps, t.join_radius);
   }
   std::printf("report: %s/report.md (%.0f s)\n", r.options.out_dir.c_str(), r.seconds);
 }
