@@ -82,7 +82,8 @@ int Parse(int argc, char** argv, ExperimentFlags* f) {
       "fedec experiment",
       "Train Local, Central, FedAvg and Fed-EC on one fleet folder with the same model, "
       "splits and initial weights, each robot scored on its own validation split; FedAvg "
-      "and Fed-EC run through the robots' update encoding and the server's Federation. "
+      "and Fed-EC run through the robots' update encoding and the server's Federation "
+      "(--transport tcp: through fedec-server and one fedec-robot daemon per robot). "
       "Then: clusters vs environments (ARI, PCA picture), transfer to the joining robots, "
       "the local-epochs sweep, the codec sweep. Writes report.md, figures, experiment.json "
       "and every model (models/<mode>/<robot>.blob) into --out.",
