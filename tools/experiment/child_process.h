@@ -1,7 +1,8 @@
 // ChildProcess: a program the experiment runs beside itself (fedec-server, fedec-robot),
 // started with fork + execv, its stdout and stderr in a log file. Dropping a running
 // child stops it (SIGTERM, then SIGKILL after a grace period) and reaps it, so no
-// process outlives the experiment's scope.
+// process outlives the experiment's scope; a child also gets SIGTERM when the experiment
+// dies of a signal, destructors or not (PR_SET_PDEATHSIG).
 //
 // Thread-safety: one thread at a time per object.
 #ifndef FEDEC_TOOLS_EXPERIMENT_CHILD_PROCESS_H_
