@@ -65,8 +65,8 @@ int PlaceLowBranch(const sim::Pose2D& start, const Eigen::Vector2d& goal_m,
   return static_cast<int>(obstacles.size()) - 1;
 }
 
-StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch,
-                                         const TrialSpec& spec, const NavTrialOptions& options,
+StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, const TrialSpec& spec,
+                                         const NavTrialOptions& options,
                                          const data::SampleSource& dataset,
                                          const AdaptationOptions& adaptation, NavModel* model,
                                          uint64_t seed) {

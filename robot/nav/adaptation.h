@@ -65,8 +65,8 @@ struct AdaptationReport {
 };
 
 // REQUIRES: model is a WayFAST model; `world` holds the scene (PlaceLowBranch).
-StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch,
-                                         const TrialSpec& spec, const NavTrialOptions& options,
+StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, const TrialSpec& spec,
+                                         const NavTrialOptions& options,
                                          const data::SampleSource& dataset,
                                          const AdaptationOptions& adaptation, NavModel* model,
                                          uint64_t seed);

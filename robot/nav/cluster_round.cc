@@ -52,8 +52,8 @@ StatusOr<uint64_t> TrainAndUpload(const models::PresetInfo& preset,
   std::optional<tensor::ModelState> residual;
   ASSIGN_OR_RETURN(std::string blob,
                    EncodeUpdate(member->model, std::nullopt, 0, options.codec, &residual));
-  const proto::UploadBegin begin = proto::MakeUploadBegin(
-      kRound, member->id, member->data->size(), member->embedding, blob, kChunkBytes);
+  const proto::UploadBegin begin = proto::MakeUploadBegin(kRound, member->id, member->data->size(),
+                                                          member->embedding, blob, kChunkBytes);
   ASSIGN_OR_RETURN(int64_t offset, federation->BeginUpload(member->id, begin));
   while (offset < static_cast<int64_t>(blob.size())) {
     proto::UploadChunk chunk;
@@ -90,8 +90,9 @@ StatusOr<ClusterRoundResult> RunClusterRound(const models::PresetInfo& preset,
     result.train_loss.push_back(loss);
     result.upload_bytes.push_back(*bytes);
     if (options.progress) {
-      options.progress(fmt::format("{} trained {} epochs on {} samples (loss {:.5f}), uploaded {} B",
-                                   m.id, options.train.epochs, m.data->size(), loss, *bytes));
+      options.progress(
+          fmt::format("{} trained {} epochs on {} samples (loss {:.5f}), uploaded {} B", m.id,
+                      options.train.epochs, m.data->size(), loss, *bytes));
     }
   }
   ASSIGN_OR_RETURN(bool closed, federation->CloseRoundIfDue());
@@ -105,8 +106,7 @@ StatusOr<ClusterRoundResult> RunClusterRound(const models::PresetInfo& preset,
     m.model = std::move(blob.state);
   }
   federation->Shutdown();
-  result.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

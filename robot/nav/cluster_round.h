@@ -31,10 +31,10 @@
 namespace fedec::robot::nav {
 
 struct RoundMember {
-  std::string id;                    // A valid robot id ("robot-01").
+  std::string id;                            // A valid robot id ("robot-01").
   const data::SampleSource* data = nullptr;  // What it trains on in this round.
-  std::vector<float> embedding;      // Its mean embedding (what the server clusters).
-  tensor::ModelState model;          // What it holds; its cluster's model afterwards.
+  std::vector<float> embedding;              // Its mean embedding (what the server clusters).
+  tensor::ModelState model;                  // What it holds; its cluster's model afterwards.
 };
 
 struct ClusterRoundOptions {
@@ -42,14 +42,14 @@ struct ClusterRoundOptions {
   UpdateCodecOptions codec;
   std::string eps = "auto";  // The server's DBSCAN eps and minPts (server_config.h).
   int min_pts = 2;
-  std::string state_dir;     // The federation's durable state (created; must be new).
+  std::string state_dir;  // The federation's durable state (created; must be new).
   std::function<void(const std::string&)> progress;  // One line per member; may be null.
 };
 
 struct ClusterRoundResult {
-  std::vector<int> clusters;  // Per member; proto::kNoiseCluster for noise.
-  std::vector<double> train_loss;       // Of each member's last epoch.
-  std::vector<uint64_t> upload_bytes;   // Each member's encoded update.
+  std::vector<int> clusters;           // Per member; proto::kNoiseCluster for noise.
+  std::vector<double> train_loss;      // Of each member's last epoch.
+  std::vector<uint64_t> upload_bytes;  // Each member's encoded update.
   double seconds = 0;
 };
 

@@ -42,6 +42,13 @@ std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start,
   for (ControlSequence& c : ArcCandidates(n, half, options_.arc_fractions)) {
     out.push_back(std::move(c));
   }
+  // Standing still and turning on the spot: when every moving candidate collides (the
+  // robot close in front of a wall), one that does not must exist.
+  ControlLimits still = options_.limits;
+  still.v_max_m_per_s = 0;
+  for (ControlSequence& c : ArcCandidates(n, still, options_.arc_fractions)) {
+    out.push_back(std::move(c));
+  }
   out.push_back(TowardGoal(start, goal_m, n, options_.limits, options_.traction, options_.dt_s));
   const ControlSequence base = previous_ ? ShiftedByOneStep(*previous_) : out.back();
   if (previous_) out.push_back(base);

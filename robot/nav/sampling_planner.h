@@ -8,8 +8,11 @@
 //
 // as BADGR's own planner does (it uses MPPI; the argmin of a structured + random sample set
 // is its zero-temperature limit). Candidates: straight and constant arcs at full and half
-// speed, the turn toward the goal, the previous best shifted by one step, and `random_samples`
-// smooth random perturbations of it (a seeded generator, so runs are reproducible).
+// speed, standing still and turning on the spot (without them a robot close in front of
+// a wall has only colliding candidates: with a perfect collision oracle the first version
+// collided in 16 of 20 parking trials), the turn toward the goal, the previous best shifted by one
+// step, and `random_samples` smooth random perturbations of it (a seeded generator, so runs are
+// reproducible).
 //
 // Thread-safety: not thread-safe; one planner per control loop.
 #ifndef FEDEC_ROBOT_NAV_SAMPLING_PLANNER_H_

@@ -30,8 +30,7 @@ struct Grid {
 };
 
 // Per cell: the traction mu, or 0 where the body would touch an obstacle or leave the map.
-std::vector<double> FreeMu(const sim::World& world, const sim::RobotSpec& robot,
-                           const Grid& g) {
+std::vector<double> FreeMu(const sim::World& world, const sim::RobotSpec& robot, const Grid& g) {
   std::vector<double> mu(static_cast<size_t>(g.cols) * g.rows, 0.0);
   for (int r = 0; r < g.rows; ++r) {
     for (int c = 0; c < g.cols; ++c) {

@@ -1,6 +1,6 @@
-// `fedec bench mpc [--json PATH] [--png PATH] [--seed S] [--trees N] [--max-steps N]`: the planning time
-// of the navigation MPC per control step, measured in closed loop over a realistic scene,
-// so that the 10 Hz target is a measurement rather than an assertion.
+// `fedec bench mpc [--json PATH] [--png PATH] [--seed S] [--trees N] [--max-steps N]`: the planning
+// time of the navigation MPC per control step, measured in closed loop over a realistic scene, so
+// that the 10 Hz target is a measurement rather than an assertion.
 //
 // Scene: a 40 x 30 m traversability grid at 0.1 m (the extent of a paper trial), ground mu
 // in [0.6, 1] from smooth random patches, N trees (mu = 0 disks of radius 0.25-0.8 m) kept

@@ -99,8 +99,7 @@ models::TrainOptions TrainOptionsOf(const AdaptFlags& flags) {
 }
 
 // The Fed-EC round as the update; what it did goes to *log.
-nav::ModelUpdate RoundUpdate(const AdaptFlags& flags, const FleetData& fleet,
-                             nlohmann::json* log) {
+nav::ModelUpdate RoundUpdate(const AdaptFlags& flags, const FleetData& fleet, nlohmann::json* log) {
   return [&flags, &fleet, log](const data::SampleSource& with_run,
                                nav::NavModel* model) -> StatusOr<double> {
     std::vector<nav::RoundMember> members;
@@ -229,7 +228,8 @@ int RunNavAdapt(int argc, char** argv) {
   schema.Double("distance_m", &flags.distance_m, 4, 40, "start-to-goal distance, east");
   schema.Double("max_trial_s", &flags.max_trial_s, 5, 600, "time limit of each run");
   schema.Int("epochs", &flags.epochs, 1, 100, "epochs of the update");
-  schema.Int("repeat", &flags.repeat, 1, 100, "times the run's frames appear in the update");
+  schema.Int("repeat", &flags.repeat, 0, 100,
+             "times the run's frames appear in the update (0: not at all, the control)");
   schema.Int("batch", &flags.batch, 1, 1024, "batch size of the update");
   schema.Double("learning_rate", &flags.learning_rate, 1e-8, 1, "Adam learning rate");
   schema.Int("predict_every", &flags.predict_every, 1, 100, "render and predict every K steps");
@@ -246,7 +246,8 @@ int RunNavAdapt(int argc, char** argv) {
   if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
   if (cl->exit) return cl->exit_code;
   if (flags.fleet.empty() || flags.models.empty() || flags.robot.empty()) {
-    std::fprintf(stderr, "fedec nav adapt: --fleet DIR, --models DIR and --robot ID are required\n");
+    std::fprintf(stderr,
+                 "fedec nav adapt: --fleet DIR, --models DIR and --robot ID are required\n");
     return 2;
   }
   nn::SetNumThreads(flags.threads);

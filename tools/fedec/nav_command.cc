@@ -1,13 +1,16 @@
 // `fedec nav --world forest|park|parking --oracle|--model FILE [--preset P] --trials N
-//  --seed S [--json OUT] [--png-dir DIR] [--max-trial-s S] [--goal-distance-m D] [--predict-every K]
+//  --seed S [--json OUT] [--png-dir DIR] [--max-trial-s S] [--goal-distance-m D] [--predict-every
+//  K]
 //  [--height H --width W] [--threads T]`: closed-loop navigation trials to GPS goals in a
 // synthetic world (the paper's Table III). Each trial starts the robot on the west side of
-// the world and gives it a GPS goal about --goal-distance-m (30) east; it renders, predicts, projects, plans
-// and drives (robot/nav/nav_trial.h) until it is within 1.5 m of the goal, collides, or
-// times out, and draws its path over the world into a PNG (the paper's Fig. 4).
+// the world and gives it a GPS goal about --goal-distance-m (30) east; it renders, predicts,
+// projects, plans and drives (robot/nav/nav_trial.h) until it is within 1.5 m of the goal,
+// collides, or times out, and draws its path over the world into a PNG (the paper's Fig. 4).
 //
 // --oracle reads the world's true traversability for each rendered pixel instead of a model's
-// prediction, which separates planning failures from learning failures. --model FILE loads a
+// prediction, which separates planning failures from learning failures; with
+// --oracle-sampling it drives the BADGR loop instead, each candidate scored 1 if the sim
+// robot driving it would collide, else 0 (a perfect BADGR). --model FILE loads a
 // trained weight blob (robot/nav/nav_model.h; the preset is inferred from its layout unless
 // --preset is given): a WayFAST model predicts the per-pixel traversability the MPC plans
 // over (wayfast_predictor.h), a BADGR model scores the sampling planner's candidate action
@@ -25,19 +28,19 @@
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "common/nn/parallel.h"
 #include "common/sim/environment.h"
 #include "common/sim/rng.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
-#include "common/nn/parallel.h"
 #include "robot/nav/badgr_scorer.h"
 #include "robot/nav/nav_model.h"
 #include "robot/nav/nav_trial.h"
 #include "robot/nav/oracle_traversability.h"
 #include "robot/nav/prediction_audit.h"
-#include "robot/nav/wayfast_predictor.h"
-#include "robot/nav/trial_png.h"
 #include "robot/nav/travel_time_bound.h"
+#include "robot/nav/trial_png.h"
+#include "robot/nav/wayfast_predictor.h"
 #include "tools/fedec/commands.h"
 
 namespace fedec::tools {
@@ -53,7 +56,8 @@ struct NavFlags {
   std::string model;
   std::string preset;  // Empty: inferred from the file.
   bool oracle = false;
-  int height = 96;  // The render size: the fleet's default (sim::FleetSpec).
+  bool oracle_sampling = false;  // The sampling planner with the collision oracle.
+  int height = 96;               // The render size: the fleet's default (sim::FleetSpec).
   int width = 128;
   int predict_every = 1;
   int threads = 1;
@@ -65,7 +69,7 @@ struct NavFlags {
   int64_t seed = 1;
   std::string json_path;
   std::string png_dir;
-  std::string tag;  // Of the PNG names; empty: "oracle" or the model file's stem.
+  std::string tag;         // Of the PNG names; empty: "oracle" or the model file's stem.
   double max_trial_s = 0;  // 0: three times the straight-line time plus 30 s.
   double goal_distance_m = 30;
 };
@@ -106,32 +110,44 @@ class Driver {
     auto d = std::unique_ptr<Driver>(new Driver());
     // What the trial's ground projection uses (nav_trial.cc).
     d->audit_ = nav::PredictionAudit(options.camera.max_range_m, options.robot.height_m + 0.05);
-    if (flags.oracle) return d;
+    if (flags.oracle && !flags.oracle_sampling) return d;
+    if (flags.oracle_sampling) {
+      d->collision_oracle_ = true;
+      d->SetSampling(flags, options);
+      return d;
+    }
     ASSIGN_OR_RETURN(nav::NavModel model, nav::LoadNavModel(flags.model, flags.preset));
     d->model_ = std::make_unique<nav::NavModel>(std::move(model));
     if (d->model_->preset.kind == models::ModelKind::kWayfast) {
       d->wayfast_ = std::make_unique<nav::WayfastPredictor>(d->model_.get());
     } else {
       d->badgr_ = std::make_unique<nav::BadgrScorer>(d->model_.get(), options.mpc.dt_s);
-      d->sampling_.horizon_steps = options.mpc.horizon_steps;
-      d->sampling_.dt_s = options.mpc.dt_s;
-      d->sampling_.limits = options.mpc.limits;
-      d->sampling_.random_samples = flags.badgr_random_samples;
+      d->SetSampling(flags, options);
     }
     return d;
   }
 
-  std::string preset() const { return model_ ? model_->preset.name : "oracle"; }
+  std::string preset() const {
+    return model_ ? model_->preset.name : collision_oracle_ ? "collision-oracle" : "oracle";
+  }
 
   StatusOr<nav::TrialResult> Run(const sim::World& world, const nav::TrialSpec& spec,
                                  const nav::NavTrialOptions& options, uint64_t seed) {
+    if (collision_oracle_) {
+      sampling_.seed = seed;
+      const nav::FrameCollisionScorer score = [&](const sim::Frame&, const nav::State& start,
+                                                  std::span<const nav::ControlSequence> c,
+                                                  std::span<double> p) {
+        for (size_t i = 0; i < c.size(); ++i) p[i] = Collides(world, options, start, c[i]);
+        return OkStatus();
+      };
+      return nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
+    }
     if (badgr_) {
       sampling_.seed = seed;
-      const nav::FrameCollisionScorer score = [this](const sim::Frame& f, const nav::State&,
-                                                     std::span<const nav::ControlSequence> c,
-                                                     std::span<double> p) {
-        return badgr_->Score(f, c, p);
-      };
+      const nav::FrameCollisionScorer score =
+          [this](const sim::Frame& f, const nav::State&, std::span<const nav::ControlSequence> c,
+                 std::span<double> p) { return badgr_->Score(f, c, p); };
       return nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
     }
     const nav::TraversabilityPredictor predict = [&](const sim::Frame& f) {
@@ -156,6 +172,33 @@ class Driver {
 
  private:
   Driver() = default;
+
+  void SetSampling(const NavFlags& flags, const nav::NavTrialOptions& options) {
+    sampling_.horizon_steps = options.mpc.horizon_steps;
+    sampling_.dt_s = options.mpc.dt_s;
+    sampling_.limits = options.mpc.limits;
+    sampling_.random_samples = flags.badgr_random_samples;
+  }
+
+  // The collision oracle: 1 if the sim robot driving `controls` from `start` hits an
+  // obstacle within them, else 0 (what a perfect BADGR would predict).
+  static double Collides(const sim::World& world, const nav::NavTrialOptions& options,
+                         const nav::State& start, const nav::ControlSequence& controls) {
+    sim::RobotState s;
+    s.pose = {static_cast<float>(start.x_m), static_cast<float>(start.y_m),
+              static_cast<float>(start.heading_rad)};
+    const int substeps = static_cast<int>(std::lround(options.mpc.dt_s / options.robot.dt_s));
+    for (const nav::Control& u : controls) {
+      for (int k = 0; k < substeps; ++k) {
+        s = sim::StepRobot(world, options.robot, s, static_cast<float>(u.v_m_per_s),
+                           static_cast<float>(u.omega_rad_per_s));
+        if (s.collided) return 1.0;
+      }
+    }
+    return 0.0;
+  }
+
+  bool collision_oracle_ = false;
   std::unique_ptr<nav::NavModel> model_;
   std::unique_ptr<nav::WayfastPredictor> wayfast_;
   std::unique_ptr<nav::BadgrScorer> badgr_;
@@ -182,7 +225,9 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   options.cost_to_go.metric = flags.guide_metric == "time" ? nav::GuideMetric::kTravelTime
                                                            : nav::GuideMetric::kWeightedLength;
   ASSIGN_OR_RETURN(std::unique_ptr<Driver> driver, Driver::Create(flags, options));
-  const std::string model = flags.oracle ? "oracle" : flags.model;
+  const std::string model = flags.oracle_sampling ? "collision-oracle"
+                            : flags.oracle        ? "oracle"
+                                                  : flags.model;
   nlohmann::json out = {{"world", flags.world},
                         {"model", model},
                         {"preset", driver->preset()},
@@ -203,9 +248,8 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   std::vector<double> plan_ms, predict_ms;
   const auto started = std::chrono::steady_clock::now();
   for (int i = 0; i < flags.trials; ++i) {
-    ASSIGN_OR_RETURN(nav::TrialSpec spec,
-                     MakeTrial(*world, options, rng.Fork(1000 + i), flags.goal_distance_m,
-                               flags.max_trial_s));
+    ASSIGN_OR_RETURN(nav::TrialSpec spec, MakeTrial(*world, options, rng.Fork(1000 + i),
+                                                    flags.goal_distance_m, flags.max_trial_s));
     const auto trial_started = std::chrono::steady_clock::now();
     ASSIGN_OR_RETURN(nav::TrialResult r, driver->Run(*world, spec, options, rng.Next()));
     nav::TravelTimeOptions bound_options;
@@ -213,9 +257,10 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
     bound_options.reached_m = options.reached_m;
     const double bound_s = nav::TravelTimeBound(*world, options.robot, {spec.start.x, spec.start.y},
                                                 r.goal_m, bound_options);
-    if (!(bound_s <= spec.timeout_s)) out["beyond_any_planner"] = out["beyond_any_planner"].get<int>() + 1;
-    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                        trial_started).count();
+    if (!(bound_s <= spec.timeout_s))
+      out["beyond_any_planner"] = out["beyond_any_planner"].get<int>() + 1;
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - trial_started).count();
     const char* outcome = nav::TrialOutcomeName(r.outcome);
     const char* counter = r.outcome == nav::TrialOutcome::kReached     ? "successes"
                           : r.outcome == nav::TrialOutcome::kCollision ? "collisions"
@@ -223,33 +268,36 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
     out[counter] = out[counter].get<int>() + 1;
     plan_ms.insert(plan_ms.end(), r.plan_ms.begin(), r.plan_ms.end());
     predict_ms.insert(predict_ms.end(), r.predict_ms.begin(), r.predict_ms.end());
-    nlohmann::json t = {{"trial", i},
-                        {"outcome", outcome},
-                        {"start_m", {spec.start.x, spec.start.y}},
-                        {"goal_m", {r.goal_m.x(), r.goal_m.y()}},
-                        {"goal_lat_deg", spec.goal.latitude_deg},
-                        {"goal_lon_deg", spec.goal.longitude_deg},
-                        {"time_s", r.time_s},
-                        {"time_limit_s", spec.timeout_s},
-                        {"time_bound_s", std::isfinite(bound_s) ? nlohmann::json(bound_s) : nullptr},
-                        {"path_m", r.path_m},
-                        {"steps", r.steps},
-                        {"wall_s", wall_s},
-                        {"plan_ms_median", Quantile(r.plan_ms, 0.5)},
-                        {"predict_ms_median", Quantile(r.predict_ms, 0.5)}};
+    nlohmann::json t = {
+        {"trial", i},
+        {"outcome", outcome},
+        {"start_m", {spec.start.x, spec.start.y}},
+        {"goal_m", {r.goal_m.x(), r.goal_m.y()}},
+        {"goal_lat_deg", spec.goal.latitude_deg},
+        {"goal_lon_deg", spec.goal.longitude_deg},
+        {"time_s", r.time_s},
+        {"time_limit_s", spec.timeout_s},
+        {"time_bound_s", std::isfinite(bound_s) ? nlohmann::json(bound_s) : nullptr},
+        {"path_m", r.path_m},
+        {"steps", r.steps},
+        {"wall_s", wall_s},
+        {"plan_ms_median", Quantile(r.plan_ms, 0.5)},
+        {"predict_ms_median", Quantile(r.predict_ms, 0.5)}};
     if (!flags.png_dir.empty()) {
-      const std::string tag = !flags.tag.empty() ? flags.tag
-                              : flags.oracle     ? "oracle"
-                                                 : std::filesystem::path(flags.model).stem().string();
-      const std::string png = fmt::format("{}/nav_{}_{}_trial{}.png", flags.png_dir, flags.world,
-                                          tag, i);
+      const std::string tag = !flags.tag.empty()      ? flags.tag
+                              : flags.oracle_sampling ? "collision-oracle"
+                              : flags.oracle          ? "oracle"
+                                             : std::filesystem::path(flags.model).stem().string();
+      const std::string png =
+          fmt::format("{}/nav_{}_{}_trial{}.png", flags.png_dir, flags.world, tag, i);
       RETURN_IF_ERROR(nav::WritePng(png, nav::DrawTrial(*world, spec.start, r, options.reached_m)));
       t["png"] = png;
     }
-    std::printf("trial %d/%d: %-9s after %5.1f s (fastest possible %5.1f s), %5.1f m driven, "
-                "plan ms median %.2f, predict ms median %.1f, wall %.1f s\n",
-                i + 1, flags.trials, outcome, r.time_s, bound_s, r.path_m,
-                Quantile(r.plan_ms, 0.5), Quantile(r.predict_ms, 0.5), wall_s);
+    std::printf(
+        "trial %d/%d: %-9s after %5.1f s (fastest possible %5.1f s), %5.1f m driven, "
+        "plan ms median %.2f, predict ms median %.1f, wall %.1f s\n",
+        i + 1, flags.trials, outcome, r.time_s, bound_s, r.path_m, Quantile(r.plan_ms, 0.5),
+        Quantile(r.predict_ms, 0.5), wall_s);
     std::fflush(stdout);
     out["per_trial"].push_back(std::move(t));
   }
@@ -257,8 +305,7 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   out["plan_ms_p95"] = Quantile(plan_ms, 0.95);
   out["predict_ms_median"] = Quantile(predict_ms, 0.5);
   out["prediction_vs_oracle"] = driver->Audit();
-  out["wall_s"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
 }
 
@@ -276,6 +323,9 @@ int RunNav(int argc, char** argv) {
   schema.String("preset", &flags.preset,
                 "the model's preset; empty = inferred from the blob's tensor layout");
   schema.Bool("oracle", &flags.oracle, "use the world's true traversability instead of a model");
+  schema.Bool("oracle_sampling", &flags.oracle_sampling,
+              "with --oracle: drive BADGR's sampling planner, each candidate scored by whether "
+              "the sim robot driving it collides (a perfect BADGR)");
   schema.Int("trials", &flags.trials, 1, 1000, "number of trials");
   schema.Int("seed", &flags.seed, 0, 1'000'000'000, "seed of the world and the trials");
   schema.String("json", &flags.json_path, "write the results as JSON to this file");
@@ -284,8 +334,9 @@ int RunNav(int argc, char** argv) {
   schema.Choice("guide_metric", &flags.guide_metric, {"time", "weighted"},
                 "the cost-to-go's edge cost (robot/nav/cost_to_go.h): weighted length (default) or "
                 "travel time");
-  schema.String("tag", &flags.tag,
-                "the PNGs are nav_WORLD_TAG_trialI.png (default: oracle, or the model file's stem)");
+  schema.String(
+      "tag", &flags.tag,
+      "the PNGs are nav_WORLD_TAG_trialI.png (default: oracle, or the model file's stem)");
   schema.Double("max_trial_s", &flags.max_trial_s, 0, 3600,
                 "time limit of a trial; 0 = three times the straight-line time plus 30 s");
   schema.Double("goal_distance_m", &flags.goal_distance_m, 4, 50,
@@ -307,6 +358,10 @@ int RunNav(int argc, char** argv) {
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
   if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
   if (cl->exit) return cl->exit_code;
+  if (flags.oracle_sampling && !flags.oracle) {
+    std::fprintf(stderr, "fedec nav: --oracle-sampling goes with --oracle\n");
+    return 2;
+  }
   if (flags.oracle == !flags.model.empty()) {
     std::fprintf(stderr, "fedec nav: give exactly one of --oracle and --model FILE\n");
     return 2;

@@ -27,9 +27,8 @@ class Frames : public data::SampleSource {
 };
 
 std::string FreshDir(const std::string& name) {
-  const std::string dir = (std::filesystem::temp_directory_path() /
-                           (name + "_" + std::to_string(::getpid())))
-                              .string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(dir);
   return dir;
 }

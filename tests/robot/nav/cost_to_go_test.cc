@@ -57,10 +57,10 @@ TEST(CostToGo, TravelTimeGoesRoundASlowPatchThatWeightedLengthCutsThrough) {
   // Straight along the row from (-2.75, 0.25): 14 edges of 0.5 m, 9 on leaf litter, 3 in
   // the patch, 2 across its edges (mean mu 0.42).
   const double straight_time = 0.5 * (9 / 0.62 + 3 / 0.22 + 2 / 0.42);
-  const double straight_weighted = 0.5 * (9 * (1 + 4 * 0.38) + 3 * (1 + 4 * 0.78) +
-                                          2 * (1 + 4 * 0.58));
+  const double straight_weighted =
+      0.5 * (9 * (1 + 4 * 0.38) + 3 * (1 + 4 * 0.78) + 2 * (1 + 4 * 0.58));
   EXPECT_NEAR(weighted_field.Sample(-2.75, 0.25).value, straight_weighted, 1e-9);  // Through.
-  EXPECT_LT(time_field.Sample(-2.75, 0.25).value, straight_time - 1.0);           // Round.
+  EXPECT_LT(time_field.Sample(-2.75, 0.25).value, straight_time - 1.0);            // Round.
 }
 
 TEST(CostToGo, GoesAroundAWallAndStaysFiniteBehindIt) {

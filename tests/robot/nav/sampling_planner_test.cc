@@ -44,6 +44,29 @@ TEST(SamplingPlanner, AvoidsWhatTheScorerFlagsAndReachesTheGoal) {
   EXPECT_GT(closest, 1.3);
 }
 
+TEST(SamplingPlanner, CloseInFrontOfAWallItStopsOrTurnsRatherThanCollide) {
+  SamplingOptions options;
+  options.random_samples = 0;
+  SamplingPlanner planner(options);
+  // A wall close ahead across the whole way, the goal behind it: every candidate that
+  // moves forward more than 0.3 m collides (the tightest arc, half speed at full turn,
+  // reaches 0.5 m).
+  const CollisionScorer wall = [&](const State& start, std::span<const ControlSequence> c,
+                                   std::span<double> p) {
+    for (size_t i = 0; i < c.size(); ++i) {
+      p[i] = 0;
+      for (const State& s : Rollout(start, c[i], options.traction, options.dt_s)) {
+        if (s.x_m > 0.3) p[i] = 1;
+      }
+    }
+    return OkStatus();
+  };
+  StatusOr<SamplingPlan> plan = planner.Plan({0, 0, 0}, {}, {10, 0}, wall);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->p_collision, 0.0);
+  EXPECT_EQ(plan->first.v_m_per_s, 0.0);
+}
+
 TEST(SamplingPlanner, SameSeedSamePlan) {
   SamplingOptions options;
   SamplingPlanner a(options), b(options);
