@@ -196,6 +196,22 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
   }
   generation.round = round;
   for (const auto& c : stored.clusters) generation.cluster_ids.push_back(c.cluster_id);
+  {
+    // The new models are the next round's download and the base of its delta uploads:
+    // keep them as the cache would after reading and decoding them back (fp32 is lossless),
+    // so that the first upload of the round does not pay for decoding its base.
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    cached_blobs_.clear();
+    cached_models_.clear();
+    cache_generation_ = generation.generation;
+    for (size_t i = 0; i < stored.clusters.size(); ++i) {
+      const int id = stored.clusters[i].cluster_id;
+      cached_blobs_[id] =
+          std::make_shared<const std::string>(std::move(stored.clusters[i].model_blob));
+      cached_models_[id] =
+          std::make_shared<const tensor::ModelState>(std::move(result.clusters[i].model));
+    }
+  }
   generation.assignments = stored.assignments;
   InstallGeneration(generation);
   next_cluster_id_ = std::max(next_cluster_id_, ids.next_id);
@@ -231,6 +247,7 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
 
 void Federation::OnRoundOpened() {
   first_upload_at_.reset();
+  upload_checks_.clear();
   if (options_.metrics) options_.metrics->SetOpenRound(coordinator_->open_round());
 }
 
@@ -302,7 +319,8 @@ StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto
   if (!join_clustering_ || !latest_) {
     return NotFoundError("no round has been aggregated yet: nothing to join");
   }
-  ASSIGN_OR_RETURN(int label, JoinLabel(*join_clustering_, join.embedding));
+  ASSIGN_OR_RETURN(JoinDecision decision, DecideJoin(*join_clustering_, join.embedding));
+  const int label = decision.label;
   proto::ModelMsg msg;
   msg.round = static_cast<uint64_t>(latest_->round);
   msg.cluster_id = proto::kNoiseCluster;
@@ -318,9 +336,13 @@ StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto
     msg.cluster_id = it->second;
     break;
   }
-  log_.With("robot", robot).Info("joined: {}", msg.cluster_id == proto::kNoiseCluster
-                                                   ? std::string("no cluster near (noise)")
-                                                   : fmt::format("cluster {}", msg.cluster_id));
+  log_.With("robot", robot)
+      .Info("joined: {} (nearest robot at {:.4g}, nearest core point at {:.4g}, eps {:.4g}, "
+            "join radius {:.4g})",
+            msg.cluster_id == proto::kNoiseCluster ? std::string("no cluster near (noise)")
+                                                   : fmt::format("cluster {}", msg.cluster_id),
+            decision.nearest_distance, decision.nearest_core_distance, decision.eps,
+            decision.join_radius);
   lock.unlock();
   Status attached = AttachBlob(std::move(blob), permit, max_wait, &msg);
   if (!attached.ok()) return UnavailableError(attached.message());
