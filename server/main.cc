@@ -19,12 +19,17 @@ namespace {
 // 25-34 MiB with the moment of sampling (+28 % from round 20 to 200); fixed here and
 // with a trim after every round, 16.0-16.5 MiB (README "Reliability", Soak).
 constexpr int kMmapThresholdBytes = 256 * 1024;
+// Connection threads share two arenas instead of one each (glibc's default is up to
+// 8 x cores): each arena keeps its own free fragments, which malloc_trim cannot return
+// while live blocks sit between them. The threads mostly wait on sockets and fsync.
+constexpr int kMaxArenas = 2;
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace fedec;
   mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
+  mallopt(M_ARENA_MAX, kMaxArenas);
   server::ServerConfig config;
   base::ConfigSchema schema("fedec-server",
                             "The Fed-EC server daemon: clusters robots by their mean "

@@ -1,6 +1,7 @@
 #include "server/server_daemon.h"
 
 #include <malloc.h>
+#include <sqlite3.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -105,6 +106,16 @@ void ServerDaemon::Fail(const Status& status) {
   base::RequestShutdown();
 }
 
+void ServerDaemon::LogMemory() {
+  const struct mallinfo2 m = mallinfo2();
+  constexpr double kMiB = 1048576.0;
+  log_.Info("memory after the round: {:.2f} MiB allocated ({:.2f} MiB of it mapped blocks, "
+            "{:.2f} MiB SQLite), {:.2f} MiB free in the arenas",
+            static_cast<double>(m.uordblks + m.hblkhd) / kMiB, static_cast<double>(m.hblkhd) / kMiB,
+            static_cast<double>(sqlite3_memory_used()) / kMiB,
+            static_cast<double>(m.fordblks) / kMiB);
+}
+
 void ServerDaemon::RoundLoop() {
   while (!stop_.load()) {
     StatusOr<bool> closed = federation_->CloseRoundIfDue();
@@ -116,6 +127,7 @@ void ServerDaemon::RoundLoop() {
       // The round's uploads, decodes and aggregation are freed: give the arenas' free
       // pages back, so that RSS follows what the server holds (see main.cc).
       malloc_trim(0);
+      LogMemory();
       continue;
     }
     // Uploads notify the federation; polling at the federation's pace (at most 1 s, or

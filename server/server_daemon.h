@@ -52,6 +52,8 @@ class ServerDaemon {
   };
   ServerDaemon(ServerConfig config, base::Clock* clock);
   void Serve(net::Socket socket, Connection* connection);
+  // Logs what malloc and SQLite hold after a round (the soak's RSS figure explained).
+  void LogMemory();
   void RoundLoop();
   void StartMetrics();
   void ReapConnections(bool all);

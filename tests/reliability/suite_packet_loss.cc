@@ -7,6 +7,7 @@
 // must commit (the server verifies the blob's SHA-256 at the commit) within 1.5x the
 // time 12 Mbit/s needs; goodput is the figure. Skipped, with the reason, where
 // namespaces or nft are unavailable (not root, no CAP_SYS_ADMIN, no nft).
+#include <optional>
 #include <thread>
 
 #include "common/net/veth_namespace.h"
@@ -51,6 +52,52 @@ LossRun UploadThroughLoss(const LiveServer& s, const net::VethNamespace& ns, int
   return run;
 }
 
+struct Level {
+  double loss_percent;
+  bool kernel_tbf;  // Paced by a tbf on the namespace's egress instead of the app bucket.
+  const char* pacing() const { return kernel_tbf ? "kernel tbf" : "app bucket"; }
+};
+
+// One level: a fresh namespace and server, `uploads` uploads, their checks; the figure's
+// part, or nullopt when the case could not run (skipped, or the server did not start).
+std::optional<std::string> RunLevel(const Level& level, int uploads, const std::string& blob,
+                                    int subnet, Report& report) {
+  net::VethNamespaceOptions link{.subnet = fmt::format("10.214.{}", subnet),
+                                 .drop_percent = level.loss_percent};
+  if (level.kernel_tbf) {
+    link.tbf_rate_mbps = kRateBitsPerS / 1e6;
+    link.shape_ns_end = true;
+  }
+  net::VethNamespace ns(link);
+  if (!ns.error().empty()) {
+    report.Skip(fmt::format("F3 {} % loss, {}", level.loss_percent, level.pacing()), ns.error());
+    return std::nullopt;
+  }
+  ServerSetup setup;
+  setup.robots = uploads + 1;
+  setup.listen_host = ns.host_address();
+  auto server = LiveServer::Create("loss", setup);
+  if (!report.Check(server.ok() && (*server)->Start().ok(), "F3: start on the veth")) {
+    return std::nullopt;
+  }
+  LossRun run = UploadThroughLoss(**server, ns, 1, uploads, blob,
+                                  level.kernel_tbf ? 0 : kRateBitsPerS);
+  const std::string what = fmt::format("F3: {} % loss, {}", level.loss_percent, level.pacing());
+  report.Check(run.committed == uploads && run.intact == uploads,
+               fmt::format("{}: {}/{} uploads committed, {} intact", what, run.committed, uploads,
+                           run.intact));
+  const double ideal_s = double(blob.size()) * 8 / kRateBitsPerS;
+  const double worst_s = Percentile(run.seconds, 1.0);
+  report.Check(worst_s <= 1.5 * ideal_s,
+               fmt::format("{}: slowest upload {:.2f} s <= 1.5 x the {:.2f} s of 12 Mbit/s", what,
+                           worst_s, ideal_s));
+  const double p50 = Percentile(run.seconds, 0.5);
+  return fmt::format("{} %: {}/{} committed intact, p50/max {:.2f}/{:.2f} s = {:.2f} Mbit/s{}",
+                     level.loss_percent, run.intact, uploads, p50, worst_s,
+                     p50 > 0 ? blob.size() * 8 / p50 / 1e6 : 0,
+                     run.drops.empty() ? "" : " (" + run.drops + ")");
+}
+
 }  // namespace
 
 void RunPacketLossSuite(const RunOptions& options, Report& report) {
@@ -60,52 +107,18 @@ void RunPacketLossSuite(const RunOptions& options, Report& report) {
   }
   const int uploads = options.Count(2, 10);
   const std::string blob = ValidBlob(81);
-  const double ideal_s = double(blob.size()) * 8 / kRateBitsPerS;
-  struct Pacing {
-    const char* name;
-    bool kernel_tbf;
-  };
   int subnet = static_cast<int>(getpid() % 150);
-  for (const Pacing pacing : {Pacing{"app bucket", false}, Pacing{"kernel tbf", true}}) {
-    std::vector<std::string> parts;
-    for (const double loss : {0.0, 1.0, 5.0}) {
-      net::VethNamespaceOptions link{.subnet = fmt::format("10.214.{}", subnet++),
-                                     .drop_percent = loss};
-      if (pacing.kernel_tbf) {
-        link.tbf_rate_mbps = kRateBitsPerS / 1e6;
-        link.shape_ns_end = true;
-      }
-      net::VethNamespace ns(link);
-      if (!ns.error().empty()) {
-        report.Skip(fmt::format("F3 {} % loss, {}", loss, pacing.name), ns.error());
-        return;
-      }
-      ServerSetup setup;
-      setup.robots = uploads + 1;
-      setup.listen_host = ns.host_address();
-      auto server = LiveServer::Create("loss", setup);
-      if (!report.Check(server.ok() && (*server)->Start().ok(), "F3: start on the veth")) return;
-      LossRun run = UploadThroughLoss(**server, ns, 1, uploads, blob,
-                                      pacing.kernel_tbf ? 0 : kRateBitsPerS);
-      const std::string what = fmt::format("F3: {} % loss, {}", loss, pacing.name);
-      report.Check(run.committed == uploads && run.intact == uploads,
-                   fmt::format("{}: {}/{} uploads committed, {} intact", what, run.committed,
-                               uploads, run.intact));
-      const double worst_s = Percentile(run.seconds, 1.0);
-      report.Check(worst_s <= 1.5 * ideal_s,
-                   fmt::format("{}: slowest upload {:.2f} s <= 1.5 x the {:.2f} s of 12 Mbit/s",
-                               what, worst_s, ideal_s));
-      const double p50 = Percentile(run.seconds, 0.5);
-      parts.push_back(fmt::format("{} %: {}/{} committed intact, p50/max {:.2f}/{:.2f} s = "
-                                  "{:.2f} Mbit/s{}", loss, run.intact, uploads, p50, worst_s,
-                                  p50 > 0 ? blob.size() * 8 / p50 / 1e6 : 0,
-                                  run.drops.empty() ? "" : " (" + run.drops + ")"));
-    }
+  for (const bool kernel_tbf : {false, true}) {
     std::string text = fmt::format(
         "{} uploads of {} KB per level from a netns over veth to the live server, 12 Mbit/s "
         "by the {} (ideal {:.2f} s), nft numgen drop both ways: ",
-        uploads, blob.size() / 1000, pacing.name, ideal_s);
-    for (size_t i = 0; i < parts.size(); ++i) text += (i ? "; " : "") + parts[i];
+        uploads, blob.size() / 1000, Level{0, kernel_tbf}.pacing(),
+        double(blob.size()) * 8 / kRateBitsPerS);
+    for (const double loss : {0.0, 1.0, 5.0}) {
+      std::optional<std::string> part = RunLevel({loss, kernel_tbf}, uploads, blob, subnet++, report);
+      if (!part) return;
+      text += (loss > 0 ? "; " : "") + *part;
+    }
     report.Figure("Loss", text);
   }
 }

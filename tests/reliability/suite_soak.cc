@@ -44,6 +44,16 @@ RobotRound PlayRobot(const LiveServer& s, FaultProxy& proxy, int robot, int64_t 
   return out;
 }
 
+// What the server last logged about its memory after a round (server_daemon.cc), or "?".
+std::string LastMemoryLine(const LiveServer& s) {
+  const std::string tail = s.LogTail(256 * 1024);
+  const std::string key = "memory after the round: ";
+  const size_t at = tail.rfind(key);
+  if (at == std::string::npos) return "?";
+  const size_t end = tail.find('\n', at);
+  return tail.substr(at + key.size(), end == std::string::npos ? end : end - at - key.size());
+}
+
 }  // namespace
 
 void RunSoakSuite(const RunOptions& options, Report& report) {
@@ -64,6 +74,7 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
   int faults = 0, closed = 0, lost = 0;
   int64_t rss_early = 0, rss_end = 0, rss_min = 0, rss_max = 0;
   int fd_early = 0, fd_end = 0;
+  std::string memory_early = "?";
   const double dropout_p = options.long_mode ? 0.01 : 0.05;
   for (int64_t round = 1; round <= rounds; ++round) {
     std::vector<Fault> plan(static_cast<size_t>(n + 1), Fault::kNone);
@@ -103,6 +114,7 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
     if (round == std::max<int64_t>(2, rounds / 10)) {
       rss_early = rss_min = rss_max = rss;
       fd_early = s.FdCount();
+      memory_early = LastMemoryLine(s);
     } else if (rss_early > 0) {
       rss_min = std::min(rss_min, rss);
       rss_max = std::max(rss_max, rss);
@@ -123,10 +135,12 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
                 fmt::format("{} rounds x {} robots, {} injected faults (resets at random bytes, "
                             "duplicates, dropouts): {} crashes, {}/{} rounds closed, {} ACKed "
                             "uploads lost; RSS after each round {} -> {} KiB (drift {:+.1f} % from round {}; "
-                            "range {}-{} KiB over those rounds); fds {} -> {}",
+                            "range {}-{} KiB over those rounds); fds {} -> {}; the server's own account "
+                            "after round {}: {}; at the end: {}",
                             rounds, n, faults, s.running() ? 0 : 1,
                             closed, rounds, lost, rss_early, rss_end, drift_pct,
-                            std::max(2, rounds / 10), rss_min, rss_max, fd_early, fd_end));
+                            std::max(2, rounds / 10), rss_min, rss_max, fd_early, fd_end,
+                            std::max(2, rounds / 10), memory_early, LastMemoryLine(s)));
 }
 
 }  // namespace fedec::reliability
