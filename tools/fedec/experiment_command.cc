@@ -9,6 +9,7 @@
 #include "common/base/log.h"
 #include "common/nn/parallel.h"
 #include "fmt/format.h"
+#include "robot/update_encoder.h"
 #include "tools/experiment/experiment.h"
 #include "tools/experiment/report.h"
 #include "tools/fedec/commands.h"
@@ -53,7 +54,7 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
            "fedec-server process and one fedec-robot daemon per robot on loopback");
   s.Int("seed", &f.seed, 0, INT64_MAX,
         "seed of the initial model every robot and mode starts from");
-  s.Choice("codec", &o.codec, {"fp32", "fp16", "int8", "topk"},
+  s.Choice("codec", &o.codec, {"fp32", "fp16", "int8", "topk", "topk8"},
            "the robots' update codec in the FedAvg and Fed-EC runs");
   s.Double("topk_density", &o.topk_density, 1e-6, 1, "share of values kept by topk");
   s.Int("batch", &o.train.batch, 1, 4096, "training batch size");
@@ -65,7 +66,8 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
   s.Int("min_pts", &o.min_pts, 1, 1000, "the server's DBSCAN minPts");
   s.String("sweep_epochs", &f.sweep_epochs, "local epochs E of the Fig. 3 sweep ('' = none)");
   s.Int("sweep_rounds", &o.sweep_rounds, 0, 10000, "rounds of each sweep run (0 = --rounds)");
-  s.String("sweep_codecs", &f.sweep_codecs, "codecs of the codec sweep ('' = none)");
+  s.String("sweep_codecs", &f.sweep_codecs,
+           "codecs of the codec sweep, NAME or NAME@DENSITY for top-k ('' = none)");
   s.Double("target_loss", &f.target_loss, 0, 1e9,
            "target loss of the E sweep (0 = 1.1 x Central's final average loss)");
   s.String("server_binary", &o.server_binary,
@@ -82,7 +84,8 @@ int Parse(int argc, char** argv, ExperimentFlags* f) {
       "fedec experiment",
       "Train Local, Central, FedAvg and Fed-EC on one fleet folder with the same model, "
       "splits and initial weights, each robot scored on its own validation split; FedAvg "
-      "and Fed-EC run through the robots' update encoding and the server's Federation. "
+      "and Fed-EC run through the robots' update encoding and the server's Federation "
+      "(--transport tcp: through fedec-server and one fedec-robot daemon per robot). "
       "Then: clusters vs environments (ARI, PCA picture), transfer to the joining robots, "
       "the local-epochs sweep, the codec sweep. Writes report.md, figures, experiment.json "
       "and every model (models/<mode>/<robot>.blob) into --out.",
@@ -112,8 +115,10 @@ int Parse(int argc, char** argv, ExperimentFlags* f) {
     f->o.sweep_epochs.push_back(epochs);
   }
   for (const std::string& c : f->o.sweep_codecs) {
-    if (c != "fp32" && c != "fp16" && c != "int8" && c != "topk") {
-      std::fprintf(stderr, "fedec experiment: --sweep-codecs: unknown codec '%s'\n", c.c_str());
+    StatusOr<robot::UpdateCodecOptions> codec = robot::ParseUpdateCodec(c, f->o.topk_density);
+    if (!codec.ok()) {
+      std::fprintf(stderr, "fedec experiment: --sweep-codecs: %s\n",
+                   std::string(codec.status().message()).c_str());
       return 2;
     }
   }
@@ -133,10 +138,13 @@ void PrintSummary(const experiment::ExperimentResult& r) {
   row("Fed-EC", r.fedec, &r.fedec_ipr);
   std::printf("clusters vs environments: ARI %.3f\n", r.ari);
   for (const auto& t : r.transfer) {
-    std::printf("join %s (%s): cluster %s, loss %.5f (FedAvg model %.5f, own data only %.5f)\n",
-                t.id.c_str(), t.environment.c_str(),
-                t.cluster < 0 ? "noise" : std::to_string(t.cluster).c_str(), t.cluster_model_loss,
-                t.fedavg_model_loss, t.local_only_loss);
+    std::printf(
+        "join %s (%s): cluster %s, loss %.5f (FedAvg model %.5f, own data only %.5f); nearest "
+        "robot %.4f, nearest core point %.4f, eps %.4f, join radius %.4f\n",
+        t.id.c_str(), t.environment.c_str(),
+        t.cluster < 0 ? "noise" : std::to_string(t.cluster).c_str(), t.cluster_model_loss,
+        t.fedavg_model_loss, t.local_only_loss, t.nearest_distance, t.nearest_core_distance,
+        t.eps, t.join_radius);
   }
   std::printf("report: %s/report.md (%.0f s)\n", r.options.out_dir.c_str(), r.seconds);
 }
