@@ -4,10 +4,10 @@
 // the host end, paced two ways: by the session's token bucket over the unshaped veth
 // (what a robot does), and by a kernel tbf of 12 mbit on the namespace's egress with no
 // app bucket (a real bottleneck, where TCP's loss recovery costs link time). Every upload
-// must commit (the server verifies the blob's SHA-256 at the commit), the median within
-// 1.5x the time 12 Mbit/s needs (the uploads over it are counted); goodput is the
-// figure. Skipped, with the reason, where namespaces or nft are unavailable (not root, no
-// CAP_SYS_ADMIN, no nft).
+// must commit (the server verifies the blob's SHA-256 at the commit); in the long mode
+// the median must also be within 1.5x the time 12 Mbit/s needs (the uploads over it are
+// counted); goodput is the figure. Skipped, with the reason, where namespaces or nft are
+// unavailable (not root, no CAP_SYS_ADMIN, no nft).
 #include <algorithm>
 #include <optional>
 #include <thread>
@@ -66,8 +66,11 @@ struct Level {
 
 // One level: a fresh namespace and server, `uploads` uploads, their checks; the figure's
 // part, or nullopt when the case could not run (skipped, or the server did not start).
+// The time bound is checked only when `check_time` (the long mode, a documented bounded
+// run): in ctest's fast mode the machine may be loaded by anything, so there time is a
+// figure, and only what load cannot excuse (every upload committed intact) is checked.
 std::optional<std::string> RunLevel(const Level& level, int uploads, const std::string& blob,
-                                    int subnet, Report& report) {
+                                    int subnet, bool check_time, Report& report) {
   net::VethNamespaceOptions link{.subnet = fmt::format("10.214.{}", subnet),
                                  .drop_percent = level.loss_percent};
   if (level.kernel_tbf) {
@@ -87,12 +90,12 @@ std::optional<std::string> RunLevel(const Level& level, int uploads, const std::
   if (!report.Check(server.ok() && (*server)->Start().ok(), "F3: start on the veth")) {
     return std::nullopt;
   }
-  LossRun run = UploadThroughLoss(**server, ns, 1, uploads, blob,
-                                  level.kernel_tbf ? 0 : kRateBitsPerS);
+  LossRun run =
+      UploadThroughLoss(**server, ns, 1, uploads, blob, level.kernel_tbf ? 0 : kRateBitsPerS);
   const std::string what = fmt::format("F3: {} % loss, {}", level.loss_percent, level.pacing());
   report.Check(run.committed == uploads && run.intact == uploads,
-               fmt::format("{}: {}/{} uploads committed, {} intact{}", what, run.committed,
-                           uploads, run.intact,
+               fmt::format("{}: {}/{} uploads committed, {} intact{}", what, run.committed, uploads,
+                           run.intact,
                            run.first_error.empty() ? "" : "; first failure: " + run.first_error));
   const double ideal_s = double(blob.size()) * 8 / kRateBitsPerS;
   const double worst_s = Percentile(run.seconds, 1.0);
@@ -100,18 +103,19 @@ std::optional<std::string> RunLevel(const Level& level, int uploads, const std::
   // The robot's own pacing is held to the bound, at the median: single uploads may take
   // about 1 s more (TCP's initial RTO: a lost SYN or SYN-ACK), counted in the figure.
   // Under the kernel tbf the bottleneck is TCP's own, whose loss response is the figure.
-  if (!level.kernel_tbf) {
+  if (check_time && !level.kernel_tbf) {
     report.Check(p50 <= 1.5 * ideal_s,
-                 fmt::format("{}: median upload {:.2f} s <= 1.5 x the {:.2f} s of 12 Mbit/s",
-                             what, p50, ideal_s));
+                 fmt::format("{}: median upload {:.2f} s <= 1.5 x the {:.2f} s of 12 Mbit/s", what,
+                             p50, ideal_s));
   }
   const auto slow = std::count_if(run.seconds.begin(), run.seconds.end(),
                                   [&](double t) { return t > 1.5 * ideal_s; });
-  return fmt::format("{} %: {}/{} committed intact, p50/max {:.2f}/{:.2f} s = {:.2f} Mbit/s, {} "
-                     "over 1.5x{}",
-                     level.loss_percent, run.intact, uploads, p50, worst_s,
-                     p50 > 0 ? blob.size() * 8 / p50 / 1e6 : 0, slow,
-                     run.drops.empty() ? "" : " (" + run.drops + ")");
+  return fmt::format(
+      "{} %: {}/{} committed intact, p50/max {:.2f}/{:.2f} s = {:.2f} Mbit/s, {} "
+      "over 1.5x{}",
+      level.loss_percent, run.intact, uploads, p50, worst_s,
+      p50 > 0 ? blob.size() * 8 / p50 / 1e6 : 0, slow,
+      run.drops.empty() ? "" : " (" + run.drops + ")");
 }
 
 }  // namespace
@@ -131,7 +135,8 @@ void RunPacketLossSuite(const RunOptions& options, Report& report) {
         uploads, blob.size() / 1000, Level{0, kernel_tbf}.pacing(),
         double(blob.size()) * 8 / kRateBitsPerS);
     for (const double loss : {0.0, 1.0, 5.0}) {
-      std::optional<std::string> part = RunLevel({loss, kernel_tbf}, uploads, blob, subnet++, report);
+      std::optional<std::string> part =
+          RunLevel({loss, kernel_tbf}, uploads, blob, subnet++, options.long_mode, report);
       if (!part) return;
       text += (loss > 0 ? "; " : "") + *part;
     }
