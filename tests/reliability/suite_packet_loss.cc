@@ -35,6 +35,7 @@ struct LossRun {
 LossRun UploadThroughLoss(const LiveServer& s, const net::VethNamespace& ns, int first_robot,
                           int uploads, const std::string& blob, double app_rate_bits_per_s) {
   LossRun run;
+  std::vector<int> committed_robots;
   std::thread client([&] {
     if (!net::EnterNetworkNamespace(ns.fd())) return;
     proto::SessionOptions options;
@@ -48,12 +49,18 @@ LossRun UploadThroughLoss(const LiveServer& s, const net::VethNamespace& ns, int
       }
       ++run.committed;
       run.seconds.push_back(o.seconds);
-      // The server has the whole blob committed: UPLOAD_BEGIN again resumes at its end.
-      StatusOr<uint64_t> at = ResumeOffset(s, first_robot + i, 1, blob, kChunk);
-      run.intact += at.ok() && *at == blob.size();
+      committed_robots.push_back(first_robot + i);
     }
   });
   client.join();
+  // The server has the whole blob committed: UPLOAD_BEGIN again resumes at its end. Asked
+  // from the host's namespace, where the server's veth address is local, so the answer is
+  // about the stored upload and not one more trip through the lossy link.
+  for (const int robot : committed_robots) {
+    StatusOr<uint64_t> at = ResumeOffset(s, robot, 1, blob, kChunk);
+    run.intact += at.ok() && *at == blob.size();
+    if (!at.ok() && run.first_error.empty()) run.first_error = at.status().ToString();
+  }
   run.drops = ns.DropCounters();
   return run;
 }
