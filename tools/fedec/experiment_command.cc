@@ -125,6 +125,15 @@ int Parse(int argc, char** argv, ExperimentFlags* f) {
   return -1;
 }
 
+// What placed a joining robot: the join radius applies only beyond eps
+// (server::DecideJoin), so a radius is printed only where it decided.
+std::string JoinPlacement(const experiment::TransferOutcome& t) {
+  if (t.within_eps) return "within eps";
+  if (t.cluster >= 0) return fmt::format("within the join radius {:.4f}", t.join_radius);
+  if (t.join_radius > 0) return fmt::format("beyond the join radius {:.4f}", t.join_radius);
+  return "noise, no join radius applies";
+}
+
 void PrintSummary(const experiment::ExperimentResult& r) {
   std::printf("\n%-8s %-13s %-8s %s\n", "mode", "avg_val_loss", "IPR_%", "epochs");
   auto row = [](const char* name, const experiment::ModeOutcome& m, const double* ipr) {
@@ -138,13 +147,14 @@ void PrintSummary(const experiment::ExperimentResult& r) {
   row("Fed-EC", r.fedec, &r.fedec_ipr);
   std::printf("clusters vs environments: ARI %.3f\n", r.ari);
   for (const auto& t : r.transfer) {
+    const std::string placed_by = JoinPlacement(t);
     std::printf(
         "join %s (%s): cluster %s, loss %.5f (FedAvg model %.5f, own data only %.5f); nearest "
-        "robot %.4f, nearest core point %.4f, eps %.4f, join radius %.4f\n",
+        "robot %.4f, nearest core point %.4f, eps %.4f: %s\n",
         t.id.c_str(), t.environment.c_str(),
         t.cluster < 0 ? "noise" : std::to_string(t.cluster).c_str(), t.cluster_model_loss,
-        t.fedavg_model_loss, t.local_only_loss, t.nearest_distance, t.nearest_core_distance,
-        t.eps, t.join_radius);
+        t.fedavg_model_loss, t.local_only_loss, t.nearest_distance, t.nearest_core_distance, t.eps,
+        placed_by.c_str());
   }
   std::printf("report: %s/report.md (%.0f s)\n", r.options.out_dir.c_str(), r.seconds);
 }
