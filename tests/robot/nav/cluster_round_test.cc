@@ -6,25 +6,12 @@
 #include "common/sim/robot_data.h"
 #include "gtest/gtest.h"
 #include "proto_bin/message.h"
+#include "tests/robot/nav/generated_frames.h"
 
 namespace fedec::robot::nav {
 namespace {
 
-class Frames : public data::SampleSource {
- public:
-  Frames(sim::Environment environment, uint64_t seed, int n) {
-    sim::RobotDataOptions o;
-    o.environment = environment;
-    o.seed = seed;
-    sim::RobotDataGenerator generator(o);
-    for (int i = 0; i < n; ++i) samples_.push_back(generator.Next().sample);
-  }
-  size_t size() const override { return samples_.size(); }
-  StatusOr<data::Sample> Get(size_t i) const override { return samples_[i]; }
-
- private:
-  std::vector<data::Sample> samples_;
-};
+using Frames = testing::GeneratedFrames;
 
 std::string FreshDir(const std::string& name) {
   const std::string dir =

@@ -11,27 +11,12 @@
 #include "robot/nav/nav_model.h"
 #include "robot/nav/nav_trial.h"
 #include "robot/nav/wayfast_predictor.h"
+#include "tests/robot/nav/generated_frames.h"
 
 namespace fedec::robot::nav {
 namespace {
 
 constexpr GeodeticPoint kDatum{40.1106, -88.2073, 220};
-
-class GeneratedSource : public data::SampleSource {
- public:
-  explicit GeneratedSource(int n) {
-    sim::RobotDataOptions o;
-    o.environment = sim::Environment::kForest;
-    o.seed = 5;
-    sim::RobotDataGenerator generator(o);
-    for (int i = 0; i < n; ++i) samples_.push_back(generator.Next().sample);
-  }
-  size_t size() const override { return samples_.size(); }
-  StatusOr<data::Sample> Get(size_t i) const override { return samples_[i]; }
-
- private:
-  std::vector<data::Sample> samples_;
-};
 
 // Trains `preset` for a few steps, saves it, and loads it as the nav command does.
 NavModel TrainedAndReloaded(const std::string& preset) {
@@ -44,7 +29,8 @@ NavModel TrainedAndReloaded(const std::string& preset) {
   StatusOr<models::PresetInfo> info = models::FindPreset(preset);
   CHECK(info.ok());
   models::Trainer trainer(model->get(), *info, o);
-  StatusOr<models::TrainReport> report = trainer.Train(GeneratedSource(4));
+  StatusOr<models::TrainReport> report =
+      trainer.Train(testing::GeneratedFrames(sim::Environment::kForest, 5, 4));
   CHECK(report.ok()) << report.status().ToString();
   const std::string path =
       (std::filesystem::path(::testing::TempDir()) / ("model_trial_" + preset + ".blob")).string();
