@@ -3,7 +3,7 @@ fedec_add_library(NAME fedec_server ALIAS fedec::server
   SOURCES cluster_aggregator.cc connection_handler.cc fed_ec_round.cc federation.cc federation_round.cc metrics.cc metrics_http.cc
           round_coordinator.cc server_daemon.cc
           server_config.cc
-          state_store.cc state_store_generation.cc state_store_recovery.cc upload_check.cc
+          inproc_upload.cc state_store.cc state_store_generation.cc state_store_recovery.cc upload_check.cc
   DEPS fedec::common fedec::proto fedec::fl fedec::models SQLite::SQLite3 PkgConfig::SODIUM)
 
 add_executable(fedec-server main.cc)

@@ -9,6 +9,7 @@
 #include "fmt/format.h"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/upload.h"
+#include "server/inproc_upload.h"
 #include "server/server_config.h"
 #include "server/server_daemon.h"
 #include "server/state_store.h"
@@ -54,15 +55,7 @@ StatusOr<uint64_t> TrainAndUpload(const models::PresetInfo& preset,
                    EncodeUpdate(member->model, std::nullopt, 0, options.codec, &residual));
   const proto::UploadBegin begin = proto::MakeUploadBegin(kRound, member->id, member->data->size(),
                                                           member->embedding, blob, kChunkBytes);
-  ASSIGN_OR_RETURN(int64_t offset, federation->BeginUpload(member->id, begin));
-  while (offset < static_cast<int64_t>(blob.size())) {
-    proto::UploadChunk chunk;
-    chunk.round = kRound;
-    chunk.offset = static_cast<uint64_t>(offset);
-    chunk.bytes = blob.substr(static_cast<size_t>(offset), kChunkBytes);
-    ASSIGN_OR_RETURN(offset, federation->AppendChunk(member->id, chunk));
-  }
-  return blob.size();
+  return server::UploadInProcess(*federation, begin, blob);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include "common/base/clock.h"
 #include "common/base/files.h"
 #include "fmt/format.h"
+#include "server/inproc_upload.h"
 #include "server/state_store.h"
 #include "tools/experiment/federation_link.h"
 
@@ -18,15 +19,7 @@ class InprocLink final : public FederationLink {
       : store_(std::move(store)), federation_(std::move(federation)) {}
 
   StatusOr<uint64_t> Upload(const proto::UploadBegin& begin, const std::string& blob) override {
-    ASSIGN_OR_RETURN(int64_t offset, federation_->BeginUpload(begin.robot_id, begin));
-    while (offset < static_cast<int64_t>(blob.size())) {
-      proto::UploadChunk chunk;
-      chunk.round = begin.round;
-      chunk.offset = static_cast<uint64_t>(offset);
-      chunk.bytes = blob.substr(static_cast<size_t>(offset), begin.chunk_size_bytes);
-      ASSIGN_OR_RETURN(offset, federation_->AppendChunk(begin.robot_id, chunk));
-    }
-    return blob.size();
+    return server::UploadInProcess(*federation_, begin, blob);
   }
 
   StatusOr<proto::ModelMsg> FetchModel(const std::string& robot, uint64_t have_round) override {
