@@ -39,6 +39,27 @@ CREATE TABLE IF NOT EXISTS generation_assignments(
   PRIMARY KEY(generation, robot));
 )sql";
 
+// SQLite's page cache per connection. SQLite's default (2 000 KiB) is reached only as the
+// database grows (about 10 MB after 200 rounds x 20 robots), so the cache filled round
+// after round and took the server's RSS with it (+0.46 MiB over a soak, README
+// "Reliability", Soak). The state loop reads the current round's rows by primary key and
+// writes a few pages per transaction: 64 pages hold the B-tree interiors and that working
+// set. The whole cache is one allocation made when the connection opens (see
+// ConfigureSqliteOnce): at this size it is above the server's mmap threshold, so its pages
+// never sit between, and fragment, the arenas' short-lived blocks.
+constexpr int kSqliteCachePages = 64;
+
+// SQLite's process-wide page-cache setting: a single bulk allocation of
+// kSqliteCachePages lines per connection. sqlite3_config only works before SQLite is
+// initialised; if something in this process used SQLite first (a test), pages are
+// allocated one by one instead, which changes where they live, not how many there are.
+void ConfigureSqliteOnce() {
+  static const bool configured = [] {
+    return sqlite3_config(SQLITE_CONFIG_PAGECACHE, nullptr, 0, kSqliteCachePages) == SQLITE_OK;
+  }();
+  (void)configured;
+}
+
 constexpr const char* kRoundStatusNames[] = {"open", "closed", "aggregated", "skipped"};
 
 StatusOr<RoundStatus> ParseRoundStatus(const std::string& text) {
@@ -161,6 +182,7 @@ StatusOr<std::unique_ptr<StateStore>> StateStore::Open(const std::string& dir,
                     lock_path));
   }
   std::unique_ptr<StateStore> store(new StateStore(dir, std::move(options), lock_fd));
+  ConfigureSqliteOnce();
   const std::string db_path = base::JoinPath(dir, "state.db");
   if (sqlite3_open_v2(db_path.c_str(), &store->db_,
                       SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
@@ -183,6 +205,8 @@ StateStore::~StateStore() {
 Status StateStore::InitSchema() {
   RETURN_IF_ERROR(sql::Exec(db_, "PRAGMA journal_mode=WAL"));
   RETURN_IF_ERROR(sql::Exec(db_, "PRAGMA synchronous=FULL"));
+  RETURN_IF_ERROR(
+      sql::Exec(db_, fmt::format("PRAGMA cache_size={}", kSqliteCachePages).c_str()));
   RETURN_IF_ERROR(sql::Exec(db_, kSchema));
   sql::Statement get(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
   ASSIGN_OR_RETURN(bool found, get.Step());

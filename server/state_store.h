@@ -16,7 +16,9 @@
 // when its commit returns (the WAL is fsynced at each commit), a commit costs one fsync
 // of one append-only file (a rollback journal costs at least two: journal and database),
 // and `fedec status`-style readers never block the writer. The price, a -wal/-shm file
-// pair on the same host, is fine for a daemon's private state directory.
+// pair on the same host, is fine for a daemon's private state directory. Its page cache is
+// bounded at 64 pages (256 KiB, state_store.cc says why), so memory does not grow with the
+// database.
 //
 // Durability protocol (each step is done before the next, so a crash anywhere leaves a
 // state recovery can bring back to "everything acknowledged, nothing half-made"):
