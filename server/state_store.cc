@@ -80,12 +80,6 @@ Status CheckRobotId(std::string_view id) {
       "robot id '{}' must match [A-Za-z0-9_-][A-Za-z0-9._-]{{0,63}}", id));
 }
 
-Status FsyncFd(int fd, const std::string& path) {
-  if (::fdatasync(fd) == 0) return OkStatus();
-  return DataLossError(fmt::format("fdatasync of {} failed: {}", path,
-                                   ErrnoToStatus(errno, "fdatasync").message()));
-}
-
 Status PwriteAll(int fd, std::string_view bytes, int64_t offset, const std::string& path) {
   while (!bytes.empty()) {
     ssize_t n = ::pwrite(fd, bytes.data(), bytes.size(), offset);
@@ -252,14 +246,38 @@ std::string StateStore::UploadPath(int64_t round, std::string_view robot_id,
                      committed ? "blob" : "part");
 }
 
-Status StateStore::TruncateDurably(const std::string& path, int64_t size) {
+Status StateStore::SyncFile(int fd, const std::string& path) const {
+  if (::fdatasync(fd) != 0) {
+    return DataLossError(fmt::format("fdatasync of {} failed: {}", path,
+                                     ErrnoToStatus(errno, "fdatasync").message()));
+  }
+  if (options_.sync_observer) options_.sync_observer->FileSynced(path);
+  return OkStatus();
+}
+
+Status StateStore::SyncDirectory(const std::string& dir) const {
+  RETURN_IF_ERROR(base::FsyncDirectory(dir));
+  if (options_.sync_observer) options_.sync_observer->DirectorySynced(dir);
+  return OkStatus();
+}
+
+Status StateStore::WriteFileDurably(const std::string& path, std::string_view contents) const {
+  RETURN_IF_ERROR(base::WriteFileAtomically(path, contents, 0600));
+  if (options_.sync_observer) {
+    options_.sync_observer->FileSynced(path);
+    options_.sync_observer->DirectorySynced(base::DirName(path));
+  }
+  return OkStatus();
+}
+
+Status StateStore::TruncateDurably(const std::string& path, int64_t size) const {
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0600);
   if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
   Status s;
   if (::ftruncate(fd, size) != 0) {
     s = ErrnoToStatus(errno, fmt::format("truncating {} to {} bytes", path, size));
   }
-  if (s.ok()) s = FsyncFd(fd, path);
+  if (s.ok()) s = SyncFile(fd, path);
   ::close(fd);
   return s;
 }
@@ -396,11 +414,11 @@ StatusOr<int64_t> StateStore::BeginUpload(const UploadManifest& m) {
   const std::string round_dir = fmt::format("{}/uploads/{}", dir_, m.round);
   if (!base::PathExists(round_dir)) {
     RETURN_IF_ERROR(base::MakeDirectories(round_dir, 0700));
-    RETURN_IF_ERROR(base::FsyncDirectory(base::JoinPath(dir_, "uploads")));
+    RETURN_IF_ERROR(SyncDirectory(base::JoinPath(dir_, "uploads")));
   }
   const std::string part = UploadPath(m.round, m.robot_id, false);
   RETURN_IF_ERROR(TruncateDurably(part, 0));
-  RETURN_IF_ERROR(base::FsyncDirectory(round_dir));
+  RETURN_IF_ERROR(SyncDirectory(round_dir));
   StartRunningSha(part);
   return int64_t{0};
 }
@@ -439,7 +457,7 @@ StatusOr<int64_t> StateStore::AppendChunk(int64_t round, std::string_view robot_
   if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
   Status s = PwriteAll(fd, bytes, offset, path);
   if (s.ok()) CrashPoint("chunk_written");
-  if (s.ok()) s = FsyncFd(fd, path);
+  if (s.ok()) s = SyncFile(fd, path);
   ::close(fd);
   RETURN_IF_ERROR(s);
   CrashPoint("chunk_synced");
@@ -468,7 +486,7 @@ Status StateStore::DiscardUpload(int64_t round, std::string_view robot_id) {
       return ErrnoToStatus(errno, fmt::format("discarding {}", path));
     }
   }
-  return base::FsyncDirectory(fmt::format("{}/uploads/{}", dir_, round));
+  return SyncDirectory(fmt::format("{}/uploads/{}", dir_, round));
 }
 
 Status StateStore::MarkCommitted(int64_t round, std::string_view robot_id) {
@@ -508,7 +526,7 @@ Status StateStore::CommitUpload(int64_t round, std::string_view robot_id) {
   if (::rename(part.c_str(), blob.c_str()) != 0) {
     return ErrnoToStatus(errno, fmt::format("renaming {} to {}", part, blob));
   }
-  RETURN_IF_ERROR(base::FsyncDirectory(base::DirName(blob)));
+  RETURN_IF_ERROR(SyncDirectory(base::DirName(blob)));
   CrashPoint("upload_renamed");
   return MarkCommitted(round, robot_id);
 }

@@ -61,6 +61,7 @@
 
 #include "common/base/status.h"
 #include "common/base/statusor.h"
+#include "common/base/sync_observer.h"
 
 struct sqlite3;
 
@@ -128,6 +129,10 @@ struct StateStoreOptions {
   // FEDEC_CRASH_POINT=<point>:<n> in its environment the process SIGKILLs itself the n-th
   // time it reaches <point> (tests/reliability); unset, it does nothing.
   std::function<void(std::string_view point)> crash_hook;
+  // Test seam (RELIABILITY.md C3): told after every fsync of the store's own files and
+  // directories (SQLite's are seen through a VFS, tests/server/power_loss_vfs.h). Not
+  // owned; must outlive the store. Null in production.
+  base::SyncObserver* sync_observer = nullptr;
 };
 
 class StateStore {
@@ -198,7 +203,13 @@ class StateStore {
   std::string UploadPath(int64_t round, std::string_view robot_id, bool committed) const;
   void CrashPoint(std::string_view point) const;
   // Truncates (or extends) `path` to `size` bytes and fsyncs it.
-  static Status TruncateDurably(const std::string& path, int64_t size);
+  Status TruncateDurably(const std::string& path, int64_t size) const;
+  // fdatasync / directory fsync (DATA_LOSS on failure), then tell the sync observer.
+  Status SyncFile(int fd, const std::string& path) const;
+  Status SyncDirectory(const std::string& dir) const;
+  // base::WriteFileAtomically (whose last step is the fsync of the directory), then tell
+  // the observer: the file's data and its directory entry became durable together.
+  Status WriteFileDurably(const std::string& path, std::string_view contents) const;
 
   // The sha256 of an upload's .part being written in order from byte 0 by this process,
   // by path; CommitUpload uses it instead of reading the file back.

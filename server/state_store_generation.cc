@@ -52,10 +52,9 @@ StatusOr<int64_t> StateStore::RecordGeneration(const RoundResult& result) {
   const int64_t id = next.Int(0);
   const std::string gen_dir = fmt::format("{}/generations/{}", dir_, id);
   RETURN_IF_ERROR(base::MakeDirectories(gen_dir, 0700));
-  RETURN_IF_ERROR(base::FsyncDirectory(base::JoinPath(dir_, "generations")));
+  RETURN_IF_ERROR(SyncDirectory(base::JoinPath(dir_, "generations")));
   for (const RoundResult::Cluster& c : result.clusters) {
-    RETURN_IF_ERROR(
-        base::WriteFileAtomically(ClusterPath(dir_, id, c.cluster_id), c.model_blob, 0600));
+    RETURN_IF_ERROR(WriteFileDurably(ClusterPath(dir_, id, c.cluster_id), c.model_blob));
     CrashPoint("generation_blob_written");
   }
   CrashPoint("generation_blobs_done");

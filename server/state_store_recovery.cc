@@ -86,7 +86,7 @@ Status StateStore::RemoveStrayFiles() {
     for (const fs::path& file : files) {
       if (!keep.count(file.string())) RETURN_IF_ERROR(RemoveAll(file));
     }
-    RETURN_IF_ERROR(base::FsyncDirectory(round_dir.string()));
+    RETURN_IF_ERROR(SyncDirectory(round_dir.string()));
   }
   std::set<std::string> generations;
   sql::Statement st(db_, "SELECT id FROM generations");
@@ -109,8 +109,8 @@ Status StateStore::RemoveStrayFiles() {
       }
     }
   }
-  RETURN_IF_ERROR(base::FsyncDirectory(gen_root.string()));
-  return base::FsyncDirectory(upload_root.string());
+  RETURN_IF_ERROR(SyncDirectory(gen_root.string()));
+  return SyncDirectory(upload_root.string());
 }
 
 Status StateStore::Recover() {

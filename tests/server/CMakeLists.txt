@@ -6,3 +6,6 @@ fedec_add_test(NAME server_test
 fedec_add_test(NAME state_store_test
   SOURCES state_store_crash_test.cc state_store_test.cc
   DEPS fedec::server SQLite::SQLite3)
+fedec_add_test(NAME state_store_power_loss_test
+  SOURCES power_loss_sim.cc power_loss_vfs.cc state_store_power_loss_test.cc
+  DEPS fedec::server SQLite::SQLite3)
