@@ -2,6 +2,7 @@
 
 #include <sodium.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <sstream>
 
@@ -15,6 +16,11 @@ namespace {
 
 constexpr uint64_t kMaxKeyFileBytes = 4 * 1024 * 1024;
 
+// RELIABILITY.md D8: a key file must be readable by its owner only, and that owner must be
+// the user this process runs as (the service user) or root (who can read it anyway).
+// Another owner could chmod it open or swap the key at any time. Under systemd the keys
+// arrive through LoadCredential= (deploy/systemd), which hands the service a copy owned
+// by its (dynamic) user, mode 0400.
 Status CheckPrivate(const std::string& path) {
   struct stat st;
   if (stat(path.c_str(), &st) != 0) return ErrnoToStatus(errno, fmt::format("stat of {}", path));
@@ -22,6 +28,12 @@ Status CheckPrivate(const std::string& path) {
     return PermissionDeniedError(fmt::format(
         "key file {} has mode {:04o}: group or others can read it; chmod 600 it", path,
         st.st_mode & 07777));
+  }
+  const uid_t self = geteuid();
+  if (st.st_uid != self && st.st_uid != 0) {
+    return PermissionDeniedError(fmt::format(
+        "key file {} is owned by uid {}, not by the service user (uid {}) or root; chown it",
+        path, st.st_uid, self));
   }
   return OkStatus();
 }

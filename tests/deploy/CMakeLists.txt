@@ -7,3 +7,8 @@ if(SYSTEMD_ANALYZE)
   set_tests_properties(deploy.systemd_units_verify_cleanly_and_are_hardened
                        PROPERTIES TIMEOUT 120)
 endif()
+add_test(NAME deploy.key_files_are_private_and_refused_when_readable_by_others
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/key_files_test.sh
+                 ${PROJECT_SOURCE_DIR}/deploy/systemd ${PROJECT_BINARY_DIR})
+set_tests_properties(deploy.key_files_are_private_and_refused_when_readable_by_others
+                     PROPERTIES TIMEOUT 120)
