@@ -128,6 +128,41 @@ void ClientHearsVersionRefusal(Report& report) {
                    session.status().ToString());
 }
 
+// "Server healthy" (RELIABILITY.md): RSS returns to its baseline within 10 s of the
+// last bad-input probe. Baseline = RSS before the probes, within max(1 MiB, 5 %): the
+// arenas keep a few fragments that only the next round's trim returns.
+struct RssReturn {
+  double seconds = -1;  // From the last probe to back at baseline; -1: not within 10 s.
+  int64_t rss_kib = 0;  // The last sample.
+  int64_t tolerance_kib = 0;
+  std::string Describe(int64_t baseline_kib) const {
+    if (seconds < 0) {
+      return fmt::format("RSS NOT back within {} KiB of the {} KiB baseline 10 s after the last "
+                         "probe ({} KiB)", tolerance_kib, baseline_kib, rss_kib);
+    }
+    return fmt::format("RSS back to {} KiB ({:+} KiB from the baseline {} KiB, tolerance {} KiB) "
+                       "{:.1f} s after the last probe", rss_kib, rss_kib - baseline_kib,
+                       baseline_kib, tolerance_kib, seconds);
+  }
+};
+
+RssReturn AwaitRssBaseline(const LiveServer& s, int64_t baseline_kib,
+                           std::chrono::steady_clock::time_point since) {
+  RssReturn out;
+  out.tolerance_kib = std::max<int64_t>(1024, baseline_kib / 20);
+  const auto limit = since + std::chrono::seconds(10);
+  while (true) {
+    out.rss_kib = s.RssKib();
+    const auto now = std::chrono::steady_clock::now();
+    if (out.rss_kib <= baseline_kib + out.tolerance_kib) {
+      out.seconds = std::chrono::duration<double>(now - since).count();
+      return out;
+    }
+    if (now >= limit) return out;
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+}
+
 }  // namespace
 
 void RunBadInputSuite(const RunOptions& options, Report& report) {
@@ -187,6 +222,7 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
   const int64_t rss_flood = s.RssKib();  // One thread per connection: ~20 KiB each.
   attacking = false;
   attacker.join();
+  const auto probes_end = std::chrono::steady_clock::now();
   report.Check(attacked.ok(), "A8/A10: honest uploads complete during the flood: " +
                                   (attacked.ok() ? std::string("ok") : attacked.status().ToString()));
   int opened = 0, closed = 0;
@@ -204,6 +240,12 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
     fds = s.FdCount();
   }
   report.Check(fds <= fds0 + 2, fmt::format("A10: fd count back to baseline {} (now {})", fds0, fds));
+  const RssReturn rss_back = AwaitRssBaseline(s, rss0, probes_end);
+  if (options.long_mode) {  // Timing-dependent: checked in long mode, reported in both.
+    report.Check(rss_back.seconds >= 0,
+                 fmt::format("A: RSS back within {} KiB of the {} KiB baseline within 10 s of the "
+                             "last probe (now {} KiB)", rss_back.tolerance_kib, rss0, rss_back.rss_kib));
+  }
   report.Check(s.running(), "A: the server is alive after every probe");
 
   std::string groups;
@@ -223,12 +265,13 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
   const double att_med = attacked.ok() ? Percentile(*attacked, 0.5) : 0;
   report.Figure("Bad input",
                 fmt::format("{} probes each ({}); max RSS growth {} KiB over the probes, {} KiB with the flood "
-                            "open; garbage stream closed in "
+                            "open; {}; garbage stream closed in "
                             "{:.0f} ms; {} slowloris + {} silent connections x {} floods closed "
                             "after p50/max {:.2f}/{:.2f} s (pre-auth deadline {} s); honest "
                             "{:.0f} KB upload median {:.1f} ms clean vs {:.1f} ms under attack "
                             "(change {:+.0f} %)",
-                            repeats, groups, rss_probes - rss0, rss_flood - rss0, garbage_ms, slow, silent,
+                            repeats, groups, rss_probes - rss0, rss_flood - rss0,
+                            rss_back.Describe(rss0), garbage_ms, slow, silent,
                             floods.size(), Percentile(close_s, 0.5), Percentile(close_s, 1.0),
                             setup.handshake_timeout_s, blob.size() / 1e3, base_med * 1e3,
                             att_med * 1e3, base_med > 0 ? 100 * (att_med / base_med - 1) : 0));
