@@ -106,12 +106,12 @@ void ServerDaemon::Fail(const Status& status) {
   base::RequestShutdown();
 }
 
-void ServerDaemon::LogMemory() {
+void ServerDaemon::LogMemory(int64_t closed_round) {
   const struct mallinfo2 m = mallinfo2();
   constexpr double kMiB = 1048576.0;
-  log_.Info("memory after the round: {:.2f} MiB allocated ({:.2f} MiB of it mapped blocks, "
+  log_.Info("memory after round {}: {:.2f} MiB allocated ({:.2f} MiB of it mapped blocks, "
             "{:.2f} MiB SQLite), {:.2f} MiB free in the arenas",
-            static_cast<double>(m.uordblks + m.hblkhd) / kMiB, static_cast<double>(m.hblkhd) / kMiB,
+            closed_round, static_cast<double>(m.uordblks + m.hblkhd) / kMiB, static_cast<double>(m.hblkhd) / kMiB,
             static_cast<double>(sqlite3_memory_used()) / kMiB,
             static_cast<double>(m.fordblks) / kMiB);
 }
@@ -127,7 +127,7 @@ void ServerDaemon::RoundLoop() {
       // The round's uploads, decodes and aggregation are freed: give the arenas' free
       // pages back, so that RSS follows what the server holds (see main.cc).
       malloc_trim(0);
-      LogMemory();
+      LogMemory(federation_->open_round() - 1);
       continue;
     }
     // Uploads notify the federation; polling at the federation's pace (at most 1 s, or

@@ -53,7 +53,9 @@ class ServerDaemon {
   ServerDaemon(ServerConfig config, base::Clock* clock);
   void Serve(net::Socket socket, Connection* connection);
   // Logs what malloc and SQLite hold after a round (the soak's RSS figure explained).
-  void LogMemory();
+  // Logs the allocator's and SQLite's account after `closed_round` closed and the arenas
+  // were trimmed (tests/reliability's soak samples RSS once this line is out).
+  void LogMemory(int64_t closed_round);
   void RoundLoop();
   void StartMetrics();
   void ReapConnections(bool all);

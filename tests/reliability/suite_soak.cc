@@ -3,6 +3,7 @@
 // missing the round — while RSS and descriptors are watched. Every round must close
 // (aggregated early when all are in, at its deadline otherwise) and every acknowledged
 // upload must be stored with its sha256.
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <thread>
@@ -44,14 +45,33 @@ RobotRound PlayRobot(const LiveServer& s, FaultProxy& proxy, int robot, int64_t 
   return out;
 }
 
-// What the server last logged about its memory after a round (server_daemon.cc), or "?".
-std::string LastMemoryLine(const LiveServer& s) {
-  const std::string tail = s.LogTail(256 * 1024);
-  const std::string key = "memory after the round: ";
-  const size_t at = tail.rfind(key);
-  if (at == std::string::npos) return "?";
-  const size_t end = tail.find('\n', at);
-  return tail.substr(at + key.size(), end == std::string::npos ? end : end - at - key.size());
+// What the server logged about its memory after `round` closed and its arenas were
+// trimmed (server_daemon.cc), waiting up to 2 s for the line; "?" if it did not come.
+std::string MemoryLineAfter(const LiveServer& s, int64_t round) {
+  const std::string key = fmt::format("memory after round {}: ", round);
+  for (int i = 0; i < 100; ++i) {
+    const std::string tail = s.LogTail(256 * 1024);
+    const size_t at = tail.rfind(key);
+    if (at != std::string::npos) {
+      const size_t end = tail.find('\n', at);
+      return tail.substr(at + key.size(),
+                         end == std::string::npos ? end : end - at - key.size());
+    }
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  return "?";
+}
+
+// The median of rss_by_round over rounds [first, last] (1-based, clamped to the run).
+int64_t MedianKib(const std::vector<int64_t>& rss_by_round, int64_t first, int64_t last) {
+  std::vector<int64_t> window;
+  for (int64_t r = std::max<int64_t>(first, 1);
+       r <= std::min<int64_t>(last, static_cast<int64_t>(rss_by_round.size())); ++r) {
+    window.push_back(rss_by_round[static_cast<size_t>(r - 1)]);
+  }
+  if (window.empty()) return 0;
+  std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
+  return window[window.size() / 2];
 }
 
 }  // namespace
@@ -74,7 +94,8 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
   int faults = 0, closed = 0, lost = 0;
   int64_t rss_early = 0, rss_end = 0, rss_min = 0, rss_max = 0;
   int fd_early = 0, fd_end = 0;
-  std::string memory_early = "?";
+  std::string memory_early = "?", memory_end = "?";
+  std::vector<int64_t> rss_by_round;
   const double dropout_p = options.long_mode ? 0.01 : 0.05;
   for (int64_t round = 1; round <= rounds; ++round) {
     std::vector<Fault> plan(static_cast<size_t>(n + 1), Fault::kNone);
@@ -110,37 +131,57 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
       const bool ok = stored.ok() && proto::Sha256Of(*stored) == proto::Sha256Of(blobs[static_cast<size_t>(r)]);
       lost += !ok;
     }
+    // RSS is sampled where the server has finished the round: closed, arenas trimmed,
+    // its memory logged. Sampled as soon as the next round showed in the status, it
+    // raced that work: a 200 x 20 run read 16.0-21.9 MiB and +7 % at the last round
+    // while the server's own account (allocated, SQLite, free in the arenas) stayed flat.
+    const std::string memory = MemoryLineAfter(s, round);
     const int64_t rss = s.RssKib();
+    rss_by_round.push_back(rss);
     if (round == std::max<int64_t>(2, rounds / 10)) {
       rss_early = rss_min = rss_max = rss;
       fd_early = s.FdCount();
-      memory_early = LastMemoryLine(s);
+      memory_early = memory;
     } else if (rss_early > 0) {
       rss_min = std::min(rss_min, rss);
       rss_max = std::max(rss_max, rss);
     }
+    rss_end = rss;
+    memory_end = memory;
     if (!next) break;
   }
-  rss_end = s.RssKib();
   fd_end = s.FdCount();
   report.Check(s.running(), "C9: the server survived the soak");
   report.Check(lost == 0, fmt::format("C9: {} ACKed uploads missing or corrupt", lost));
   const double drift_pct = rss_early > 0 ? 100.0 * (rss_end - rss_early) / rss_early : 0;
+  // A sample can still catch a connection the server is finishing (a reset upload's
+  // buffers and decoder: +3-4 MiB for that moment, its own account shows it), so the
+  // criterion compares the RSS of the rounds around round 20 with that of the last ones,
+  // each the median of a window of rounds / 10 rounds (11-30 and 181-200).
+  const int64_t r20 = std::max(2, rounds / 10), window = std::max(1, rounds / 10);
+  const int64_t med_early = MedianKib(rss_by_round, r20 - (window - 1) / 2, r20 + window / 2);
+  const int64_t med_end = MedianKib(rss_by_round, rounds - window + 1, rounds);
+  const double med_drift_pct = med_early > 0 ? 100.0 * (med_end - med_early) / med_early : 0;
   if (options.long_mode) {
-    report.Check(std::abs(drift_pct) < 5,
-                 fmt::format("C9: RSS drift {:+.1f} % from round {} to {} is within 5 %",
-                             drift_pct, std::max(2, rounds / 10), rounds));
+    report.Check(std::abs(med_drift_pct) < 5,
+                 fmt::format("C9: RSS drift {:+.1f} % (medians of rounds {}-{} and {}-{}) is "
+                             "within 5 %", med_drift_pct, r20 - (window - 1) / 2, r20 + window / 2,
+                             rounds - window + 1, rounds));
   }
   report.Figure("Soak",
                 fmt::format("{} rounds x {} robots, {} injected faults (resets at random bytes, "
                             "duplicates, dropouts): {} crashes, {}/{} rounds closed, {} ACKed "
-                            "uploads lost; RSS after each round {} -> {} KiB (drift {:+.1f} % from round {}; "
-                            "range {}-{} KiB over those rounds); fds {} -> {}; the server's own account "
+                            "uploads lost; RSS after each round (once the server logged it): median of "
+                            "rounds {}-{} {} KiB -> of rounds {}-{} {} KiB (drift {:+.1f} %); single "
+                            "samples {} -> {} KiB (drift {:+.1f} % from round {}; range {}-{} KiB "
+                            "over those rounds); fds {} -> {}; the server's own account "
                             "after round {}: {}; at the end: {}",
                             rounds, n, faults, s.running() ? 0 : 1,
-                            closed, rounds, lost, rss_early, rss_end, drift_pct,
+                            closed, rounds, lost, r20 - (window - 1) / 2, r20 + window / 2,
+                            med_early, rounds - window + 1, rounds, med_end, med_drift_pct,
+                            rss_early, rss_end, drift_pct,
                             std::max(2, rounds / 10), rss_min, rss_max, fd_early, fd_end,
-                            std::max(2, rounds / 10), memory_early, LastMemoryLine(s)));
+                            std::max(2, rounds / 10), memory_early, memory_end));
 }
 
 }  // namespace fedec::reliability
