@@ -261,6 +261,9 @@ Status StateStore::SyncDirectory(const std::string& dir) const {
   return OkStatus();
 }
 
+// The observer hears of the temporary file's fsync inside WriteFileAtomically only now:
+// until the directory fsync its name was not durable, so a power cut in between would
+// have found the image from before the call, which the observer already has.
 Status StateStore::WriteFileDurably(const std::string& path, std::string_view contents) const {
   RETURN_IF_ERROR(base::WriteFileAtomically(path, contents, 0600));
   if (options_.sync_observer) {
