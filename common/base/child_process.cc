@@ -81,6 +81,11 @@ std::vector<std::string> ChildEnvironment(const std::vector<std::string>& extra)
   return env;
 }
 
+// Rounded up, so that a wait never spins through its last fraction of a millisecond.
+milliseconds TimeLeft(SteadyClock::time_point deadline) {
+  return std::max(milliseconds(0), std::chrono::ceil<milliseconds>(deadline - SteadyClock::now()));
+}
+
 std::vector<char*> Pointers(std::vector<std::string>& strings) {
   std::vector<char*> out;
   for (std::string& s : strings) out.push_back(s.data());
@@ -196,8 +201,8 @@ StatusOr<ChildProcess> ChildProcess::Start(ChildOptions options) {
   const pid_t pid = ::fork();
   if (pid < 0) return ErrnoToStatus(errno, doing + ": fork");
   if (pid == 0) {
-    RunChild(parent, options.death_signal, stdout_fd, stderr_fd, stderr_like_stdout,
-             argv.data(), envp.data(), report[1]);
+    RunChild(parent, options.death_signal, stdout_fd, stderr_fd, stderr_like_stdout, argv.data(),
+             envp.data(), report[1]);
   }
   child.pid_ = pid;
   for (int& fd : fds.fds) fd = (::close(fd), -1);  // EOF on `report` once exec succeeds.
@@ -300,11 +305,10 @@ bool ChildProcess::running() { return pid_ > 0 && !Poll(milliseconds(0)); }
 StatusOr<ExitStatus> ChildProcess::Wait(milliseconds timeout) {
   CHECK(pid_ > 0) << "waiting on a moved-from ChildProcess";
   const auto deadline = SteadyClock::now() + timeout;
-  while (!Poll(std::max(milliseconds(0), std::chrono::duration_cast<milliseconds>(
-                                              deadline - SteadyClock::now())))) {
+  while (!Poll(TimeLeft(deadline))) {
     if (SteadyClock::now() >= deadline) {
-      return DeadlineExceededError(fmt::format("{} (pid {}) still running after {} ms",
-                                               command_, pid_, timeout.count()));
+      return DeadlineExceededError(
+          fmt::format("{} (pid {}) still running after {} ms", command_, pid_, timeout.count()));
     }
   }
   return *exit_status_;
@@ -332,8 +336,8 @@ Status ChildProcess::Signal(int signal_number) {
                                                exit_status_ ? exit_status_->ToString() : "moved"));
   }
   if (::kill(pid_, signal_number) != 0) {
-    return ErrnoToStatus(errno, fmt::format("signal {} to {} (pid {})", signal_number,
-                                            command_, pid_));
+    return ErrnoToStatus(errno,
+                         fmt::format("signal {} to {} (pid {})", signal_number, command_, pid_));
   }
   return OkStatus();
 }
@@ -343,8 +347,8 @@ StatusOr<std::string> FindSiblingBinary(std::string_view name, std::string_view 
   std::error_code error;
   const fs::path self = fs::read_symlink("/proc/self/exe", error);
   if (error) {
-    return NotFoundError(fmt::format("looking for {}: cannot read /proc/self/exe: {}", name,
-                                     error.message()));
+    return NotFoundError(
+        fmt::format("looking for {}: cannot read /proc/self/exe: {}", name, error.message()));
   }
   const fs::path beside = self.parent_path() / name;
   const fs::path in_build = self.parent_path() / "../.." / build_subdir / name;

@@ -39,10 +39,10 @@ class ExitStatus {
   explicit ExitStatus(int wait_status) : wait_status_(wait_status) {}
 
   int wait_status() const { return wait_status_; }
-  bool exited() const;         // By exit(); exit_code() is meaningful.
-  int exit_code() const;       // -1 unless exited().
-  bool signaled() const;       // Killed by a signal; term_signal() is meaningful.
-  int term_signal() const;     // 0 unless signaled().
+  bool exited() const;      // By exit(); exit_code() is meaningful.
+  int exit_code() const;    // -1 unless exited().
+  bool signaled() const;    // Killed by a signal; term_signal() is meaningful.
+  int term_signal() const;  // 0 unless signaled().
   bool success() const { return exited() && exit_code() == 0; }
   // The shell's convention: the exit code, or 128 + the signal that killed it.
   int ShellCode() const;
@@ -133,7 +133,7 @@ class ChildProcess {
   void CloseFds();
 
   pid_t pid_ = -1;
-  int pidfd_ = -1;             // -1 when the kernel has no pidfd_open.
+  int pidfd_ = -1;                 // -1 when the kernel has no pidfd_open.
   int capture_fds_[2] = {-1, -1};  // Read ends for stdout, stderr.
   std::string command_;
   std::string captured_[2];

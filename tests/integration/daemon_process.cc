@@ -1,35 +1,23 @@
 #include "tests/integration/daemon_process.h"
 
-#include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/un.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
-#include <cstring>
-#include <thread>
 
 #include "common/base/files.h"
 #include "fmt/format.h"
-
-extern char** environ;
 
 namespace fedec::testing {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string DescribeWaitStatus(int status) {
-  if (WIFEXITED(status)) return fmt::format("exit code {}", WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return fmt::format("killed by signal {}", WTERMSIG(status));
-  return fmt::format("wait status {}", status);
-}
 
 }  // namespace
 
@@ -85,38 +73,16 @@ StatusOr<DaemonProcess> DaemonProcess::Start(const std::string& name,
     return ErrnoToStatus(errno, "binding " + p.notify_path_);
   }
 
-  std::vector<std::string> argv_text = {binary};
-  argv_text.insert(argv_text.end(), args.begin(), args.end());
-  std::vector<std::string> env_text;
-  for (char** e = environ; *e != nullptr; ++e) {
-    if (std::strncmp(*e, "NOTIFY_SOCKET=", 14) != 0) env_text.emplace_back(*e);
-  }
-  env_text.push_back("NOTIFY_SOCKET=" + p.notify_path_);
-  env_text.insert(env_text.end(), env.begin(), env.end());
-  std::vector<char*> argv, envp;
-  for (auto& a : argv_text) argv.push_back(a.data());
-  for (auto& e : env_text) envp.push_back(e.data());
-  argv.push_back(nullptr);
-  envp.push_back(nullptr);
-
-  int log_fd = ::open(p.log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (log_fd < 0) return ErrnoToStatus(errno, "opening " + p.log_path_);
-  pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(log_fd);
-    return ErrnoToStatus(errno, "fork");
-  }
-  if (pid == 0) {
-    ::dup2(log_fd, STDOUT_FILENO);
-    ::dup2(log_fd, STDERR_FILENO);
-    // A test killed before its destructors run must not leave the daemon behind.
-    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    ::execve(binary.c_str(), argv.data(), envp.data());
-    std::fprintf(stderr, "execve %s: %s\n", binary.c_str(), std::strerror(errno));
-    std::_Exit(127);
-  }
-  ::close(log_fd);
-  p.pid_ = pid;
+  base::ChildOptions options;
+  options.argv = {binary};
+  options.argv.insert(options.argv.end(), args.begin(), args.end());
+  options.env = {"NOTIFY_SOCKET=" + p.notify_path_};  // First: it wins over one in `env`.
+  options.env.insert(options.env.end(), env.begin(), env.end());
+  options.stdout_to = base::ChildOutput::AppendToFile(p.log_path_);
+  options.stderr_to = base::ChildOutput::LikeStdout();
+  options.death_signal = SIGKILL;
+  ASSIGN_OR_RETURN(base::ChildProcess child, base::ChildProcess::Start(std::move(options)));
+  p.child_.emplace(std::move(child));
   return p;
 }
 
@@ -124,26 +90,23 @@ DaemonProcess::DaemonProcess(DaemonProcess&& other) noexcept { *this = std::move
 
 DaemonProcess& DaemonProcess::operator=(DaemonProcess&& other) noexcept {
   if (this == &other) return *this;
+  CloseNotify();
   name_ = std::move(other.name_);
-  pid_ = std::exchange(other.pid_, -1);
+  child_ = std::exchange(other.child_, std::nullopt);
   notify_fd_ = std::exchange(other.notify_fd_, -1);
   notify_path_ = std::move(other.notify_path_);
   log_path_ = std::move(other.log_path_);
-  exit_status_ = other.exit_status_;
   notifications_ = std::move(other.notifications_);
   return *this;
 }
 
-DaemonProcess::~DaemonProcess() {
-  if (pid_ > 0 && running()) {
-    ::kill(pid_, SIGKILL);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-  }
-  if (notify_fd_ >= 0) {
-    ::close(notify_fd_);
-    ::unlink(notify_path_.c_str());
-  }
+DaemonProcess::~DaemonProcess() { CloseNotify(); }  // child_ kills a daemon still running.
+
+void DaemonProcess::CloseNotify() {
+  if (notify_fd_ < 0) return;
+  ::close(notify_fd_);
+  ::unlink(notify_path_.c_str());
+  notify_fd_ = -1;
 }
 
 void DaemonProcess::DrainNotify(std::chrono::milliseconds timeout) {
@@ -156,24 +119,26 @@ void DaemonProcess::DrainNotify(std::chrono::milliseconds timeout) {
   }
 }
 
+std::optional<std::string> DaemonProcess::FindNotification(const std::string& needle,
+                                                           size_t* seen) const {
+  for (; *seen < notifications_.size(); ++*seen) {
+    if (notifications_[*seen].find(needle) != std::string::npos) return notifications_[*seen];
+  }
+  return std::nullopt;
+}
+
 StatusOr<std::string> DaemonProcess::WaitForNotify(const std::string& needle,
                                                    std::chrono::milliseconds timeout) {
   const auto end = Clock::now() + timeout;
   size_t seen = 0;
   while (true) {
-    for (; seen < notifications_.size(); ++seen) {
-      if (notifications_[seen].find(needle) != std::string::npos) return notifications_[seen];
-    }
+    if (auto found = FindNotification(needle, &seen)) return *found;
     if (!running()) {
       DrainNotify(std::chrono::milliseconds(0));
-      for (; seen < notifications_.size(); ++seen) {
-        if (notifications_[seen].find(needle) != std::string::npos) {
-          return notifications_[seen];
-        }
-      }
-      return FailedPreconditionError(fmt::format(
-          "{} exited ({}) before notifying '{}'; log tail:\n{}", name_,
-          DescribeWaitStatus(*exit_status_), needle, LogTail()));
+      if (auto found = FindNotification(needle, &seen)) return *found;
+      return FailedPreconditionError(
+          fmt::format("{} exited ({}) before notifying '{}'; log tail:\n{}", name_,
+                      child_->exit_status()->ToString(), needle, LogTail()));
     }
     auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now());
     if (left.count() <= 0) {
@@ -185,31 +150,26 @@ StatusOr<std::string> DaemonProcess::WaitForNotify(const std::string& needle,
 }
 
 void DaemonProcess::Signal(int signal_number) {
-  if (pid_ > 0 && running()) ::kill(pid_, signal_number);
+  if (running()) child_->Signal(signal_number).IgnoreError();
 }
 
-bool DaemonProcess::running() {
-  if (exit_status_.has_value() || pid_ <= 0) return false;
-  int status = 0;
-  pid_t r = ::waitpid(pid_, &status, WNOHANG);
-  if (r == pid_) {
-    exit_status_ = status;
-    return false;
-  }
-  return true;
-}
+bool DaemonProcess::running() { return child_ && child_->running(); }
 
 StatusOr<int> DaemonProcess::WaitForExit(std::chrono::milliseconds timeout) {
+  if (!child_) return FailedPreconditionError(name_ + ": no process (moved from)");
   const auto end = Clock::now() + timeout;
-  while (running()) {
+  while (true) {
+    // Short waits, so that notify messages sent meanwhile are read as they come.
+    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now());
+    StatusOr<base::ExitStatus> status =
+        child_->Wait(std::clamp(left, std::chrono::milliseconds(0), std::chrono::milliseconds(20)));
+    DrainNotify(std::chrono::milliseconds(0));
+    if (status.ok()) return status->wait_status();
     if (Clock::now() >= end) {
       return DeadlineExceededError(
           fmt::format("{} still running after {} ms", name_, timeout.count()));
     }
-    DrainNotify(std::chrono::milliseconds(20));
   }
-  DrainNotify(std::chrono::milliseconds(0));
-  return *exit_status_;
 }
 
 std::string DaemonProcess::LogTail(size_t max_bytes) const {

@@ -3,9 +3,10 @@
 // waits for READY=1 exactly as systemd would, and sees STATUS= and WATCHDOG=1 lines.
 // stdout and stderr go to a log file that failing tests print.
 //
-// Every wait is bounded; the destructor SIGKILLs a process still running, and the child
-// gets SIGKILL when the thread that started it dies (PR_SET_PDEATHSIG), so neither a
-// failing nor a killed test leaves a daemon behind. Start daemons from a long-lived thread.
+// The process itself is a base::ChildProcess: every wait is bounded; the destructor
+// SIGKILLs a process still running, and the child gets SIGKILL when the thread that
+// started it dies (PR_SET_PDEATHSIG), so neither a failing nor a killed test leaves a
+// daemon behind. Start daemons from a long-lived thread.
 //
 // Thread-safety: one thread per DaemonProcess.
 #ifndef FEDEC_TESTS_INTEGRATION_DAEMON_PROCESS_H_
@@ -19,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "common/base/child_process.h"
 #include "common/base/statusor.h"
 
 namespace fedec::testing {
@@ -26,7 +28,8 @@ namespace fedec::testing {
 class DaemonProcess {
  public:
   // Starts `binary` with `args`, plus `env` entries ("KEY=value") added to the
-  // environment. `name` labels its log file under `log_dir`.
+  // environment. `name` labels its log file under `log_dir`. A binary that cannot be
+  // executed is an error here (NOT_FOUND, PERMISSION_DENIED), not an exit code.
   static StatusOr<DaemonProcess> Start(const std::string& name, const std::string& binary,
                                        const std::vector<std::string>& args,
                                        const std::string& log_dir,
@@ -53,7 +56,7 @@ class DaemonProcess {
   // True while the process has not been reaped.
   bool running();
 
-  pid_t pid() const { return pid_; }
+  pid_t pid() const { return child_ ? child_->pid() : -1; }
   const std::string& log_path() const { return log_path_; }
   // The last `max_bytes` of the log, for failure messages.
   std::string LogTail(size_t max_bytes = 4000) const;
@@ -61,13 +64,16 @@ class DaemonProcess {
  private:
   DaemonProcess() = default;
   void DrainNotify(std::chrono::milliseconds timeout);
+  // The first notification at or after *seen holding `needle`; *seen moves past those
+  // looked at.
+  std::optional<std::string> FindNotification(const std::string& needle, size_t* seen) const;
+  void CloseNotify();
 
   std::string name_;
-  pid_t pid_ = -1;
+  std::optional<base::ChildProcess> child_;  // Empty only in a moved-from object.
   int notify_fd_ = -1;
   std::string notify_path_;
   std::string log_path_;
-  std::optional<int> exit_status_;
   std::vector<std::string> notifications_;
 };
 

@@ -1,17 +1,11 @@
 #include "tools/bench_fleet/server_process.h"
 
 #include <dirent.h>
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstdlib>
-#include <cstring>
-#include <thread>
 
 #include "common/base/files.h"
 #include "common/net/socket.h"
@@ -85,71 +79,34 @@ StatusOr<ServerProcess> ServerProcess::Start(const std::string& binary,
                                              const std::vector<std::string>& args,
                                              const std::string& log_path, uint16_t metrics_port,
                                              std::chrono::milliseconds timeout) {
-  std::vector<char*> argv;
-  argv.push_back(const_cast<char*>(binary.c_str()));
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  int log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (log_fd < 0) return ErrnoToStatus(errno, "opening " + log_path);
-  pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(log_fd);
-    return ErrnoToStatus(errno, "fork");
-  }
-  if (pid == 0) {
-    ::dup2(log_fd, STDOUT_FILENO);
-    ::dup2(log_fd, STDERR_FILENO);
-    ::execv(binary.c_str(), argv.data());
-    std::fprintf(stderr, "execv %s: %s\n", binary.c_str(), std::strerror(errno));
-    ::_exit(127);
-  }
-  ::close(log_fd);
-  ServerProcess server(pid, metrics_port);
+  base::ChildOptions options;
+  options.argv = {binary};
+  options.argv.insert(options.argv.end(), args.begin(), args.end());
+  options.stdout_to = base::ChildOutput::AppendToFile(log_path);
+  options.stderr_to = base::ChildOutput::LikeStdout();
+  ASSIGN_OR_RETURN(base::ChildProcess child, base::ChildProcess::Start(std::move(options)));
+  ServerProcess server(std::move(child), metrics_port);
   const auto deadline = SteadyClock::now() + timeout;
-  while (true) {
-    int wstatus = 0;
-    if (::waitpid(pid, &wstatus, WNOHANG) == pid) {
-      server.pid_ = -1;
-      return FailedPreconditionError(fmt::format("{} exited with status {} before serving; see {}",
-                                                 binary, wstatus, log_path));
+  while (!server.Scrape().ok()) {
+    if (StatusOr<base::ExitStatus> ended = server.child_.Wait(milliseconds(50)); ended.ok()) {
+      return FailedPreconditionError(fmt::format("{} ended with {} before serving; see {}", binary,
+                                                 ended->ToString(), log_path));
     }
-    if (server.Scrape().ok()) return server;
     if (SteadyClock::now() > deadline) {
       return DeadlineExceededError(fmt::format("{} did not serve /metrics on port {} within {} ms",
                                                binary, metrics_port, timeout.count()));
     }
-    std::this_thread::sleep_for(milliseconds(50));
   }
-}
-
-ServerProcess::ServerProcess(ServerProcess&& other) noexcept
-    : pid_(std::exchange(other.pid_, -1)), metrics_port_(other.metrics_port_) {}
-
-ServerProcess::~ServerProcess() {
-  if (pid_ > 0) {
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-  }
+  return server;
 }
 
 StatusOr<std::string> ServerProcess::Scrape() const {
   return HttpGetBody(metrics_port_, "/metrics");
 }
 
-StatusOr<int> ServerProcess::Stop(std::chrono::milliseconds timeout) {
-  if (pid_ <= 0) return FailedPreconditionError("the server is not running");
-  ::kill(pid_, SIGTERM);
-  const auto deadline = SteadyClock::now() + timeout;
-  while (SteadyClock::now() < deadline) {
-    int wstatus = 0;
-    if (::waitpid(pid_, &wstatus, WNOHANG) == pid_) {
-      pid_ = -1;
-      return wstatus;
-    }
-    std::this_thread::sleep_for(milliseconds(20));
-  }
-  return DeadlineExceededError(
-      fmt::format("server {} did not stop within {} ms", pid_, timeout.count()));
+Status ServerProcess::Stop(std::chrono::milliseconds timeout) {
+  RETURN_IF_ERROR(child_.Signal(SIGTERM));
+  return child_.WaitForSuccess(timeout);
 }
 
 std::optional<double> MetricValue(std::string_view text, std::string_view name) {

@@ -3,8 +3,9 @@
 // (VmRSS, VmHWM), threads and open descriptors. Its /metrics endpoint is scraped over
 // loopback HTTP (Scrape, MetricValue).
 //
-// Every wait is bounded; the destructor SIGKILLs a server still running, so a failed
-// benchmark never leaves one behind.
+// The process is a base::ChildProcess: every wait is bounded, and a server still running
+// is SIGKILLed when the ServerProcess is dropped or the thread that started it exits, so
+// a failed benchmark never leaves one behind.
 //
 // Thread-safety: not thread-safe; Sample() may be called from any one thread at a time.
 #ifndef FEDEC_TOOLS_BENCH_FLEET_SERVER_PROCESS_H_
@@ -19,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/base/child_process.h"
 #include "common/base/statusor.h"
 
 namespace fedec::bench {
@@ -42,21 +44,22 @@ class ServerProcess {
                                        const std::vector<std::string>& args,
                                        const std::string& log_path, uint16_t metrics_port,
                                        std::chrono::milliseconds timeout);
-  ServerProcess(ServerProcess&& other) noexcept;
+  ServerProcess(ServerProcess&& other) noexcept = default;
   ServerProcess& operator=(ServerProcess&& other) = delete;
   ServerProcess(const ServerProcess&) = delete;
-  ~ServerProcess();
 
-  pid_t pid() const { return pid_; }
-  StatusOr<ProcessSample> Sample() const { return SampleProcess(pid_); }
+  pid_t pid() const { return child_.pid(); }
+  StatusOr<ProcessSample> Sample() const { return SampleProcess(pid()); }
   // The /metrics text (the HTTP body).
   StatusOr<std::string> Scrape() const;
-  // SIGTERM, then waits up to `timeout` for a clean exit; the exit status.
-  StatusOr<int> Stop(std::chrono::milliseconds timeout);
+  // SIGTERM, then waits up to `timeout` for a clean exit (code 0): OK, or how it ended
+  // instead (ABORTED), or DEADLINE_EXCEEDED.
+  Status Stop(std::chrono::milliseconds timeout);
 
  private:
-  ServerProcess(pid_t pid, uint16_t metrics_port) : pid_(pid), metrics_port_(metrics_port) {}
-  pid_t pid_ = -1;
+  ServerProcess(base::ChildProcess child, uint16_t metrics_port)
+      : child_(std::move(child)), metrics_port_(metrics_port) {}
+  base::ChildProcess child_;
   uint16_t metrics_port_ = 0;
 };
 

@@ -4,7 +4,7 @@
 # and the report.
 fedec_add_library(NAME fedec_experiment ALIAS fedec::experiment
   SOURCES fleet_manifest.cc robot_data.cc union_source.cc robot_training.cc
-          baseline_runs.cc inproc_link.cc child_process.cc subset_folder.cc
+          baseline_runs.cc inproc_link.cc subset_folder.cc
           daemon_federation.cc federated_run.cc
           experiment.cc experiment_fleet.cc experiment_fl.cc experiment_sweeps.cc
           pca.cc chart.cc figures.cc result_json.cc report_markdown.cc

@@ -4,9 +4,11 @@
 #include <map>
 #include <optional>
 #include <regex>
+#include <sstream>
 #include <thread>
 #include <variant>
 
+#include "common/base/child_process.h"
 #include "common/base/files.h"
 #include "common/net/socket.h"
 #include "fmt/format.h"
@@ -14,7 +16,6 @@
 #include "proto_bin/key_files.h"
 #include "proto_bin/session.h"
 #include "robot/robot_state.h"
-#include "tools/experiment/child_process.h"
 #include "tools/experiment/subset_folder.h"
 
 namespace fedec::experiment {
@@ -22,11 +23,47 @@ namespace {
 
 using std::chrono::milliseconds;
 
+// How long fedec-server gets to shut down cleanly after SIGTERM at the end.
+constexpr milliseconds kServerStopGrace(10000);
+
 // fedec-robot's largest --upload-mbps: what "unthrottled" (0) becomes.
 constexpr double kUnthrottledMbps = 100000;
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+using base::ChildProcess;
+
+// A daemon the experiment runs beside itself, its output appended to `log_path`. It gets
+// SIGTERM (a clean shutdown) if the experiment dies of a signal, destructors or not.
+StatusOr<ChildProcess> StartDaemon(std::vector<std::string> argv, const std::string& log_path) {
+  base::ChildOptions options;
+  options.argv = std::move(argv);
+  options.stdout_to = base::ChildOutput::AppendToFile(log_path);
+  options.stderr_to = base::ChildOutput::LikeStdout();
+  options.death_signal = SIGTERM;
+  return ChildProcess::Start(std::move(options));
+}
+
+// `name` found as base::FindSiblingBinary finds it, or the flag that names it instead.
+StatusOr<std::string> FindDaemonBinary(const std::string& name, const std::string& subdir) {
+  StatusOr<std::string> found = base::FindSiblingBinary(name, subdir);
+  if (found.ok()) return found;
+  return NotFoundError(fmt::format("{}; give --{}-binary", found.status().message(), subdir));
+}
+
+// The last `max_lines` lines of a log file ("" when unreadable), for error messages.
+std::string LogTail(const std::string& path, int max_lines = 5) {
+  StatusOr<std::string> text = base::ReadFile(path);
+  if (!text.ok()) return "";
+  std::vector<std::string> lines;
+  std::istringstream in(*text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::string tail;
+  const size_t from = lines.size() > static_cast<size_t>(max_lines) ? lines.size() - max_lines : 0;
+  for (size_t i = from; i < lines.size(); ++i) tail += lines[i] + "\n";
+  return tail;
 }
 
 StatusOr<uint16_t> FreeLoopbackPort() {
@@ -46,16 +83,19 @@ class DaemonFederation {
   DaemonFederation(const models::PresetInfo& preset, const FederatedOptions& fl,
                    const DaemonFederationOptions& options)
       : preset_(preset), fl_(fl), options_(options) {}
+  ~DaemonFederation() {
+    if (server_) server_->Stop(kServerStopGrace);  // At once if Finish stopped it.
+  }
 
   Status Prepare(const std::vector<const RobotData*>& robots,
                  const std::vector<const RobotData*>& joiners) {
     server_binary_ = options_.server_binary;
     if (server_binary_.empty()) {
-      ASSIGN_OR_RETURN(server_binary_, FindSiblingBinary("fedec-server", "server"));
+      ASSIGN_OR_RETURN(server_binary_, FindDaemonBinary("fedec-server", "server"));
     }
     robot_binary_ = options_.robot_binary;
     if (robot_binary_.empty()) {
-      ASSIGN_OR_RETURN(robot_binary_, FindSiblingBinary("fedec-robot", "robot"));
+      ASSIGN_OR_RETURN(robot_binary_, FindDaemonBinary("fedec-robot", "robot"));
     }
     const std::string& work = options_.work_dir;
     for (const char* sub : {"keys", "robots", "data", "logs"}) {
@@ -101,14 +141,14 @@ class DaemonFederation {
         "--embedding-dim", std::to_string(c.embedding_dim),
         "--metrics-listen", "", "--log-level", "info"};
     const std::string log = base::JoinPath(options_.work_dir, "logs/server.log");
-    ASSIGN_OR_RETURN(ChildProcess server, ChildProcess::Start(args, log));
+    ASSIGN_OR_RETURN(ChildProcess server, StartDaemon(args, log));
     server_.emplace(std::move(server));
     // The server is up once a robot's handshake succeeds (the session is dropped).
     Status last;
     for (int attempt = 0; attempt < 100; ++attempt) {
-      if (StatusOr<int> code = server_->Wait(milliseconds(0)); code.ok()) {
-        return UnavailableError(fmt::format("fedec-server exited with code {}: {}", *code,
-                                            LogTail(log)));
+      if (!server_->running()) {
+        return UnavailableError(fmt::format("fedec-server ended with {}: {}",
+                                            server_->exit_status()->ToString(), LogTail(log)));
       }
       StatusOr<proto::ClientSession> s = Connect(robots_.front());
       if (s.ok()) return OkStatus();
@@ -125,7 +165,7 @@ class DaemonFederation {
     std::vector<ChildProcess> children;
     for (const RobotFiles& f : robots_) {
       ASSIGN_OR_RETURN(ChildProcess child,
-                       ChildProcess::Start(RobotArgs(f, fmt::format("{}", round), false), f.log));
+                       StartDaemon(RobotArgs(f, fmt::format("{}", round), false), f.log));
       children.push_back(std::move(child));
     }
     const auto deadline = std::chrono::steady_clock::now() + options_.round_timeout;
@@ -157,7 +197,7 @@ class DaemonFederation {
 
   Status JoinAll(FederatedResult* result) {
     for (const RobotFiles& f : joiners_) {
-      ASSIGN_OR_RETURN(ChildProcess child, ChildProcess::Start(RobotArgs(f, "0", true), f.log));
+      ASSIGN_OR_RETURN(ChildProcess child, StartDaemon(RobotArgs(f, "0", true), f.log));
       RETURN_IF_ERROR(CheckExit(child, f,
                                 std::chrono::duration_cast<milliseconds>(options_.round_timeout),
                                 "joining"));
@@ -178,7 +218,7 @@ class DaemonFederation {
       ASSIGN_OR_RETURN(tensor::ModelState model, SavedModel(f));
       result->models.push_back(std::move(model));
     }
-    if (server_) server_->Stop();
+    if (server_) server_->Stop(kServerStopGrace);
     return OkStatus();
   }
 
@@ -209,16 +249,10 @@ class DaemonFederation {
 
   Status CheckExit(ChildProcess& child, const RobotFiles& f, milliseconds timeout,
                    const std::string& what) {
-    StatusOr<int> code = child.Wait(std::max(timeout, milliseconds(1)));
-    if (!code.ok()) {
-      return code.status().WithContext(
-          fmt::format("fedec-robot {} in {}: {}", f.data->member.id, what, LogTail(f.log)));
-    }
-    if (*code != 0) {
-      return InternalError(fmt::format("fedec-robot {} exited with code {} in {}; its log {} ends:\n{}",
-                                       f.data->member.id, *code, what, f.log, LogTail(f.log)));
-    }
-    return OkStatus();
+    Status ran = child.WaitForSuccess(std::max(timeout, milliseconds(1)));
+    if (ran.ok()) return OkStatus();
+    return ran.WithContext(fmt::format("fedec-robot {} in {}; its log {} ends:\n{}",
+                                       f.data->member.id, what, f.log, LogTail(f.log)));
   }
 
   StatusOr<proto::ClientSession> Connect(const RobotFiles& f) const {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "common/base/child_process.h"
 #include "common/base/config.h"
 #include "common/base/files.h"
 #include "fmt/format.h"
@@ -73,15 +74,9 @@ base::ConfigSchema MakeSchema(Flags* f) {
 
 StatusOr<std::string> FindServerBinary(const Flags& f) {
   if (!f.server_binary.empty()) return f.server_binary;
-  char self[4096];
-  ssize_t n = ::readlink("/proc/self/exe", self, sizeof(self) - 1);
-  if (n <= 0) return ErrnoToStatus(errno, "readlink /proc/self/exe");
-  std::string dir(self, static_cast<size_t>(n));
-  dir = dir.substr(0, dir.rfind('/'));
-  for (const std::string& c : {dir + "/fedec-server", dir + "/../../server/fedec-server"}) {
-    if (::access(c.c_str(), X_OK) == 0) return c;
-  }
-  return NotFoundError(fmt::format("no fedec-server next to {}; pass --server-binary", dir));
+  StatusOr<std::string> found = base::FindSiblingBinary("fedec-server", "server");
+  if (found.ok()) return found;
+  return NotFoundError(fmt::format("{}; pass --server-binary", found.status().message()));
 }
 
 Status RaiseFileLimit(int robots) {
@@ -239,8 +234,8 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
                         {"per_round", nlohmann::json::array()}};
   Status ran = RunRounds(f, *fleet, server, {"127.0.0.1", port}, &out);
   fleet.reset();  // Robots hang up before the server stops.
-  StatusOr<int> stopped = server.Stop(milliseconds(30000));
-  if (ran.ok() && !stopped.ok()) ran = stopped.status();
+  Status stopped = server.Stop(milliseconds(30000));
+  if (ran.ok()) ran = stopped;
   if (ran.ok()) {
     ASSIGN_OR_RETURN(bench::ProcessSample self, bench::SampleProcess(::getpid()));
     out["client_peak_rss_mb"] = self.peak_rss_mb;

@@ -17,8 +17,8 @@
 namespace fedec::base {
 namespace {
 
-using ::testing::HasSubstr;
 using std::chrono::milliseconds;
+using ::testing::HasSubstr;
 
 constexpr milliseconds kLong(60000);  // Far beyond what any of these children need.
 
