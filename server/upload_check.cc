@@ -1,7 +1,8 @@
 #include "server/upload_check.h"
 
-#include <cmath>
+#include <span>
 
+#include "common/base/check.h"
 #include "fmt/format.h"
 
 namespace fedec::server {
@@ -9,17 +10,15 @@ namespace fedec::server {
 UploadCheck::UploadCheck(std::string robot, int64_t round, uint64_t total_bytes,
                          const tensor::ModelState* layout, fl::UpdateLimits limits,
                          BaseLookup base, proto::BlobDecodeOptions caps)
-    : robot_(std::move(robot)), round_(round), layout_(*layout),
-      limits_(limits), lookup_(std::move(base)),
+    : robot_(std::move(robot)),
+      round_(round),
+      lookup_(std::move(base)),
       decoder_(total_bytes,
                [this](size_t index, const proto::BlobTensorInfo&, tensor::NamedTensor t) {
-                 return OnTensor(index, std::move(t));
+                 return OnTensor(index, t);
                },
-               caps) {}
-
-Status UploadCheck::Reject(const std::string& detail) const {
-  return InvalidArgumentError(fmt::format("update from {}: {}", robot_, detail));
-}
+               caps),
+      validator_(robot_, *layout, limits) {}
 
 void UploadCheck::Feed(int64_t offset, std::string_view bytes) {
   std::lock_guard<std::mutex> lock(mu_);
@@ -44,13 +43,13 @@ int64_t UploadCheck::fed_bytes() const {
   return gap_ ? -1 : fed_;
 }
 
-Status UploadCheck::OnTensor(size_t index, tensor::NamedTensor t) {
-  Status s = CheckTensor(index, std::move(t));
+Status UploadCheck::OnTensor(size_t index, const tensor::NamedTensor& t) {
+  Status s = CheckTensor(index, t);
   tensor_rejected_ = !s.ok();
   return s;
 }
 
-Status UploadCheck::CheckTensor(size_t index, tensor::NamedTensor t) {
+Status UploadCheck::CheckTensor(size_t index, const tensor::NamedTensor& t) {
   if (!base_looked_up_) {
     base_looked_up_ = true;
     const proto::BlobHeader& header = *decoder_.header();
@@ -58,33 +57,12 @@ Status UploadCheck::CheckTensor(size_t index, tensor::NamedTensor t) {
       ASSIGN_OR_RETURN(base_, lookup_(static_cast<int64_t>(header.base_round)));
     }
   }
-  if (index >= layout_.tensors.size()) {
-    return Reject(fmt::format("model has more than the {} tensors expected",
-                              layout_.tensors.size()));
-  }
-  const tensor::NamedTensor& want = layout_.tensors[index];
-  if (t.name != want.name) {
-    return Reject(fmt::format("tensor {} is named '{}', expected '{}'", index, t.name, want.name));
-  }
-  if (t.shape != want.shape) {
-    return Reject(fmt::format("tensor '{}' has shape {}, expected {}", want.name,
-                              tensor::ShapeToString(t.shape), tensor::ShapeToString(want.shape)));
-  }
-  const float* base = base_ ? base_->tensors[index].values.data() : nullptr;
-  for (size_t i = 0; i < t.values.size(); ++i) {
-    const float value = base ? base[i] + t.values[i] : t.values[i];  // As ApplyDelta.
-    if (!std::isfinite(value)) {
-      return Reject(fmt::format("tensor '{}' value {} is {}", t.name, i,
-                                static_cast<double>(value)));
-    }
-    model_sum_sq_ += static_cast<double>(value) * value;
-    if (base) {
-      const double step = static_cast<double>(value) - base[i];
-      delta_sum_sq_ += step * step;
-    }
-  }
-  ++tensors_;
-  return OkStatus();
+  CHECK_EQ(index, validator_.tensors_checked());  // The decoder stops at a rejection.
+  if (!base_) return validator_.AddTensor(t, {});
+  // A tensor past the base's (and the layout's) last is the validator's to refuse.
+  std::span<const float> base;
+  if (index < base_->tensors.size()) base = base_->tensors[index].values;
+  return validator_.AddDelta(t, base);
 }
 
 Status UploadCheck::Finish() {
@@ -93,21 +71,7 @@ Status UploadCheck::Finish() {
   if (Status s = decoder_.Finish(); !s.ok()) {
     return s.WithContext(fmt::format("upload from {}", robot_));
   }
-  if (tensors_ != layout_.tensors.size()) {
-    return Reject(
-        fmt::format("model has {} tensors, expected {}", tensors_, layout_.tensors.size()));
-  }
-  const double norm = std::sqrt(model_sum_sq_);
-  if (limits_.max_l2_norm > 0 && norm > limits_.max_l2_norm) {
-    return Reject(fmt::format("L2 norm {:.6g} exceeds the bound {:.6g}", norm,
-                              limits_.max_l2_norm));
-  }
-  const double delta_norm = std::sqrt(delta_sum_sq_);
-  if (limits_.max_delta_l2_norm > 0 && delta_norm > limits_.max_delta_l2_norm) {
-    return Reject(fmt::format("delta L2 norm {:.6g} exceeds the bound {:.6g}", delta_norm,
-                              limits_.max_delta_l2_norm));
-  }
-  return OkStatus();
+  return validator_.Finish();
 }
 
 }  // namespace fedec::server

@@ -2,13 +2,12 @@
 // server's work after the last chunk is a few fsyncs, not the decoding of a large model.
 //
 // It feeds the durable bytes of the upload, in order, to a proto::BlobStreamDecoder and
-// checks each tensor as its record completes, as the commit-time path (Federation::
-// LoadUpload then fl::ValidateUpdate) checks the whole model: the blob's format, the
-// preset's layout (names and shapes in order), for a delta the base model (the robot's
-// cluster model of base_round, looked up when the header arrives) added in, finite values,
-// and the L2 norm of the model and of its step from the base against the limits. Tensors
-// are dropped once checked: it holds at most one record's bytes, not the model. Finish
-// gives the verdict after the last byte, when the blob's SHA-256 is known.
+// hands each tensor, as its record completes, to an fl::UpdateValidator: the rules the
+// commit-time path (Federation::LoadUpload then fl::ValidateUpdate) applies to the whole
+// model, applied tensor by tensor against the preset's layout, for a delta on the base
+// model (the robot's cluster model of base_round, looked up when the header arrives).
+// Tensors are dropped once checked: it holds at most one record's bytes, not the model.
+// Finish gives the verdict after the last byte, when the blob's SHA-256 is known.
 //
 // A gap in what it is fed (a chunk lost between its store write and its feed, or two
 // connections of one robot interleaving) makes it unusable(); the caller then falls back
@@ -28,6 +27,7 @@
 
 #include "common/base/statusor.h"
 #include "common/fl/update_validation.h"
+#include "common/fl/update_validator.h"
 #include "common/tensor/model_state.h"
 #include "proto_bin/blob_stream.h"
 
@@ -56,14 +56,11 @@ class UploadCheck {
   Status Finish();
 
  private:
-  Status OnTensor(size_t index, tensor::NamedTensor t);
-  Status CheckTensor(size_t index, tensor::NamedTensor t);
-  Status Reject(const std::string& detail) const;
+  Status OnTensor(size_t index, const tensor::NamedTensor& t);
+  Status CheckTensor(size_t index, const tensor::NamedTensor& t);
 
   const std::string robot_;
   const int64_t round_;
-  const tensor::ModelState& layout_;
-  const fl::UpdateLimits limits_;
   BaseLookup lookup_;
 
   mutable std::mutex mu_;
@@ -74,9 +71,7 @@ class UploadCheck {
   bool tensor_rejected_ = false;  // The decoder's error is the check's own rejection.
   bool base_looked_up_ = false;
   std::shared_ptr<const tensor::ModelState> base_;  // Null for a full model.
-  size_t tensors_ = 0;
-  double model_sum_sq_ = 0;
-  double delta_sum_sq_ = 0;
+  fl::UpdateValidator validator_;
 };
 
 }  // namespace fedec::server

@@ -4,7 +4,7 @@
 fedec_add_library(NAME fedec_fl ALIAS fedec::fl
   SOURCES adjusted_rand_index.cc cluster_identity.cc dbscan.cc eps_auto.cc ipr.cc pairwise_distance.cc
           robust_aggregation.cc
-          update_validation.cc weighted_average.cc
+          update_validation.cc update_validator.cc weighted_average.cc
   DEPS fedec::base fedec::tensor Eigen3::Eigen Threads::Threads)
 # GCC 12 reports a false -Wmaybe-uninitialized inside its own avx512fintrin.h when Eigen's
 # AVX-512 GEMM kernel is inlined (the `__m512 __Y = __Y;` idiom of _mm512_undefined_ps).

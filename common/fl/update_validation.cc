@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/base/check.h"
+#include "common/fl/update_validator.h"
 #include "fmt/format.h"
 
 namespace fedec::fl {
@@ -10,19 +11,6 @@ namespace {
 
 Status Reject(std::string_view what, std::string_view robot_id, std::string_view detail) {
   return InvalidArgumentError(fmt::format("{} from {}: {}", what, robot_id, detail));
-}
-
-Status CheckFiniteValues(std::string_view robot_id, const tensor::ModelState& update) {
-  for (const tensor::NamedTensor& t : update.tensors) {
-    for (size_t i = 0; i < t.values.size(); ++i) {
-      if (!std::isfinite(t.values[i])) {
-        return Reject("update", robot_id,
-                      fmt::format("tensor '{}' value {} is {}", t.name, i,
-                                  static_cast<double>(t.values[i])));
-      }
-    }
-  }
-  return OkStatus();
 }
 
 }  // namespace
@@ -50,30 +38,12 @@ Status ValidateUpdate(std::string_view robot_id, const tensor::ModelState& updat
                   fmt::format("num_samples {} is outside [1, {}]", num_samples,
                               limits.max_num_samples));
   }
-  if (Status s = reference.CheckSameLayout(update); !s.ok()) {
-    return Reject("update", robot_id, s.message());
+  UpdateValidator validator(robot_id, reference, limits);
+  RETURN_IF_ERROR(validator.CheckTensorCount(update.tensors.size()));
+  for (size_t i = 0; i < update.tensors.size(); ++i) {
+    RETURN_IF_ERROR(validator.AddTensor(update.tensors[i], reference.tensors[i].values));
   }
-  if (Status s = update.CheckWellFormed(); !s.ok()) {
-    return Reject("update", robot_id, s.message());
-  }
-  RETURN_IF_ERROR(CheckFiniteValues(robot_id, update));
-  if (limits.max_l2_norm > 0) {
-    const double norm = update.L2Norm();
-    if (norm > limits.max_l2_norm) {
-      return Reject("update", robot_id,
-                    fmt::format("L2 norm {:.6g} exceeds the bound {:.6g}", norm,
-                                limits.max_l2_norm));
-    }
-  }
-  if (limits.max_delta_l2_norm > 0) {
-    const double norm = DeltaL2Norm(update, reference);
-    if (norm > limits.max_delta_l2_norm) {
-      return Reject("update", robot_id,
-                    fmt::format("delta L2 norm {:.6g} exceeds the bound {:.6g}", norm,
-                                limits.max_delta_l2_norm));
-    }
-  }
-  return OkStatus();
+  return validator.Finish();
 }
 
 Status ValidateEmbedding(std::string_view robot_id, std::span<const float> embedding,

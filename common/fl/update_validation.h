@@ -33,10 +33,11 @@ struct EmbeddingLimits {
   double max_l2_norm = 1e4;     // Bound on ||embedding||_2.
 };
 
-// OK when `update` has the layout of `reference` (same tensor names in order, same
-// shapes), is well formed, holds only finite values, respects the norm bounds, and
-// num_samples is within the cap. `reference` is the model the robot trained from (its
-// values are used by the delta bound).
+// OK when num_samples is within the cap and `update` has the layout of `reference` (same
+// tensor names in order, same shapes, values filling them), holds only finite values and
+// respects the norm bounds: the UpdateValidator (update_validator.h) run over the whole
+// model. `reference` is the model the robot trained from (its values are used by the
+// delta bound). REQUIRES: `reference` is well formed.
 Status ValidateUpdate(std::string_view robot_id, const tensor::ModelState& update,
                       int64_t num_samples, const tensor::ModelState& reference,
                       const UpdateLimits& limits);

@@ -1,0 +1,173 @@
+// UpdateValidator: tensor by tensor, the verdict and the message ValidateUpdate gives the
+// whole model; deltas are checked as the model they make on their base.
+#include "common/fl/update_validator.h"
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace fedec::fl {
+namespace {
+
+using tensor::ModelState;
+using tensor::NamedTensor;
+using ::testing::HasSubstr;
+
+ModelState Base() {
+  ModelState m;
+  m.tensors.push_back({"conv.weight", {2, 3}, {0.1f, -0.2f, 0.3f, 0.0f, 0.5f, -0.1f}, true});
+  m.tensors.push_back({"bn.running_var", {2}, {1.0f, 1.0f}, false});
+  m.tensors.push_back({"head.bias", {1}, {0.0f}, true});
+  return m;
+}
+
+// `m` with every value v replaced by scale * v + step.
+ModelState Changed(ModelState m, float scale, float step) {
+  for (NamedTensor& t : m.tensors) {
+    for (float& v : t.values) v = scale * v + step;
+  }
+  return m;
+}
+ModelState Stepped(const ModelState& base, float step) { return Changed(base, 1.0f, step); }
+// The layout of `m` with every value `value`.
+ModelState Filled(const ModelState& m, float value) { return Changed(m, 0.0f, value); }
+
+constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInf = std::numeric_limits<float>::infinity();
+const UpdateLimits kLimits{/*max_delta_l2_norm=*/1.0, /*max_l2_norm=*/100.0,
+                           /*max_num_samples=*/100'000};
+
+// The validator's verdict on `update`, fed tensor by tensor with the base's values.
+Status TensorByTensor(const ModelState& update, const ModelState& base) {
+  UpdateValidator validator("robot-7", base, kLimits);
+  for (size_t i = 0; i < update.tensors.size(); ++i) {
+    std::span<const float> base_values;
+    if (i < base.tensors.size()) base_values = base.tensors[i].values;
+    if (Status s = validator.AddTensor(update.tensors[i], base_values); !s.ok()) return s;
+  }
+  return validator.Finish();
+}
+
+struct Case {
+  const char* name;
+  std::function<void(ModelState&)> change;
+};
+
+TEST(UpdateValidator, GivesValidateUpdatesVerdictAndMessageTensorByTensor) {
+  const Case cases[] = {
+      {"honest", [](ModelState&) {}},
+      {"one NaN", [](ModelState& m) { m.tensors[0].values[4] = kNan; }},
+      {"one -Inf", [](ModelState& m) { m.tensors[2].values[0] = -kInf; }},
+      {"missing layer", [](ModelState& m) { m.tensors.pop_back(); }},
+      {"renamed layer", [](ModelState& m) { m.tensors[1].name = "bn.running_mean"; }},
+      {"wrong shape",
+       [](ModelState& m) {
+         m.tensors[0].shape = {3, 2};
+       }},
+      {"values do not fill the shape", [](ModelState& m) { m.tensors[0].values.pop_back(); }},
+      {"x1000 norm", [](ModelState& m) { m = Changed(m, 1000.0f, 0.0f); }},
+      {"sign flip x10", [](ModelState& m) { m = Changed(m, -10.0f, 0.0f); }},
+  };
+  const ModelState base = Base();
+  for (const Case& c : cases) {
+    ModelState update = Stepped(base, 0.01f);
+    c.change(update);
+    const Status whole = ValidateUpdate("robot-7", update, 700, base, kLimits);
+    const Status streamed = TensorByTensor(update, base);
+    EXPECT_EQ(whole.ok(), std::string(c.name) == "honest") << c.name << ": " << whole;
+    EXPECT_EQ(streamed, whole) << c.name;
+  }
+}
+
+TEST(UpdateValidator, RefusesATensorPastTheLayoutAsItArrives) {
+  const ModelState base = Base();
+  UpdateValidator validator("robot-7", base, kLimits);
+  for (const NamedTensor& t : Stepped(base, 0.01f).tensors) {
+    ASSERT_TRUE(validator.AddTensor(t, {}).ok());
+  }
+  Status extra = validator.AddTensor({"extra", {1}, {0.0f}, true}, {});
+  EXPECT_EQ(extra.code(), StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(extra.message()),
+              HasSubstr("update from robot-7: model has more than the 3 tensors expected"));
+}
+
+TEST(UpdateValidator, AMissingTensorIsRefusedByFinish) {
+  const ModelState base = Base();
+  UpdateValidator validator("robot-7", base, kLimits);
+  ASSERT_TRUE(validator.AddTensor(base.tensors[0], base.tensors[0].values).ok());
+  EXPECT_EQ(validator.tensors_checked(), 1u);
+  EXPECT_THAT(std::string(validator.Finish().message()),
+              HasSubstr("model has 1 tensors, expected 3"));
+}
+
+TEST(UpdateValidator, TheFirstRejectionSticks) {
+  const ModelState base = Base();
+  UpdateValidator validator("robot-7", base, kLimits);
+  NamedTensor poisoned = base.tensors[0];
+  poisoned.values[1] = kNan;
+  const Status first = validator.AddTensor(poisoned, base.tensors[0].values);
+  ASSERT_FALSE(first.ok());
+  EXPECT_EQ(validator.AddTensor(base.tensors[1], base.tensors[1].values), first);
+  EXPECT_EQ(validator.CheckTensorCount(3), first);
+  EXPECT_EQ(validator.Finish(), first);
+}
+
+// The model a delta makes on `base`, as proto::ApplyDelta computes it (float sums).
+ModelState Applied(const ModelState& base, const ModelState& delta) {
+  ModelState m = base;
+  for (size_t t = 0; t < m.tensors.size(); ++t) {
+    for (size_t i = 0; i < m.tensors[t].values.size(); ++i) {
+      m.tensors[t].values[i] = base.tensors[t].values[i] + delta.tensors[t].values[i];
+    }
+  }
+  return m;
+}
+
+TEST(UpdateValidator, ADeltaIsCheckedAsTheModelItMakesOnItsBase) {
+  const ModelState base = Base();
+  ModelState huge_base = Base();
+  huge_base.tensors[2].values[0] = 3e38f;
+  struct DeltaCase {
+    const char* name;
+    const ModelState& base;
+    float step;
+    float last_value;  // The delta's value for head.bias.
+    bool ok;
+  };
+  const DeltaCase cases[] = {
+      {"small step", base, 0.01f, 0.01f, true},
+      {"step over the delta bound", base, 0.5f, 0.5f, false},
+      {"NaN in the delta", base, 0.01f, kNan, false},
+      {"finite delta that overflows its base to inf", huge_base, 0.0f, 3e38f, false},
+      {"model over the L2 bound", huge_base, 0.0f, 0.0f, false},
+  };
+  for (const DeltaCase& c : cases) {
+    ModelState delta = Filled(base, c.step);
+    delta.tensors[2].values[0] = c.last_value;
+    UpdateValidator validator("robot-7", c.base, kLimits);
+    Status streamed;
+    for (size_t i = 0; i < delta.tensors.size() && streamed.ok(); ++i) {
+      streamed = validator.AddDelta(delta.tensors[i], c.base.tensors[i].values);
+    }
+    if (streamed.ok()) streamed = validator.Finish();
+    const Status whole = ValidateUpdate("robot-7", Applied(c.base, delta), 700, c.base, kLimits);
+    EXPECT_EQ(streamed.ok(), c.ok) << c.name << ": " << streamed;
+    EXPECT_EQ(streamed, whole) << c.name;
+  }
+}
+
+TEST(UpdateValidator, WithoutABaseNoDeltaNormIsSummed) {
+  const ModelState base = Base();
+  UpdateValidator validator("robot-7", base, kLimits);
+  for (const NamedTensor& t : Stepped(base, 5.0f).tensors) {  // ||step|| = 15 > 1.
+    ASSERT_TRUE(validator.AddTensor(t, {}).ok());
+  }
+  EXPECT_TRUE(validator.Finish().ok());
+}
+
+}  // namespace
+}  // namespace fedec::fl
