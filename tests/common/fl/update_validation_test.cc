@@ -7,6 +7,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/fl/update_test_models.h"
 
 namespace fedec::fl {
 namespace {
@@ -14,27 +15,11 @@ namespace {
 using ::testing::HasSubstr;
 using tensor::ModelState;
 
-ModelState Reference() {
-  ModelState m;
-  m.tensors.push_back({"conv.weight", {2, 3}, {0.1f, -0.2f, 0.3f, 0.0f, 0.5f, -0.1f}, true});
-  m.tensors.push_back({"bn.running_var", {2}, {1.0f, 1.0f}, false});
-  m.tensors.push_back({"head.bias", {1}, {0.0f}, true});
-  return m;
-}
-
-ModelState Update() {
-  ModelState m = Reference();
-  for (auto& t : m.tensors) {
-    for (float& v : t.values) v += 0.01f;
-  }
-  return m;
-}
-
-constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
-constexpr float kInf = std::numeric_limits<float>::infinity();
-
-const UpdateLimits kLimits{/*max_delta_l2_norm=*/1.0, /*max_l2_norm=*/100.0,
-                           /*max_num_samples=*/100'000};
+using test_models::kInf;
+using test_models::kLimits;
+using test_models::kNan;
+using test_models::Reference;
+using test_models::Update;
 
 TEST(ValidateUpdate, AcceptsAnHonestUpdate) {
   EXPECT_TRUE(ValidateUpdate("robot-1", Update(), 700, Reference(), kLimits).ok());

@@ -9,6 +9,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/fl/update_test_models.h"
 
 namespace fedec::fl {
 namespace {
@@ -17,13 +18,10 @@ using tensor::ModelState;
 using tensor::NamedTensor;
 using ::testing::HasSubstr;
 
-ModelState Base() {
-  ModelState m;
-  m.tensors.push_back({"conv.weight", {2, 3}, {0.1f, -0.2f, 0.3f, 0.0f, 0.5f, -0.1f}, true});
-  m.tensors.push_back({"bn.running_var", {2}, {1.0f, 1.0f}, false});
-  m.tensors.push_back({"head.bias", {1}, {0.0f}, true});
-  return m;
-}
+using test_models::kInf;
+using test_models::kLimits;
+using test_models::kNan;
+using test_models::Reference;
 
 // `m` with every value v replaced by scale * v + step.
 ModelState Changed(ModelState m, float scale, float step) {
@@ -35,11 +33,6 @@ ModelState Changed(ModelState m, float scale, float step) {
 ModelState Stepped(const ModelState& base, float step) { return Changed(base, 1.0f, step); }
 // The layout of `m` with every value `value`.
 ModelState Filled(const ModelState& m, float value) { return Changed(m, 0.0f, value); }
-
-constexpr float kNan = std::numeric_limits<float>::quiet_NaN();
-constexpr float kInf = std::numeric_limits<float>::infinity();
-const UpdateLimits kLimits{/*max_delta_l2_norm=*/1.0, /*max_l2_norm=*/100.0,
-                           /*max_num_samples=*/100'000};
 
 // The validator's verdict on `update`, fed tensor by tensor with the base's values.
 Status TensorByTensor(const ModelState& update, const ModelState& base) {
@@ -72,9 +65,9 @@ TEST(UpdateValidator, GivesValidateUpdatesVerdictAndMessageTensorByTensor) {
       {"x1000 norm", [](ModelState& m) { m = Changed(m, 1000.0f, 0.0f); }},
       {"sign flip x10", [](ModelState& m) { m = Changed(m, -10.0f, 0.0f); }},
   };
-  const ModelState base = Base();
+  const ModelState base = Reference();
   for (const Case& c : cases) {
-    ModelState update = Stepped(base, 0.01f);
+    ModelState update = test_models::Update();
     c.change(update);
     const Status whole = ValidateUpdate("robot-7", update, 700, base, kLimits);
     const Status streamed = TensorByTensor(update, base);
@@ -84,7 +77,7 @@ TEST(UpdateValidator, GivesValidateUpdatesVerdictAndMessageTensorByTensor) {
 }
 
 TEST(UpdateValidator, RefusesATensorPastTheLayoutAsItArrives) {
-  const ModelState base = Base();
+  const ModelState base = Reference();
   UpdateValidator validator("robot-7", base, kLimits);
   for (const NamedTensor& t : Stepped(base, 0.01f).tensors) {
     ASSERT_TRUE(validator.AddTensor(t, {}).ok());
@@ -96,7 +89,7 @@ TEST(UpdateValidator, RefusesATensorPastTheLayoutAsItArrives) {
 }
 
 TEST(UpdateValidator, AMissingTensorIsRefusedByFinish) {
-  const ModelState base = Base();
+  const ModelState base = Reference();
   UpdateValidator validator("robot-7", base, kLimits);
   ASSERT_TRUE(validator.AddTensor(base.tensors[0], base.tensors[0].values).ok());
   EXPECT_EQ(validator.tensors_checked(), 1u);
@@ -105,7 +98,7 @@ TEST(UpdateValidator, AMissingTensorIsRefusedByFinish) {
 }
 
 TEST(UpdateValidator, TheFirstRejectionSticks) {
-  const ModelState base = Base();
+  const ModelState base = Reference();
   UpdateValidator validator("robot-7", base, kLimits);
   NamedTensor poisoned = base.tensors[0];
   poisoned.values[1] = kNan;
@@ -128,8 +121,8 @@ ModelState Applied(const ModelState& base, const ModelState& delta) {
 }
 
 TEST(UpdateValidator, ADeltaIsCheckedAsTheModelItMakesOnItsBase) {
-  const ModelState base = Base();
-  ModelState huge_base = Base();
+  const ModelState base = Reference();
+  ModelState huge_base = Reference();
   huge_base.tensors[2].values[0] = 3e38f;
   struct DeltaCase {
     const char* name;
@@ -161,7 +154,7 @@ TEST(UpdateValidator, ADeltaIsCheckedAsTheModelItMakesOnItsBase) {
 }
 
 TEST(UpdateValidator, WithoutABaseNoDeltaNormIsSummed) {
-  const ModelState base = Base();
+  const ModelState base = Reference();
   UpdateValidator validator("robot-7", base, kLimits);
   for (const NamedTensor& t : Stepped(base, 5.0f).tensors) {  // ||step|| = 15 > 1.
     ASSERT_TRUE(validator.AddTensor(t, {}).ok());
