@@ -140,6 +140,17 @@ StatusOr<int> OpenOutput(const ChildOutput& out, const std::string& doing, FdSet
   ::_exit(127);
 }
 
+// What the child reported on `fd` before exec, or nullopt once exec closed it unwritten.
+std::optional<ChildFailure> ReadFailure(int fd) {
+  ChildFailure failure{};
+  ssize_t n;
+  do {
+    n = ::read(fd, &failure, sizeof(failure));
+  } while (n < 0 && errno == EINTR);
+  if (n != static_cast<ssize_t>(sizeof(failure))) return std::nullopt;
+  return failure;
+}
+
 // In the child, between fork and exec: async-signal-safe calls only.
 [[noreturn]] void RunChild(pid_t parent, int death_signal, int stdout_fd, int stderr_fd,
                            bool stderr_like_stdout, char** argv, char** envp, int report_fd) {
@@ -206,16 +217,11 @@ StatusOr<ChildProcess> ChildProcess::Start(ChildOptions options) {
   }
   child.pid_ = pid;
   for (int& fd : fds.fds) fd = (::close(fd), -1);  // EOF on `report` once exec succeeds.
-  ChildFailure failure{};
-  ssize_t n;
-  do {
-    n = ::read(report[0], &failure, sizeof(failure));
-  } while (n < 0 && errno == EINTR);
-  if (n == static_cast<ssize_t>(sizeof(failure))) {
+  if (std::optional<ChildFailure> failure = ReadFailure(report[0])) {
     int status = 0;
     ::waitpid(pid, &status, 0);
     child.Reap(status);
-    return ErrnoToStatus(failure.errno_value, doing + ": " + kStages[failure.stage]);
+    return ErrnoToStatus(failure->errno_value, doing + ": " + kStages[failure->stage]);
   }
   child.pidfd_ = static_cast<int>(::syscall(SYS_pidfd_open, pid, 0));  // -1: poll instead.
   return child;

@@ -60,6 +60,13 @@ TEST_F(DaemonProcessTest, WaitingIsBounded) {
             StatusCode::kDeadlineExceeded);
 }  // The destructor kills the sleeping shell.
 
+TEST_F(DaemonProcessTest, AMissingBinaryIsAnErrorAtStartNamingIt) {
+  StatusOr<DaemonProcess> p = DaemonProcess::Start("ghost", dir_ + "/fedec-ghost", {}, dir_);
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.status().code(), StatusCode::kNotFound);
+  EXPECT_THAT(std::string(p.status().message()), HasSubstr("fedec-ghost"));
+}
+
 TEST(PickFreeLoopbackPort, ReturnsAUsablePort) {
   StatusOr<uint16_t> port = PickFreeLoopbackPort();
   ASSERT_TRUE(port.ok()) << port.status();
