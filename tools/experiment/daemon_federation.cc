@@ -46,7 +46,8 @@ StatusOr<ChildProcess> StartDaemon(std::vector<std::string> argv, const std::str
   return ChildProcess::Start(std::move(options));
 }
 
-// `name` found as base::FindSiblingBinary finds it, or the flag that names it instead.
+// `name` found as base::FindSiblingBinary finds it in the build tree's `subdir`, or the
+// flag that names it instead (--server-binary, --robot-binary: the subdir is its stem).
 StatusOr<std::string> FindDaemonBinary(const std::string& name, const std::string& subdir) {
   StatusOr<std::string> found = base::FindSiblingBinary(name, subdir);
   if (found.ok()) return found;
