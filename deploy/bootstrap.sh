@@ -19,6 +19,7 @@ packages=(
   nlohmann-json3-dev libsqlite3-dev libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   iproute2 nftables
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -9,4 +9,4 @@ fedec_add_library(NAME fedec_fl ALIAS fedec::fl
 # GCC 12 reports a false -Wmaybe-uninitialized inside its own avx512fintrin.h when Eigen's
 # AVX-512 GEMM kernel is inlined (the `__m512 __Y = __Y;` idiom of _mm512_undefined_ps).
 set_source_files_properties(pairwise_distance.cc PROPERTIES
-  COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  COMPILE_OPTIONS $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

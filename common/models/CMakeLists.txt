@@ -11,4 +11,4 @@ fedec_add_library(NAME fedec_models ALIAS fedec::models
     trainer.cc
   DEPS fedec::nn fedec::base fedec::tensor fedec::data ${OpenCV_LIBS})
 # GCC 12: false -Wmaybe-uninitialized in Eigen AVX-512 and -Wrestrict in std::string +.
-target_compile_options(fedec_models PRIVATE -Wno-maybe-uninitialized -Wno-restrict)
+target_compile_options(fedec_models PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized -Wno-restrict>)

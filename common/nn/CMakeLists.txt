@@ -22,4 +22,4 @@ fedec_add_library(NAME fedec_nn ALIAS fedec::nn
   DEPS fedec::base fedec::tensor Eigen3::Eigen Threads::Threads nlohmann_json::nlohmann_json)
 target_compile_definitions(fedec_nn PRIVATE EIGEN_DONT_PARALLELIZE)
 # GCC 12 reports false "may be used uninitialized" inside Eigen's AVX-512 kernels.
-target_compile_options(fedec_nn PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(fedec_nn PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -6,9 +6,9 @@
 #    exercises compiled into it with coverage instrumentation. Run it by hand, e.g.
 #      build/tests/fuzz/frame_decoder_fuzz -max_total_time=60 -malloc_limit_mb=512 \
 #          -rss_limit_mb=2048 -timeout=25 /tmp/corpus tests/fuzz/corpus/frame_decoder
-set(FEDEC_FUZZ_TARGETS frame_decoder blob_decoder)
+set(FEDEC_FUZZ_TARGETS frame_decoder blob_decoder blob_stream)
 set(FEDEC_FUZZ_PROTO_SOURCES
-    byte_io.cc blob_format.cc byte_shuffle.cc frame.cc frame_cipher.cc frame_decoder.cc
+    byte_io.cc blob_format.cc blob_stream.cc byte_shuffle.cc frame.cc frame_cipher.cc frame_decoder.cc
     half_float.cc message.cc message_codec.cc tensor_codec.cc zlib_codec.cc)
 list(TRANSFORM FEDEC_FUZZ_PROTO_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/proto_bin/)
 
