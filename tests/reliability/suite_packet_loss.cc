@@ -28,8 +28,14 @@ struct LossRun {
   int intact = 0;
   std::vector<double> seconds;
   std::string drops;
-  std::string first_error;  // Of the first upload that failed, if one did.
+  int retries = 0;           // Attempts after a failed one (a robot reconnects and resumes).
+  std::string first_error;  // Of the first attempt that failed, if one did.
 };
+
+// A robot whose connection fails (at 5 % loss a lost SYN or handshake segment costs TCP a
+// 1 s RTO, twice in a row more than the 2 s handshake deadline) reconnects and resumes at
+// the last ACK; the suite does the same, up to this many attempts per upload.
+constexpr int kAttemptsPerUpload = 3;
 
 // Uploads `uploads` times as robots first_robot, ... from a thread inside `ns`.
 LossRun UploadThroughLoss(const LiveServer& s, const net::VethNamespace& ns, int first_robot,
@@ -42,13 +48,18 @@ LossRun UploadThroughLoss(const LiveServer& s, const net::VethNamespace& ns, int
     options.send_rate_bits_per_s = app_rate_bits_per_s;
     options.io_timeout = std::chrono::seconds(10);
     for (int i = 0; i < uploads; ++i) {
-      UploadOutcome o = UploadVia(s, s.address(), first_robot + i, 1, blob, kChunk, options);
-      if (!o.status.ok()) {
+      UploadOutcome o;
+      double seconds = 0;
+      for (int attempt = 0; attempt < kAttemptsPerUpload; ++attempt) {
+        if (attempt > 0) ++run.retries;
+        o = UploadVia(s, s.address(), first_robot + i, 1, blob, kChunk, options);
+        seconds += o.seconds;
+        if (o.status.ok()) break;
         if (run.first_error.empty()) run.first_error = o.status.ToString();
-        continue;
       }
+      if (!o.status.ok()) continue;
       ++run.committed;
-      run.seconds.push_back(o.seconds);
+      run.seconds.push_back(seconds);
       committed_robots.push_back(first_robot + i);
     }
   });
@@ -119,9 +130,9 @@ std::optional<std::string> RunLevel(const Level& level, int uploads, const std::
                                   [&](double t) { return t > 1.5 * ideal_s; });
   return fmt::format(
       "{} %: {}/{} committed intact, p50/max {:.2f}/{:.2f} s = {:.2f} Mbit/s, {} "
-      "over 1.5x{}",
+      "over 1.5x, {} reconnects{}",
       level.loss_percent, run.intact, uploads, p50, worst_s,
-      p50 > 0 ? blob.size() * 8 / p50 / 1e6 : 0, slow,
+      p50 > 0 ? blob.size() * 8 / p50 / 1e6 : 0, slow, run.retries,
       run.drops.empty() ? "" : " (" + run.drops + ")");
 }
 
