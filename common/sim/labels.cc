@@ -30,7 +30,8 @@ bool NearAny(const cv::Point2f& p, const std::vector<Segment>& segments, float r
 }  // namespace
 
 WayfastLabels PaintWayfastLabels(const World& world, const RobotSpec& robot, const Frame& frame,
-                                 std::span<const RobotState> future) {
+                                 std::span<const RobotState> future,
+                                 const WayfastLabelOptions& options) {
   const cv::Size size = frame.color.size();
   WayfastLabels out{cv::Mat::zeros(size, CV_8UC1), cv::Mat::zeros(size, CV_8UC1),
                     cv::Mat::zeros(size, CV_8UC1)};
@@ -60,7 +61,7 @@ WayfastLabels PaintWayfastLabels(const World& world, const RobotSpec& robot, con
       }
     }
   }
-  const float grow = half_track + 0.1f;
+  const float grow = std::max(half_track + 0.1f, options.obstacle_reach_m);
   for (int r = 0; r < size.height; ++r) {
     for (int c = 0; c < size.width; ++c) {
       const auto kind = static_cast<Hit::Kind>(frame.hit_kind.at<uint8_t>(r, c));
@@ -72,8 +73,11 @@ WayfastLabels PaintWayfastLabels(const World& world, const RobotSpec& robot, con
       }
       bool zero = false, on_path = false;
       if (kind == Hit::Kind::kObstacle) {
-        zero = frame.obstacle.at<int32_t>(r, c) == hit_obstacle && q[2] <= robot.height_m + 0.1f &&
-               NearAny(p, stopped, half_track + 0.1f);
+        if (q[2] > robot.height_m + 0.1f) continue;
+        zero = (frame.obstacle.at<int32_t>(r, c) == hit_obstacle &&
+                NearAny(p, stopped, half_track + 0.1f)) ||
+               NearAny(p, moving, options.obstacle_reach_m) ||
+               NearAny(p, stopped, options.obstacle_reach_m);
       } else {
         zero = NearAny(p, stopped, half_track);
         on_path = !zero && NearAny(p, moving, half_track);

@@ -29,6 +29,7 @@ void PredictionAudit::Add(const sim::Frame& frame, std::span<const float> predic
                  frame.point.at<cv::Vec3f>(r, c)[2] <= max_point_height_m_) {
         ++obstacle_;
         obstacle_sum_ += predicted[i];
+        obstacle_below_ += predicted[i] < obstacle_mu_;
       }
     }
   }

@@ -4,7 +4,8 @@
 // the fleet's data is (sim::PaintWayfastLabels over the next `future_s` of the run's own
 // path): what the robot drove over gets its terrain's mu and nu; where the run ended in a
 // collision, the stopped footprint and the face of the obstacle it hit (up to the body's
-// height) get 0. BADGR columns are not written (the run's commands are 0.1 s MPC controls,
+// height) get 0, and so does every obstacle within sim::WayfastLabelOptions's reach of the
+// path (sim/labels.h). BADGR columns are not written (the run's commands are 0.1 s MPC controls,
 // not BADGR's 0.25 s actions).
 //
 // Thread-safety: a pure function of its arguments.

@@ -167,7 +167,8 @@ class Driver {
             {"ground_mean_abs_error", audit_.ground_mean_abs_error()},
             {"ground_mean_signed_error", audit_.ground_mean_signed_error()},
             {"obstacle_pixels", audit_.obstacle_pixels()},
-            {"obstacle_mean_prediction", audit_.obstacle_mean_prediction()}};
+            {"obstacle_mean_prediction", audit_.obstacle_mean_prediction()},
+            {"obstacle_share_below_obstacle_mu", audit_.obstacle_share_below_obstacle_mu()}};
   }
 
  private:
@@ -380,10 +381,12 @@ int RunNav(int argc, char** argv) {
               flags.trials, (*out)["collisions"].get<int>(), (*out)["timeouts"].get<int>(),
               (*out)["wall_s"].get<double>());
   if (const nlohmann::json& a = (*out)["prediction_vs_oracle"]; !a.is_null()) {
-    std::printf("prediction vs oracle: ground |error| %.3f (signed %+.3f), obstacles mu_hat %.3f\n",
-                a["ground_mean_abs_error"].get<double>(),
-                a["ground_mean_signed_error"].get<double>(),
-                a["obstacle_mean_prediction"].get<double>());
+    std::printf(
+        "prediction vs oracle: ground |error| %.3f (signed %+.3f), obstacles mu_hat %.3f "
+        "(%.0f %% below 0.15)\n",
+        a["ground_mean_abs_error"].get<double>(), a["ground_mean_signed_error"].get<double>(),
+        a["obstacle_mean_prediction"].get<double>(),
+        100 * a["obstacle_share_below_obstacle_mu"].get<double>());
   }
   if (!flags.json_path.empty()) {
     Status s = base::WriteFileAtomically(flags.json_path, out->dump(2) + "\n");

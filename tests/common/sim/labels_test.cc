@@ -1,6 +1,9 @@
 #include "common/sim/labels.h"
 
+#include <vector>
+
 #include "common/sim/robot_data.h"
+#include "common/sim/terrain.h"
 #include "gtest/gtest.h"
 
 namespace fedec::sim {
@@ -86,6 +89,90 @@ TEST(Labels, PathPixelsAgreeWithTheWorldInEveryEnvironment) {
   EXPECT_GT(tally.with_path, tally.samples * 3 / 4);
   EXPECT_GT(tally.with_collision, tally.samples / 20);
   EXPECT_GT(tally.zero_pixels, 0);
+}
+
+// A scene for the obstacle labels: grass, the robot at the origin facing +x, its future a
+// straight 3 m drive along y = 0, and two tree trunks (radius 0.2 m, 2 m tall) 2.5 m
+// ahead: `near` 0.8 m to the side of the path (0.6 m from it to the bark), `far` 2.5 m.
+struct ObstacleScene {
+  World world{"test", 10, 0.5f, 1};
+  RobotSpec robot;
+  Camera camera{CameraSpec{}};
+  Frame frame;
+  std::vector<RobotState> future;
+
+  ObstacleScene() {
+    for (float y : {0.8f, 2.5f}) {
+      Obstacle trunk;
+      trunk.x = 2.5f;
+      trunk.y = y;
+      trunk.z_max = 2.0f;
+      trunk.radius = 0.2f;
+      world.obstacles().push_back(trunk);
+    }
+    Rng rng(3);
+    frame = Render(world, camera, Pose2D{}, rng);
+    for (int i = 0; i <= 60; ++i) future.push_back({Pose2D{0.05f * i, 0, 0}, false, -1});
+  }
+
+  // Pixels of obstacle `index` no higher than the body + 0.1 m, and how many of them are
+  // labelled path = 255, mu = nu = 0.
+  std::pair<int, int> LowPixelsAndZeroLabels(const WayfastLabels& labels, int index) const {
+    int low = 0, zero = 0;
+    for (int r = 0; r < frame.obstacle.rows; ++r) {
+      for (int c = 0; c < frame.obstacle.cols; ++c) {
+        if (frame.obstacle.at<int32_t>(r, c) != index) continue;
+        const bool is_low = frame.point.at<cv::Vec3f>(r, c)[2] <= robot.height_m + 0.1f;
+        const bool is_zero = labels.path.at<uint8_t>(r, c) == 255 &&
+                             labels.mu.at<uint8_t>(r, c) == 0 && labels.nu.at<uint8_t>(r, c) == 0;
+        EXPECT_TRUE(is_low || labels.path.at<uint8_t>(r, c) == 0)
+            << "label above the body's height at " << r << "," << c;
+        low += is_low;
+        zero += is_zero;
+      }
+    }
+    return {low, zero};
+  }
+};
+
+TEST(Labels, ObstacleWithinReachOfTheFuturePathIsLabelledUntraversableUpToBodyHeight) {
+  ObstacleScene scene;
+  const WayfastLabels labels =
+      PaintWayfastLabels(scene.world, scene.robot, scene.frame, scene.future);
+  const auto [near_low, near_zero] = scene.LowPixelsAndZeroLabels(labels, 0);
+  const auto [far_low, far_zero] = scene.LowPixelsAndZeroLabels(labels, 1);
+  // Golden counts of this scene (96 x 128, default camera).
+  EXPECT_EQ(near_low, 70);
+  EXPECT_EQ(near_zero, 70);
+  EXPECT_EQ(far_low, 97);
+  EXPECT_EQ(far_zero, 0);
+}
+
+TEST(Labels, ObstacleBeyondTheReachIsLeftUnlabelled) {
+  ObstacleScene scene;
+  const WayfastLabels labels = PaintWayfastLabels(scene.world, scene.robot, scene.frame,
+                                                  scene.future, {.obstacle_reach_m = 0.5f});
+  EXPECT_EQ(scene.LowPixelsAndZeroLabels(labels, 0).second, 0);
+  EXPECT_EQ(scene.LowPixelsAndZeroLabels(labels, 1).second, 0);
+}
+
+TEST(Labels, GroundBesideTheObstaclesKeepsItsTerrainTraction) {
+  ObstacleScene scene;
+  const WayfastLabels labels =
+      PaintWayfastLabels(scene.world, scene.robot, scene.frame, scene.future);
+  int ground_on_path = 0;
+  for (int r = 0; r < labels.path.rows; ++r) {
+    for (int c = 0; c < labels.path.cols; ++c) {
+      if (labels.path.at<uint8_t>(r, c) == 0 ||
+          static_cast<Hit::Kind>(scene.frame.hit_kind.at<uint8_t>(r, c)) != Hit::Kind::kGround) {
+        continue;
+      }
+      ++ground_on_path;
+      ASSERT_EQ(labels.mu.at<uint8_t>(r, c), TractionByte(Terrain(TerrainId::kGrass).mu));
+      ASSERT_EQ(labels.nu.at<uint8_t>(r, c), TractionByte(Terrain(TerrainId::kGrass).nu));
+    }
+  }
+  EXPECT_GT(ground_on_path, 100);
 }
 
 TEST(RobotData, IsDeterministicForASeed) {

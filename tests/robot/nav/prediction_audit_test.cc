@@ -18,6 +18,7 @@ TEST(PredictionAudit, ThePerfectPredictionHasNoErrorAndABlindOneIsOffByTheTruth)
   ASSERT_GT(perfect.ground_pixels(), 0);
   EXPECT_EQ(perfect.ground_mean_abs_error(), 0.0);
   EXPECT_EQ(perfect.obstacle_mean_prediction(), 0.0);
+  EXPECT_EQ(perfect.obstacle_share_below_obstacle_mu(), 1.0);
 
   // "Everything is open ground": off by 1 - mu on the ground, by 1 on obstacles.
   PredictionAudit blind(20, 0.5);
@@ -39,6 +40,7 @@ TEST(PredictionAudit, ThePerfectPredictionHasNoErrorAndABlindOneIsOffByTheTruth)
   EXPECT_NEAR(blind.ground_mean_signed_error(), expected / n, 1e-9);
   ASSERT_GT(blind.obstacle_pixels(), 0);
   EXPECT_EQ(blind.obstacle_mean_prediction(), 1.0);
+  EXPECT_EQ(blind.obstacle_share_below_obstacle_mu(), 0.0);
 }
 
 }  // namespace
