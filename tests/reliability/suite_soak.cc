@@ -5,6 +5,7 @@
 // upload must be stored with its sha256.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <thread>
 
@@ -62,6 +63,18 @@ std::string MemoryLineAfter(const LiveServer& s, int64_t round) {
   return "?";
 }
 
+// The "X MiB of it mapped blocks" of a memory line, in KiB (0 if absent): blocks of 256 KiB
+// and more, mmapped and unmapped whole (the cluster models the server caches, one per
+// cluster of the last round, and the buffers of uploads in flight), so they cannot leak
+// or fragment; RSS without them is where a leak or arena growth would show.
+int64_t MappedKib(const std::string& memory_line) {
+  const size_t at = memory_line.find(" MiB of it mapped blocks");
+  if (at == std::string::npos) return 0;
+  const size_t open = memory_line.rfind('(', at);
+  if (open == std::string::npos) return 0;
+  return static_cast<int64_t>(std::atof(memory_line.c_str() + open + 1) * 1024);
+}
+
 // The median of rss_by_round over rounds [first, last] (1-based, clamped to the run).
 int64_t MedianKib(const std::vector<int64_t>& rss_by_round, int64_t first, int64_t last) {
   std::vector<int64_t> window;
@@ -95,7 +108,8 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
   int64_t rss_early = 0, rss_end = 0, rss_min = 0, rss_max = 0;
   int fd_early = 0, fd_end = 0;
   std::string memory_early = "?", memory_end = "?";
-  std::vector<int64_t> rss_by_round;
+  std::vector<int64_t> rss_by_round, unmapped_by_round;
+  const int fd_idle = s.FdCount();
   const double dropout_p = options.long_mode ? 0.01 : 0.05;
   for (int64_t round = 1; round <= rounds; ++round) {
     std::vector<Fault> plan(static_cast<size_t>(n + 1), Fault::kNone);
@@ -136,8 +150,12 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
     // raced that work: a 200 x 20 run read 16.0-21.9 MiB and +7 % at the last round
     // while the server's own account (allocated, SQLite, free in the arenas) stayed flat.
     const std::string memory = MemoryLineAfter(s, round);
+    for (int i = 0; i < 150 && s.FdCount() > fd_idle; ++i) {
+      std::this_thread::sleep_for(milliseconds(20));  // Connections still closing.
+    }
     const int64_t rss = s.RssKib();
     rss_by_round.push_back(rss);
+    unmapped_by_round.push_back(rss - MappedKib(memory));
     if (round == std::max<int64_t>(2, rounds / 10)) {
       rss_early = rss_min = rss_max = rss;
       fd_early = s.FdCount();
@@ -162,6 +180,11 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
   const int64_t med_early = MedianKib(rss_by_round, r20 - (window - 1) / 2, r20 + window / 2);
   const int64_t med_end = MedianKib(rss_by_round, rounds - window + 1, rounds);
   const double med_drift_pct = med_early > 0 ? 100.0 * (med_end - med_early) / med_early : 0;
+  const int64_t unmapped_early =
+      MedianKib(unmapped_by_round, r20 - (window - 1) / 2, r20 + window / 2);
+  const int64_t unmapped_end = MedianKib(unmapped_by_round, rounds - window + 1, rounds);
+  const double unmapped_drift_pct =
+      unmapped_early > 0 ? 100.0 * (unmapped_end - unmapped_early) / unmapped_early : 0;
   if (options.long_mode) {
     report.Check(std::abs(med_drift_pct) < 5,
                  fmt::format("C9: RSS drift {:+.1f} % (medians of rounds {}-{} and {}-{}) is "
@@ -172,13 +195,16 @@ void RunSoakSuite(const RunOptions& options, Report& report) {
                 fmt::format("{} rounds x {} robots, {} injected faults (resets at random bytes, "
                             "duplicates, dropouts): {} crashes, {}/{} rounds closed, {} ACKed "
                             "uploads lost; RSS after each round (once the server logged it): median of "
-                            "rounds {}-{} {} KiB -> of rounds {}-{} {} KiB (drift {:+.1f} %); single "
+                            "rounds {}-{} {} KiB -> of rounds {}-{} {} KiB (drift {:+.1f} %), without "
+                            "the mapped blocks (cached cluster models, buffers in flight) {} -> {} "
+                            "KiB ({:+.1f} %); single "
                             "samples {} -> {} KiB (drift {:+.1f} % from round {}; range {}-{} KiB "
                             "over those rounds); fds {} -> {}; the server's own account "
                             "after round {}: {}; at the end: {}",
                             rounds, n, faults, s.running() ? 0 : 1,
                             closed, rounds, lost, r20 - (window - 1) / 2, r20 + window / 2,
                             med_early, rounds - window + 1, rounds, med_end, med_drift_pct,
+                            unmapped_early, unmapped_end, unmapped_drift_pct,
                             rss_early, rss_end, drift_pct,
                             std::max(2, rounds / 10), rss_min, rss_max, fd_early, fd_end,
                             std::max(2, rounds / 10), memory_early, memory_end));
