@@ -6,8 +6,8 @@ add_executable(fedec_reliability
     suite_bad_input.cc
     suite_crash_points.cc upload_child.cc
     suite_security.cc suite_poisoning.cc suite_robust_rules.cc
-    suite_faults.cc fault_proxy.cc suite_soak.cc
-    suite_network.cc suite_packet_loss.cc suite_fuzz_live.cc
+    suite_faults.cc fault_proxy.cc delay_line.cc suite_soak.cc
+    suite_network.cc suite_packet_loss.cc suite_latency.cc suite_fuzz_live.cc
     suite_systemd.cc suite_outage.cc)
 target_include_directories(fedec_reliability PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fedec_reliability PRIVATE FEDEC_BINARY_DIR="${PROJECT_BINARY_DIR}"
@@ -24,3 +24,7 @@ set_tests_properties(reliability.fast_suite_passes PROPERTIES TIMEOUT 400)
 add_library(fail_fsync_shim MODULE fail_fsync_shim.c)
 target_link_libraries(fail_fsync_shim PRIVATE ${CMAKE_DL_LIBS})
 add_dependencies(fedec_reliability fail_fsync_shim)
+
+# The fault proxy's delay line (F3 latency), on a FakeClock.
+fedec_add_test(NAME delay_line_test SOURCES delay_line.cc delay_line_test.cc DEPS fedec::base)
+target_include_directories(delay_line_test PRIVATE ${PROJECT_SOURCE_DIR})

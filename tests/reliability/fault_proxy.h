@@ -8,6 +8,13 @@
 //   cut_down_after      server->robot bytes past that offset are dropped and the robot's
 //                       side is closed when the first of them arrives (the server's next
 //                       reply, e.g. the final ACK, is lost; what the robot sent is relayed).
+//   up_delay, down_delay  a one-way latency with jitter per direction (delay_line.h: a
+//                       FIFO, byte order kept; 50 +- 10 ms each way is an RTT of 100 +- 20
+//                       ms, RELIABILITY.md F3). The proxy reads ahead into the line, at
+//                       most kMaxDelayedBytes per direction (then it stops reading, so TCP
+//                       flow control reaches the sender); an end of stream is passed on
+//                       after the bytes before it. Fault offsets count bytes read, so a
+//                       reset also drops the bytes still in flight, as on a real path.
 // Bounded: the destructor stops every relay within one 50 ms poll interval.
 //
 // Thread-safety: Queue and the counters are thread-safe.
@@ -20,11 +27,13 @@
 #include <list>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "common/base/net_address.h"
 #include "common/base/statusor.h"
 #include "common/net/socket.h"
+#include "tests/reliability/delay_line.h"
 
 namespace fedec::reliability {
 
@@ -32,30 +41,42 @@ struct FaultPlan {
   int64_t reset_after_up = -1;
   int64_t stall_after_up = -1;
   int64_t cut_down_after = -1;
+  LinkDelay up_delay{};    // Robot->server.
+  LinkDelay down_delay{};  // Server->robot.
+  uint64_t delay_seed = 1;
 };
 
 class FaultProxy {
  public:
-  static StatusOr<std::unique_ptr<FaultProxy>> Start(const base::HostPort& upstream);
+  static constexpr size_t kMaxDelayedBytes = 1 << 20;
+
+  // Listens on `listen_host` (a veth address for the netns cases) at a free port.
+  static StatusOr<std::unique_ptr<FaultProxy>> Start(const base::HostPort& upstream,
+                                                     const std::string& listen_host = "127.0.0.1");
   ~FaultProxy();
 
-  base::HostPort address() const { return {"127.0.0.1", listener_.port()}; }
+  base::HostPort address() const { return {listen_host_, listener_.port()}; }
   void Queue(const FaultPlan& plan);
+  // The plan for connections when the queue is empty (default: no fault).
+  void SetDefaultPlan(const FaultPlan& plan);
   // Robot->server bytes relayed by the most recently finished connection.
   int64_t last_up_bytes() const { return last_up_bytes_.load(); }
   int faults_injected() const { return faults_.load(); }
 
  private:
-  explicit FaultProxy(const base::HostPort& upstream) : upstream_(upstream) {}
+  FaultProxy(const base::HostPort& upstream, std::string listen_host)
+      : upstream_(upstream), listen_host_(std::move(listen_host)) {}
   void AcceptLoop();
   void Relay(net::Socket client, FaultPlan plan);
 
   base::HostPort upstream_;
+  std::string listen_host_;
   net::Listener listener_;
   std::atomic<bool> stop_{false};
   std::thread accept_thread_;
   std::mutex mu_;
   std::deque<FaultPlan> plans_;
+  FaultPlan default_plan_;
   std::list<std::thread> relays_;
   std::atomic<int64_t> last_up_bytes_{0};
   std::atomic<int> faults_{0};

@@ -33,6 +33,7 @@ void RunPoisoningSuite(const RunOptions& options, Report& report);   // D6, robu
 void MeasureServerAggregationRules(const RunOptions& options, Report& report);
 void RunNetworkSuite(const RunOptions& options, Report& report);     // F
 void RunPacketLossSuite(const RunOptions& options, Report& report);  // F3 (netns + nft)
+void RunLatencySuite(const RunOptions& options, Report& report);     // F3 RTT (+ loss)
 void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2
 void RunOutageSuite(const RunOptions& options, Report& report);      // C7 (long)
 
