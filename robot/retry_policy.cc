@@ -8,15 +8,16 @@ net::BackoffOptions UnreachableBackoff() {
   return net::BackoffOptions{};  // 0.2 s doubling to 30 s, half of it jitter.
 }
 
-net::BackoffOptions RefusedBackoff() {
+net::BackoffOptions RefusedBackoff(std::chrono::nanoseconds initial_delay) {
   net::BackoffOptions options;
-  options.initial_delay = std::chrono::seconds(10);
+  options.initial_delay = initial_delay;
   options.max_delay = std::chrono::minutes(10);
   return options;
 }
 
-RetryPolicy::RetryPolicy(uint64_t seed)
-    : unreachable_(UnreachableBackoff(), seed), refused_(RefusedBackoff(), seed + 1) {}
+RetryPolicy::RetryPolicy(uint64_t seed, std::chrono::nanoseconds refused_initial_delay)
+    : unreachable_(UnreachableBackoff(), seed),
+      refused_(RefusedBackoff(refused_initial_delay), seed + 1) {}
 
 std::chrono::nanoseconds RetryPolicy::NextDelay(Failure failure) {
   return failure == Failure::kRefused ? refused_.NextDelay() : unreachable_.NextDelay();

@@ -3,7 +3,8 @@
 //   - kUnreachable: the server could not be reached or the connection broke. 0.2 s
 //     doubling to 30 s, reset by every successful connection (RELIABILITY.md C7).
 //   - kRefused: the server read the whole update and refused it (REJECTED_UPDATE: a
-//     non-finite value, a norm or sample count over its limits). 10 s doubling to 10 min,
+//     non-finite value, a norm or sample count over its limits). 10 s (the config key
+//     refused_retry_initial_s, lowered by tests) doubling to 10 min,
 //     reset only when an upload is accepted. A refusal repeats until something changes
 //     (the model after more training, the data, the server's limits), so reconnecting
 //     must not reset it; a round lasts round_deadline_s (600 s by default), so the cap
@@ -31,12 +32,16 @@ enum class Failure { kUnreachable, kRefused };
 
 inline constexpr std::chrono::seconds kPauseSlice{1};
 
+inline constexpr std::chrono::seconds kRefusedInitialDelay{10};
+
 net::BackoffOptions UnreachableBackoff();
-net::BackoffOptions RefusedBackoff();
+// `initial_delay` is fedec-robot's refused_retry_initial_s (10 s; tests lower it).
+net::BackoffOptions RefusedBackoff(std::chrono::nanoseconds initial_delay = kRefusedInitialDelay);
 
 class RetryPolicy {
  public:
-  explicit RetryPolicy(uint64_t seed = std::random_device{}());
+  explicit RetryPolicy(uint64_t seed = std::random_device{}(),
+                       std::chrono::nanoseconds refused_initial_delay = kRefusedInitialDelay);
 
   // The delay before the next attempt after `failure`; advances that backoff only.
   std::chrono::nanoseconds NextDelay(Failure failure);

@@ -65,6 +65,9 @@ void RegisterRobotConfig(base::ConfigSchema& schema, RobotConfig* c) {
               "share of each tensor's entries the topk and topk8 codecs send")
       .Double("io_timeout_s", &c->io_timeout_s, 1, 3600,
               "a connection silent for this long is given up and retried")
+      .Double("refused_retry_initial_s", &c->refused_retry_initial_s, 0.1, 600,
+              "first wait after the server refuses an update, doubling (jittered) up to 10 "
+              "min; lower it only in tests")
       .Choice("log_level", &c->log_level, {"debug", "info", "warning", "error"},
               "least severe log level printed");
 }

@@ -32,6 +32,7 @@ struct RobotConfig {
   int chunk_kib = 256;
   double topk_density = 0.01;
   double io_timeout_s = 30;
+  double refused_retry_initial_s = 10;  // RetryPolicy's first wait after a refusal.
   std::string log_level = "info";
 };
 

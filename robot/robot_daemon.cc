@@ -24,7 +24,10 @@ std::chrono::milliseconds Ms(double seconds) {
 
 RobotDaemon::RobotDaemon(RobotConfig config, base::Clock* clock)
     : config_(std::move(config)), clock_(clock),
-      log_(base::Logger().With("robot", config_.id)) {}
+      log_(base::Logger().With("robot", config_.id)),
+      retry_(std::random_device{}(),
+             std::chrono::duration_cast<std::chrono::nanoseconds>(
+                 std::chrono::duration<double>(config_.refused_retry_initial_s))) {}
 
 StatusOr<std::unique_ptr<RobotDaemon>> RobotDaemon::Start(const RobotConfig& config,
                                                           base::Clock* clock) {

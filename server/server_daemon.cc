@@ -3,9 +3,11 @@
 #include <malloc.h>
 #include <sqlite3.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "common/base/net_address.h"
 #include "common/base/shutdown.h"
@@ -19,6 +21,17 @@ namespace {
 
 std::chrono::milliseconds Ms(double seconds) {
   return std::chrono::milliseconds(static_cast<int64_t>(std::llround(seconds * 1000)));
+}
+
+// FEDEC_WEDGE_FILE=<path> (test-only, see server_daemon.h): while that file exists the
+// accept loop stops here, neither accepting nor pinging the watchdog, as a deadlocked loop
+// would. Read once; inert when the variable is unset.
+void WedgeWhileTriggered(base::ServiceNotifier* notifier) {
+  static const char* const path = std::getenv("FEDEC_WEDGE_FILE");
+  if (path == nullptr || ::access(path, F_OK) != 0) return;
+  notifier->SetStatus("test hook: main loop wedged while FEDEC_WEDGE_FILE exists");
+  while (::access(path, F_OK) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  notifier->SetStatus("test hook: main loop resumed");
 }
 
 }  // namespace
@@ -182,6 +195,7 @@ Status ServerDaemon::Run(base::ServiceNotifier* notifier) {
   notifier->Ready(fmt::format("serving on port {}, round {}", listener_.port(),
                               federation_->open_round()));
   while (!base::ShutdownRequested()) {
+    WedgeWhileTriggered(notifier);
     notifier->MaybePingWatchdog();
     auto wait = std::min(notifier->max_block(), std::chrono::milliseconds(200));
     StatusOr<net::Socket> socket = listener_.Accept(wait);

@@ -6,6 +6,12 @@
 //   - the metrics thread (metrics_listen set): answers GET /metrics (metrics_http.h). An
 //     address that cannot be bound is logged and the daemon serves without metrics: the
 //     observer must not stop the fleet.
+// The watchdog is pinged by the accept loop only (ServiceNotifier::max_block bounds its
+// waits), so that a wedged loop stops the pings; the round thread is not watched (an
+// aggregation may legitimately take longer than the watchdog's interval). Test hook:
+// with FEDEC_WEDGE_FILE=<path> in the environment, the accept loop stops (no accepts, no
+// pings, a STATUS= line first) while that file exists (tests/reliability, E3); unset, it
+// does nothing.
 // Shutdown (SIGTERM) stops accepting, wakes waiting connections, closes their sockets,
 // joins every thread and returns; everything acknowledged is already on disk.
 //

@@ -35,7 +35,7 @@ void ServiceNotifier::Stopping(std::string_view status) {
 bool ServiceNotifier::MaybePingWatchdog() {
   if (!interval_) return false;
   std::chrono::nanoseconds now = clock_->Now();
-  if (now - last_ping_ < *interval_ / 2) return false;
+  if (now - last_ping_ < *interval_ / 4) return false;
   Send("WATCHDOG=1");
   last_ping_ = now;
   return true;
@@ -43,7 +43,7 @@ bool ServiceNotifier::MaybePingWatchdog() {
 
 std::chrono::milliseconds ServiceNotifier::max_block() const {
   if (!interval_) return std::chrono::hours(24);
-  return std::chrono::duration_cast<std::chrono::milliseconds>(*interval_ / 2);
+  return std::chrono::duration_cast<std::chrono::milliseconds>(*interval_ / 4);
 }
 
 }  // namespace fedec::base

@@ -3,8 +3,11 @@
 // from the main loop, STOPPING=1 on shutdown. It speaks through libsystemd's sd_notify
 // to $NOTIFY_SOCKET; without that variable (not under systemd) every call is a no-op.
 //
-// The watchdog is pinged at half of WATCHDOG_USEC, and only from the main loop: if the
-// loop wedges, the pings stop and systemd restarts the daemon, which is the point.
+// The watchdog is pinged every quarter of WATCHDOG_USEC, and only from the main loop: if
+// the loop wedges, the pings stop and systemd restarts the daemon, which is the point. A
+// quarter, not the half systemd suggests, so that a loop which comes back within
+// max_block() keeps every gap between pings within half the interval (RELIABILITY.md E3):
+// pinging once half had passed made every gap half plus the loop's own latency.
 //
 // Thread-safety: Ready/SetStatus/Stopping may be called from any thread;
 // MaybePingWatchdog from one thread (the main loop) only.
@@ -27,14 +30,14 @@ class ServiceNotifier {
   void Ready(std::string_view status);
   void SetStatus(std::string_view status);
   void Stopping(std::string_view status);
-  // Sends WATCHDOG=1 if half the watchdog interval has passed since the last ping.
+  // Sends WATCHDOG=1 if a quarter of the watchdog interval has passed since the last ping.
   // Returns true when it pinged.
   bool MaybePingWatchdog();
 
   // The interval systemd expects pings in, if the watchdog is enabled.
   std::optional<std::chrono::microseconds> watchdog_interval() const { return interval_; }
   // How long the main loop may block before it must call MaybePingWatchdog again
-  // (half the interval; a day when the watchdog is off).
+  // (a quarter of the interval; a day when the watchdog is off).
   std::chrono::milliseconds max_block() const;
 
  private:

@@ -98,6 +98,14 @@ std::string LiveServer::LogTail(size_t bytes) const {
   return process_ ? process_->LogTail(bytes) : "";
 }
 
+const std::vector<std::string>& LiveServer::Notifications(std::chrono::milliseconds wait) {
+  static const std::vector<std::string> kNone;
+  if (!process_) return kNone;
+  // DaemonProcess drains its notify socket while it waits; a running process only times out.
+  if (process_->running()) (void)process_->WaitForExit(wait);
+  return process_->notifications();
+}
+
 StatusOr<proto::ClientSession> LiveServer::Connect(int i, proto::SessionOptions options) const {
   options.connect_timeout = milliseconds(3000);
   return proto::ClientSession::Connect(address(), robot(i), key(i), options);

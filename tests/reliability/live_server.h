@@ -70,6 +70,9 @@ class LiveServer {
   double last_ready_s() const { return last_ready_s_; }
   pid_t pid() const;
   std::string LogTail(size_t bytes = 3000) const;
+  // Every notify message received so far (READY=1, STATUS=, WATCHDOG=1, ...), after
+  // waiting up to `wait` for more while the process runs (E3).
+  const std::vector<std::string>& Notifications(std::chrono::milliseconds wait);
 
   // A session as robot i (unthrottled unless options say otherwise).
   StatusOr<proto::ClientSession> Connect(int i, proto::SessionOptions options = {}) const;

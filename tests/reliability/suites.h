@@ -35,6 +35,7 @@ void RunNetworkSuite(const RunOptions& options, Report& report);     // F
 void RunPacketLossSuite(const RunOptions& options, Report& report);  // F3 (netns + nft)
 void RunLatencySuite(const RunOptions& options, Report& report);     // F3 RTT (+ loss)
 void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2
+void RunWatchdogSuite(const RunOptions& options, Report& report);    // E3 (fake NOTIFY_SOCKET)
 void RunOutageSuite(const RunOptions& options, Report& report);      // C7 (long)
 
 // The upload child of C1: uploads one blob as a robot and prints each ACK; main() runs

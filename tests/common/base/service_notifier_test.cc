@@ -5,6 +5,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 
@@ -61,22 +62,42 @@ TEST(ServiceNotifier, SendsReadyStatusAndStopping) {
   EXPECT_EQ(systemd.Receive(), "STOPPING=1\nSTATUS=stopping");
 }
 
-TEST(ServiceNotifier, PingsTheWatchdogAtHalfItsInterval) {
+TEST(ServiceNotifier, PingsTheWatchdogEveryQuarterOfItsInterval) {
   FakeNotifySocket systemd;
   ::setenv("WATCHDOG_USEC", "10000000", 1);  // 10 s.
   FakeClock clock;
   ServiceNotifier notifier(&clock);
   ASSERT_TRUE(notifier.watchdog_interval().has_value());
   EXPECT_EQ(*notifier.watchdog_interval(), seconds(10));
-  EXPECT_EQ(notifier.max_block(), milliseconds(5000));
+  EXPECT_EQ(notifier.max_block(), milliseconds(2500));
   EXPECT_FALSE(notifier.MaybePingWatchdog());
   EXPECT_EQ(systemd.Receive(), "");
-  clock.Advance(milliseconds(4999));
+  clock.Advance(milliseconds(2499));
   EXPECT_FALSE(notifier.MaybePingWatchdog());
   clock.Advance(milliseconds(1));
   EXPECT_TRUE(notifier.MaybePingWatchdog());
   EXPECT_EQ(systemd.Receive(), "WATCHDOG=1");
-  EXPECT_FALSE(notifier.MaybePingWatchdog()) << "no second ping in the same half";
+  EXPECT_FALSE(notifier.MaybePingWatchdog()) << "no second ping in the same quarter";
+}
+
+// A loop that blocks up to max_block() between calls keeps every gap <= interval / 2.
+TEST(ServiceNotifier, ALoopHonouringMaxBlockNeverLeavesAGapOverHalfTheInterval) {
+  FakeNotifySocket systemd;
+  ::setenv("WATCHDOG_USEC", "10000000", 1);
+  FakeClock clock;
+  ServiceNotifier notifier(&clock);
+  std::chrono::nanoseconds last_ping = clock.Now(), worst_gap{0};
+  for (int i = 0; i < 200; ++i) {
+    // The loop's work takes 0..max_block, in an uneven pattern.
+    clock.Advance(notifier.max_block() * ((i * 7) % 11) / 10);
+    if (notifier.MaybePingWatchdog()) {
+      EXPECT_EQ(systemd.Receive(), "WATCHDOG=1");  // Drained: a full socket blocks sd_notify.
+      worst_gap = std::max(worst_gap, clock.Now() - last_ping);
+      last_ping = clock.Now();
+    }
+  }
+  EXPECT_GT(worst_gap, std::chrono::nanoseconds(0));
+  EXPECT_LE(worst_gap, seconds(5));
 }
 
 TEST(ServiceNotifier, WithoutSystemdEverythingIsANoOp) {
