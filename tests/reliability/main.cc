@@ -1,7 +1,7 @@
 // fedec_reliability: runs the RELIABILITY.md suites against live fedec-server processes
 // and prints the "Figures to report" table. Exits 1 when any pass criterion failed.
 //
-//   fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,R,E,N,O] [--json PATH] [--seed N]
+//   fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,R,E,N,Q,O] [--json PATH] [--seed N]
 //
 // The fast mode (default) is what ctest runs; --long raises every count to the
 // RELIABILITY.md figures (see README "Reliability" for the command and its runtime).
@@ -22,13 +22,13 @@ namespace {
 
 void Usage() {
   std::fprintf(stderr,
-               "usage: fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,R,E,N,O] [--json PATH] "
+               "usage: fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,R,E,N,Q,O] [--json PATH] "
                "[--seed N]\n"
                "  A bad input, B live structured fuzz, C robot/network faults, K server crash\n"
                "  points and disk faults, D authentication, P poisoning, S soak, F network,\n"
                "  L packet loss (netns + nft, root), R latency 100 ms RTT (+ 1 %% loss as root),\n"
                "  E systemd units, N readiness and watchdog (fake NOTIFY_SOCKET),\n"
-               "  O server outage (long)\n");
+               "  Q a real robot's refusal backoff, O server outage (long)\n");
 }
 
 }  // namespace
@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   ::signal(SIGPIPE, SIG_IGN);
   RunOptions options;
   options.self_binary = "/proc/self/exe";
-  std::string only = "ABCKDPSFLRENO", json_path;
+  std::string only = "ABCKDPSFLRENQO", json_path;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--long") {
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
                           {'F', RunNetworkSuite}, {'L', RunPacketLossSuite},
                           {'R', RunLatencySuite},
                           {'B', RunLiveFuzzSuite},
-                          {'E', RunSystemdSuite}, {'N', RunWatchdogSuite}, {'O', RunOutageSuite}};
+                          {'E', RunSystemdSuite}, {'N', RunWatchdogSuite}, {'Q', RunRefusalSuite}, {'O', RunOutageSuite}};
   for (const Suite& s : suites) {
     if (only.find(s.letter) == std::string::npos) continue;
     const auto t0 = std::chrono::steady_clock::now();

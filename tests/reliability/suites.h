@@ -37,6 +37,8 @@ void RunLatencySuite(const RunOptions& options, Report& report);     // F3 RTT (
 void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2
 void RunWatchdogSuite(const RunOptions& options, Report& report);    // E3 (fake NOTIFY_SOCKET)
 void RunOutageSuite(const RunOptions& options, Report& report);      // C7 (long)
+// A real fedec-robot's refusal backoff against a server that refuses its updates.
+void RunRefusalSuite(const RunOptions& options, Report& report);
 
 // The upload child of C1: uploads one blob as a robot and prints each ACK; main() runs
 // it when the runner is started as `fedec_reliability upload-child ...`.
