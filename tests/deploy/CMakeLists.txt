@@ -7,3 +7,11 @@ if(SYSTEMD_ANALYZE)
   set_tests_properties(deploy.systemd_units_verify_cleanly_and_are_hardened
                        PROPERTIES TIMEOUT 120)
 endif()
+
+# E5 without a running systemd: the restart and start-limit policy of every unit.
+if(SYSTEMD_ANALYZE)
+  add_test(NAME deploy.systemd_units_restart_and_stop_crash_loops
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/systemd_restart_policy_test.sh
+                   ${PROJECT_SOURCE_DIR}/deploy/systemd)
+  set_tests_properties(deploy.systemd_units_restart_and_stop_crash_loops PROPERTIES TIMEOUT 60)
+endif()
