@@ -11,30 +11,15 @@
 #include <string>
 
 #include "proto_bin/blob_format.h"
-#include "proto_bin/byte_io.h"
+#include "tests/fuzz/fuzz_blob.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace fedec::proto;
   fedec::fuzz::FuzzInput input(data, size);
   const uint8_t mode = input.Byte();
-  std::string blob;
-  if (mode & 1) {
-    std::string_view body = input.rest();
-    blob.assign(kBlobMagic, 4);
-    ByteWriter w(&blob);
-    w.U8(kBlobVersion);
-    w.U8(static_cast<uint8_t>((mode >> 1) & 1));
-    w.U16(0);
-    w.U64(0);
-    w.U64(body.size());
-    w.U64(body.size());
-    auto digest = Sha256Of(body);
-    w.Bytes(std::string_view(reinterpret_cast<const char*>(digest.data()), digest.size()));
-    w.Bytes(body);
-  } else {
-    blob = std::string(input.rest());
-  }
+  const std::string blob = (mode & 1) ? fedec::fuzz::WrapBlobBody(input.rest(), (mode >> 1) & 1)
+                                      : std::string(input.rest());
   BlobDecodeOptions options;
   options.max_raw_body_bytes = 64 << 20;
   options.max_total_elements = 4 << 20;

@@ -22,27 +22,12 @@
 
 #include "proto_bin/blob_format.h"
 #include "proto_bin/blob_stream.h"
-#include "proto_bin/byte_io.h"
+#include "tests/fuzz/fuzz_blob.h"
 #include "tests/fuzz/fuzz_input.h"
 
 namespace {
 
 using namespace fedec::proto;
-
-std::string WrapBody(std::string_view body, bool compressed) {
-  std::string blob(kBlobMagic, 4);
-  ByteWriter w(&blob);
-  w.U8(kBlobVersion);
-  w.U8(compressed ? 1 : 0);
-  w.U16(0);
-  w.U64(0);
-  w.U64(body.size());
-  w.U64(body.size());
-  auto digest = Sha256Of(body);
-  w.Bytes(std::string_view(reinterpret_cast<const char*>(digest.data()), digest.size()));
-  w.Bytes(body);
-  return blob;
-}
 
 // Bit for bit: the blob may carry NaNs (finiteness is the validator's business, not the
 // decoder's), and NaN != NaN.
@@ -52,9 +37,8 @@ bool SameBits(const std::vector<fedec::tensor::NamedTensor>& a,
   for (size_t i = 0; i < a.size(); ++i) {
     if (a[i].name != b[i].name || a[i].shape != b[i].shape ||
         a[i].is_parameter != b[i].is_parameter || a[i].values.size() != b[i].values.size() ||
-        (!a[i].values.empty() &&
-         std::memcmp(a[i].values.data(), b[i].values.data(),
-                    a[i].values.size() * sizeof(float)) != 0)) {
+        (!a[i].values.empty() && std::memcmp(a[i].values.data(), b[i].values.data(),
+                                             a[i].values.size() * sizeof(float)) != 0)) {
       return false;
     }
   }
@@ -73,8 +57,8 @@ bool SameBits(const std::vector<fedec::tensor::NamedTensor>& a,
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fedec::fuzz::FuzzInput input(data, size);
   const uint8_t mode = input.Byte();
-  const std::string blob =
-      (mode & 1) ? WrapBody(input.rest(), (mode >> 1) & 1) : std::string(input.rest());
+  const std::string blob = (mode & 1) ? fedec::fuzz::WrapBlobBody(input.rest(), (mode >> 1) & 1)
+                                      : std::string(input.rest());
 
   BlobDecodeOptions options;
   options.max_raw_body_bytes = 64 << 20;
@@ -84,8 +68,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<fedec::tensor::NamedTensor> streamed;
   auto sink = [&](size_t index, const BlobTensorInfo&, fedec::tensor::NamedTensor tensor) {
     if (index != streamed.size()) {
-      std::fprintf(stderr, "blob_stream_fuzz: tensor %zu handed out as %zu\n",
-                   streamed.size(), index);
+      std::fprintf(stderr, "blob_stream_fuzz: tensor %zu handed out as %zu\n", streamed.size(),
+                   index);
       std::abort();
     }
     streamed.push_back(std::move(tensor));
