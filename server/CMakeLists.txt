@@ -1,6 +1,6 @@
 # Policy of the server: configuration, round coordination, cluster registry, state store.
 fedec_add_library(NAME fedec_server ALIAS fedec::server
-  SOURCES cluster_aggregator.cc connection_handler.cc fed_ec_round.cc federation.cc federation_round.cc metrics.cc metrics_http.cc
+  SOURCES cluster_aggregator.cc connection_cap.cc connection_handler.cc fed_ec_round.cc federation.cc federation_round.cc metrics.cc metrics_http.cc
           round_coordinator.cc server_daemon.cc
           server_config.cc
           inproc_upload.cc state_store.cc state_store_generation.cc state_store_recovery.cc upload_check.cc

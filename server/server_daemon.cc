@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/base/descriptors.h"
 #include "common/base/net_address.h"
 #include "common/base/shutdown.h"
 #include "common/models/presets.h"
 #include "fmt/format.h"
 #include "server/cluster_aggregator.h"
+#include "server/connection_cap.h"
 #include "server/connection_handler.h"
 
 namespace fedec::server {
@@ -70,6 +72,7 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
   ASSIGN_OR_RETURN(d->listener_, net::Listener::Bind(listen));
   d->round_thread_ = std::thread([raw = d.get()] { raw->RoundLoop(); });
   d->StartMetrics();
+  d->BudgetDescriptors();
   d->log_.Info("listening on {}:{} for {} robots (model {}, clustering {}, {} keys)", listen.host,
                d->listener_.port(), config.expected_robots, config.model, config.clustering,
                d->keys_.entries().size());
@@ -81,6 +84,22 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
                                       model_bytes) / 1048576.0,
                config.expected_robots, model_bytes / 1048576.0);
   return d;
+}
+
+void ServerDaemon::BudgetDescriptors() {
+  StatusOr<int> open = base::OpenDescriptorCount();
+  descriptors_at_start_ = open.ok() ? *open : 0;
+  StatusOr<std::optional<int64_t>> raised =
+      base::RaiseDescriptorLimit(DescriptorsWanted(config_.max_connections, descriptors_at_start_));
+  if (!raised.ok()) log_.Warning("{}", raised.status().ToString());
+  const std::optional<int64_t> limit = base::CurrentDescriptorLimit().soft;
+  const int cap = ConnectionCap(config_.max_connections, limit, descriptors_at_start_);
+  if (cap < config_.max_connections) {
+    log_.Warning(
+        "descriptor limit {} ({} open): serving at most {} connections at once, not "
+        "max_connections {}; raise LimitNOFILE / ulimit -n to serve more",
+        *limit, descriptors_at_start_, cap, config_.max_connections);
+  }
 }
 
 void ServerDaemon::StartMetrics() {
@@ -194,9 +213,14 @@ Status ServerDaemon::Run(base::ServiceNotifier* notifier) {
       continue;
     }
     std::lock_guard<std::mutex> lock(connections_mu_);
-    if (static_cast<int>(connections_.size()) >= config_.max_connections) {
-      log_.With("peer", socket->peer()).Warning("refused: {} connections already",
-                                                connections_.size());
+    // The limit is read again each time: prlimit(1) may change it under a running server.
+    const int cap = ConnectionCap(config_.max_connections, base::CurrentDescriptorLimit().soft,
+                                  descriptors_at_start_);
+    if (static_cast<int>(connections_.size()) >= cap) {
+      log_.With("peer", socket->peer())
+          .Warning("refused: {} connections already, the most served at once "
+                   "(max_connections {}, or fewer under the descriptor limit)",
+                   connections_.size(), config_.max_connections);
       continue;  // The socket closes as it goes out of scope.
     }
     Connection& c = connections_.emplace_back();

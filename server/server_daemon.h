@@ -56,6 +56,9 @@ class ServerDaemon {
   void LogMemory();
   void RoundLoop();
   void StartMetrics();
+  // Raises the soft descriptor limit to what max_connections needs (up to the hard
+  // limit) and notes the descriptors open before the first connection (connection_cap.h).
+  void BudgetDescriptors();
   void ReapConnections(bool all);
   void Fail(const Status& status);
 
@@ -72,6 +75,7 @@ class ServerDaemon {
   std::atomic<bool> stop_{false};
   std::mutex connections_mu_;
   std::list<Connection> connections_;
+  int descriptors_at_start_ = 0;
   std::mutex fatal_mu_;
   Status fatal_;
 };

@@ -8,7 +8,7 @@ add_executable(fedec_reliability
     suite_security.cc suite_poisoning.cc suite_robust_rules.cc
     suite_faults.cc fault_proxy.cc suite_soak.cc
     suite_network.cc suite_packet_loss.cc suite_fuzz_live.cc
-    suite_systemd.cc suite_outage.cc)
+    suite_systemd.cc suite_outage.cc suite_fd_limit.cc)
 target_include_directories(fedec_reliability PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fedec_reliability PRIVATE FEDEC_BINARY_DIR="${PROJECT_BINARY_DIR}"
                            FEDEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,7 +1,7 @@
 // fedec_reliability: runs the RELIABILITY.md suites against live fedec-server processes
 // and prints the "Figures to report" table. Exits 1 when any pass criterion failed.
 //
-//   fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,E,O] [--json PATH] [--seed N]
+//   fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,E,O,R] [--json PATH] [--seed N]
 //
 // The fast mode (default) is what ctest runs; --long raises every count to the
 // RELIABILITY.md figures (see README "Reliability" for the command and its runtime).
@@ -22,7 +22,7 @@ namespace {
 
 void Usage() {
   std::fprintf(stderr,
-               "usage: fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,E,O] [--json PATH] "
+               "usage: fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,E,O,R] [--json PATH] "
                "[--seed N]\n"
                "  A bad input, B live structured fuzz, C robot/network faults, K server crash\n"
                "  points and disk faults, D authentication, P poisoning, S soak, F network,\n"
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   ::signal(SIGPIPE, SIG_IGN);
   RunOptions options;
   options.self_binary = "/proc/self/exe";
-  std::string only = "ABCKDPSFLEO", json_path;
+  std::string only = "ABCKDPSFLEOR", json_path;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--long") {
@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
                           {'C', RunFaultSuite}, {'S', RunSoakSuite},
                           {'F', RunNetworkSuite}, {'L', RunPacketLossSuite},
                           {'B', RunLiveFuzzSuite},
-                          {'E', RunSystemdSuite}, {'O', RunOutageSuite}};
+                          {'E', RunSystemdSuite}, {'O', RunOutageSuite},
+                          {'R', RunFdLimitSuite}};
   for (const Suite& s : suites) {
     if (only.find(s.letter) == std::string::npos) continue;
     const auto t0 = std::chrono::steady_clock::now();

@@ -35,6 +35,7 @@ void RunNetworkSuite(const RunOptions& options, Report& report);     // F
 void RunPacketLossSuite(const RunOptions& options, Report& report);  // F3 (netns + nft)
 void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2
 void RunOutageSuite(const RunOptions& options, Report& report);      // C7 (long)
+void RunFdLimitSuite(const RunOptions& options, Report& report);     // A10 at RLIMIT_NOFILE
 
 // The upload child of C1: uploads one blob as a robot and prints each ACK; main() runs
 // it when the runner is started as `fedec_reliability upload-child ...`.

@@ -1,0 +1,33 @@
+// ConnectionCap: how many robot connections fedec-server serves at once. It is the
+// configured max_connections, lowered when the process's descriptor limit could not hold
+// that many next to the server's own descriptors: each connection costs up to
+// kDescriptorsPerConnection (its socket and the upload file it writes) and
+// kReservedDescriptors stay free for the state store, SQLite's journal, the metrics
+// endpoint and the files a round writes. Without the cap, a flood of connections that
+// never authenticate takes every descriptor and an authenticated robot's next chunk
+// cannot open its file (RELIABILITY.md A10); with it, the flood's surplus is closed on
+// arrival.
+//
+// Thread-safety: pure functions.
+#ifndef FEDEC_SERVER_CONNECTION_CAP_H_
+#define FEDEC_SERVER_CONNECTION_CAP_H_
+
+#include <cstdint>
+#include <optional>
+
+namespace fedec::server {
+
+inline constexpr int kDescriptorsPerConnection = 2;
+inline constexpr int kReservedDescriptors = 16;
+
+// `descriptor_limit`: the soft RLIMIT_NOFILE (nullopt = unlimited); `descriptors_at_start`:
+// those the server had open before its first connection. At least 1.
+int ConnectionCap(int max_connections, std::optional<int64_t> descriptor_limit,
+                  int descriptors_at_start);
+
+// The descriptor limit that lets max_connections be served in full.
+int64_t DescriptorsWanted(int max_connections, int descriptors_at_start);
+
+}  // namespace fedec::server
+
+#endif  // FEDEC_SERVER_CONNECTION_CAP_H_
