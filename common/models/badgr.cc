@@ -51,23 +51,26 @@ const Tensor& Badgr::Forward(const Batch& batch) {
   const Tensor& img = batch.image;
   CHECK(img.rank() == 4 && img.dim(1) == 3 && img.dim(2) == height_ && img.dim(3) == width_)
       << preset_ << " image " << nn::ShapeString(img.shape());
-  const int n = img.dim(0);
-  CHECK(batch.actions.rank() == 3 && batch.actions.dim(0) == n &&
+  const int images = img.dim(0);
+  const int n = batch.actions.rank() == 3 ? batch.actions.dim(0) : -1;
+  CHECK(images == n || (images == 1 && n > 1))
+      << preset_ << " " << images << " images for " << n << " action sequences";
+  broadcast_ = images != n;
+  CHECK(batch.actions.rank() == 3 &&
         batch.actions.dim(1) == horizon_ && batch.actions.dim(2) == 2)
       << preset_ << " actions " << nn::ShapeString(batch.actions.shape());
   const Tensor& f = relu4_.Forward(conv4_.Forward(
       relu2_.Forward(conv2_.Forward(relu0_.Forward(conv0_.Forward(img))))));
   flat_.CopyFrom(f);
-  flat_.Reshape({n, static_cast<int>(f.size() / n)});
+  flat_.Reshape({images, static_cast<int>(f.size() / images)});
   const Tensor& s = state3_.Forward(relu_state1_.Forward(state1_.Forward(
       relu_state0_.Forward(img2_.Forward(relu_img0_.Forward(img0_.Forward(flat_)))))));
   c0_.Resize({n, kHidden});
   h0_.Resize({n, kHidden});
   for (int i = 0; i < n; ++i) {
-    std::copy(s.data() + i * 2 * kHidden, s.data() + i * 2 * kHidden + kHidden,
-              c0_.data() + i * kHidden);
-    std::copy(s.data() + i * 2 * kHidden + kHidden, s.data() + (i + 1) * 2 * kHidden,
-              h0_.data() + i * kHidden);
+    const float* row = s.data() + (broadcast_ ? 0 : i) * 2 * kHidden;
+    std::copy(row, row + kHidden, c0_.data() + i * kHidden);
+    std::copy(row + kHidden, row + 2 * kHidden, h0_.data() + i * kHidden);
   }
   act_in_.CopyFrom(batch.actions);
   act_in_.Reshape({n * horizon_, 2});
@@ -85,6 +88,7 @@ float Badgr::Loss(const Batch& batch, const Tensor& output, Tensor* grad) const 
 }
 
 void Badgr::Backward(const Tensor& grad_output) {
+  CHECK(!broadcast_) << preset_ << ": Backward after a Forward of one image for many sequences";
   const int n = grad_output.dim(0);
   dlogits_.CopyFrom(grad_output);
   dlogits_.Reshape({n * horizon_, 1});

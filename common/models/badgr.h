@@ -9,6 +9,10 @@
 //   act.0 dense 16 + ReLU, act.2 dense 16 per action; lstm (64 units) over the T action
 //   embeddings from (h0, c0); head.0 dense 32 + ReLU, head.2 dense 1 per step.
 //
+// Forward also takes one image for N > 1 action sequences (image [1, 3, H, W], actions
+// [N, T, 2]): the image features are computed once and shared, as a planner scoring
+// many candidates on one frame needs; Backward then refuses (CHECK).
+//
 // Thread-safety: not thread-safe.
 #ifndef FEDEC_COMMON_MODELS_BADGR_H_
 #define FEDEC_COMMON_MODELS_BADGR_H_
@@ -55,6 +59,7 @@ class Badgr : public Model {
   nn::ReLU relu_head0_;
   Tensor flat_, c0_, h0_, act_in_, emb_, y_flat_, logits_;
   Tensor dstate_, dlogits_, dflat_;
+  bool broadcast_ = false;  // The last Forward shared one image.
 };
 
 }  // namespace fedec::models

@@ -91,8 +91,23 @@ void WritePlanes(const cv::Mat& rgb, const float scale[3], const float shift[3],
 
 }  // namespace
 
-BatchBuilder::BatchBuilder(PresetInfo preset, AugmentOptions augment)
-    : preset_(std::move(preset)), augment_(augment) {}
+BatchBuilder::BatchBuilder(PresetInfo preset, AugmentOptions augment,
+                           CollisionWeighting weighting)
+    : preset_(std::move(preset)), weighting_(weighting), augment_(augment) {}
+
+void BatchBuilder::BalanceCollisions(Batch* batch) const {
+  double positives = 0, negatives = 0;
+  for (int64_t k = 0; k < batch->mask.size(); ++k) {
+    if (batch->mask[k] > 0) (batch->label[k] > 0.5f ? positives : negatives) += 1;
+  }
+  if (positives == 0 || negatives == 0) return;
+  const double kept = positives + negatives;
+  const float w_pos = static_cast<float>(kept / (2 * positives));
+  const float w_neg = static_cast<float>(kept / (2 * negatives));
+  for (int64_t k = 0; k < batch->mask.size(); ++k) {
+    batch->mask[k] *= batch->label[k] > 0.5f ? w_pos : w_neg;
+  }
+}
 
 Status BatchBuilder::Build(const std::vector<data::Sample>& samples, nn::Rng* rng,
                            Batch* batch) const {
@@ -112,6 +127,9 @@ Status BatchBuilder::Build(const std::vector<data::Sample>& samples, nn::Rng* rn
     Status s = preset_.kind == ModelKind::kWayfast ? AddWayfast(samples[static_cast<size_t>(i)], i, rng, batch)
                                                    : AddBadgr(samples[static_cast<size_t>(i)], i, rng, batch);
     if (!s.ok()) return s;
+  }
+  if (preset_.kind == ModelKind::kBadgr && weighting_ == CollisionWeighting::kBalanced) {
+    BalanceCollisions(batch);
   }
   return OkStatus();
 }
@@ -152,6 +170,10 @@ Status BatchBuilder::AddWayfast(const data::Sample& s, int index, nn::Rng* rng,
   return OkStatus();
 }
 
+std::array<float, 2> NormalizedBadgrAction(const std::array<float, 2>& action) {
+  return {std::clamp((action[0] - 1.0f) / 0.25f, -1.0f, 1.0f), std::clamp(action[1], -1.0f, 1.0f)};
+}
+
 Status BatchBuilder::AddBadgr(const data::Sample& s, int index, nn::Rng* rng,
                               Batch* batch) const {
   Status st = CheckMat(s.color, CV_8UC3, index, "color");
@@ -173,8 +195,9 @@ Status BatchBuilder::AddBadgr(const data::Sample& s, int index, nn::Rng* rng,
   for (int t = 0; t < horizon; ++t) {
     const auto& a = s.actions[static_cast<size_t>(t)];
     const long k = static_cast<long>(index) * horizon + t;
-    batch->actions[2 * k] = std::clamp((a[0] - 1.0f) / 0.25f, -1.0f, 1.0f);
-    batch->actions[2 * k + 1] = std::clamp(a[1], -1.0f, 1.0f);
+    const std::array<float, 2> normalized = NormalizedBadgrAction(a);
+    batch->actions[2 * k] = normalized[0];
+    batch->actions[2 * k + 1] = normalized[1];
     batch->label[k] = s.collision[static_cast<size_t>(t)] ? 1.0f : 0.0f;
     batch->mask[k] = s.done[static_cast<size_t>(t)] ? 0.0f : 1.0f;
   }

@@ -11,6 +11,14 @@
 //   image  BGR -> RGB, / 255 * 2 - 1 (to [-1, 1]);
 //   actions (v, omega): v in [0.75, 1.25] -> (v - 1) / 0.25, omega in [-1, 1] as is,
 //          both clamped to [-1, 1]; label collision[t]; mask 1 - done[t].
+// Class balance (BADGR, CollisionWeighting::kBalanced, the default): collision steps are
+//          rare (5-13 % of the kept steps in the synthetic fleet), and with the plain mask
+//          the lite models trained Local, FedAvg and Fed-EC predicted about the base rate
+//          everywhere (held-out AUC 0.63-0.72, recall 0 at p >= 0.5). So the mask of each
+//          kept step is scaled by kept / (2 * positives) or kept / (2 * negatives) of the
+//          batch (when both classes are present): the loss's masked mean is then the mean
+//          of the two classes' mean losses, as WayFAST's loss balances its bins. This is
+//          ours; BADGR's reference loss is unweighted (kNone).
 // A sample whose size differs from the preset's input is resized with cv::resize
 // (bilinear for colour, nearest for depth, path and mu, so that labels stay labels).
 //
@@ -25,6 +33,7 @@
 #ifndef FEDEC_COMMON_MODELS_BATCH_BUILDER_H_
 #define FEDEC_COMMON_MODELS_BATCH_BUILDER_H_
 
+#include <array>
 #include <vector>
 
 #include "common/base/status.h"
@@ -35,6 +44,11 @@
 
 namespace fedec::models {
 
+// A BADGR action (v m/s, omega rad/s) as the network reads it (see above).
+std::array<float, 2> NormalizedBadgrAction(const std::array<float, 2>& action);
+
+enum class CollisionWeighting { kNone, kBalanced };
+
 struct AugmentOptions {
   float color_jitter = 0.1f;      // 0 disables.
   float flip_probability = 0.5f;  // 0 disables.
@@ -42,7 +56,8 @@ struct AugmentOptions {
 
 class BatchBuilder {
  public:
-  BatchBuilder(PresetInfo preset, AugmentOptions augment = {});
+  BatchBuilder(PresetInfo preset, AugmentOptions augment = {},
+               CollisionWeighting weighting = CollisionWeighting::kBalanced);
 
   // Fills `batch` from `samples` (resizing its tensors); augments when `rng` is not null.
   // Errors name the sample's position and what is missing or wrong (an empty image, a
@@ -57,7 +72,10 @@ class BatchBuilder {
   Status AddWayfast(const data::Sample& s, int index, nn::Rng* rng, Batch* batch) const;
   Status AddBadgr(const data::Sample& s, int index, nn::Rng* rng, Batch* batch) const;
 
+  void BalanceCollisions(Batch* batch) const;
+
   PresetInfo preset_;
+  CollisionWeighting weighting_;
   AugmentOptions augment_;
 };
 

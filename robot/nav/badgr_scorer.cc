@@ -37,28 +37,41 @@ BadgrScorer::BadgrScorer(NavModel* model, double dt_s, double action_step_s)
   CHECK(model_->preset.kind == models::ModelKind::kBadgr) << model_->preset.name;
 }
 
+int BadgrScorer::horizon() const { return model_->preset.horizon; }
+
 Status BadgrScorer::Score(const sim::Frame& frame, std::span<const ControlSequence> candidates,
                           std::span<double> p_collision) {
-  CHECK_EQ(candidates.size(), p_collision.size());
+  const int horizon = model_->preset.horizon;
+  const size_t h = static_cast<size_t>(horizon);
+  CHECK_EQ(candidates.size() * h, p_collision.size());
   if (candidates.empty()) return OkStatus();
   if (frame.color.empty()) return InvalidArgumentError("scoring candidates: the frame has no colour");
-  const int horizon = model_->preset.horizon;
-  samples_.resize(candidates.size());
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    data::Sample& s = samples_[i];
-    s.color = frame.color;
-    s.actions = ResampleActions(candidates[i], dt_s_, action_step_s_, horizon);
-    s.collision.assign(static_cast<size_t>(horizon), 0);  // Labels the builder reads.
-    s.done.assign(static_cast<size_t>(horizon), 0);
-  }
-  Status built = builder_.Build(samples_, /*rng=*/nullptr, &batch_);
+  frame_.resize(1);
+  data::Sample& s = frame_[0];
+  s.color = frame.color;
+  s.actions.assign(h, {1.0f, 0.0f});  // Replaced below; the builder checks the lengths.
+  s.collision.assign(h, 0);
+  s.done.assign(h, 0);
+  Status built = builder_.Build(frame_, /*rng=*/nullptr, &batch_);
   if (!built.ok()) return built.WithContext("scoring candidates");
+  const int n = static_cast<int>(candidates.size());
+  batch_.actions.Resize({n, horizon, 2});
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const auto actions = ResampleActions(candidates[i], dt_s_, action_step_s_, horizon);
+    for (size_t t = 0; t < h; ++t) {
+      const std::array<float, 2> a = models::NormalizedBadgrAction(actions[t]);
+      batch_.actions[static_cast<int64_t>(2 * (i * h + t))] = a[0];
+      batch_.actions[static_cast<int64_t>(2 * (i * h + t) + 1)] = a[1];
+    }
+  }
   const models::Tensor& logits = model_->model->Forward(batch_);
-  CHECK_EQ(logits.size(), static_cast<int64_t>(candidates.size()) * horizon);
+  CHECK_EQ(logits.size(), static_cast<int64_t>(n) * horizon);
   for (size_t i = 0; i < candidates.size(); ++i) {
     float top = -INFINITY;
-    for (int t = 0; t < horizon; ++t) top = std::max(top, logits[static_cast<int64_t>(i) * horizon + t]);
-    p_collision[i] = 1.0 / (1.0 + std::exp(-static_cast<double>(top)));
+    for (size_t t = 0; t < h; ++t) {
+      top = std::max(top, logits[static_cast<int64_t>(i * h + t)]);
+      p_collision[i * h + t] = 1.0 / (1.0 + std::exp(-static_cast<double>(top)));
+    }
   }
   return OkStatus();
 }

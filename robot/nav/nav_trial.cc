@@ -1,6 +1,8 @@
 #include "robot/nav/nav_trial.h"
 
+#include <algorithm>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <optional>
 
@@ -51,10 +53,16 @@ class TrialLoop {
 
   // Applies `u` for one planning step; false on a collision (the outcome set).
   bool Drive(const Control& u) {
+    return DriveSubsteps([&u](int) { return u; });
+  }
+
+  // One planning step, the control of each of its sim substeps from `u(substep)`.
+  bool DriveSubsteps(const std::function<Control(int)>& u) {
     const sim::Pose2D before = robot_.pose;
     for (int i = 0; i < substeps_ && !robot_.collided; ++i) {
-      robot_ = sim::StepRobot(world_, options_.robot, robot_, static_cast<float>(u.v_m_per_s),
-                              static_cast<float>(u.omega_rad_per_s));
+      const Control c = u(i);
+      robot_ = sim::StepRobot(world_, options_.robot, robot_, static_cast<float>(c.v_m_per_s),
+                              static_cast<float>(c.omega_rad_per_s));
     }
     ++result.steps;
     result.time_s += dt_s_;
@@ -68,6 +76,8 @@ class TrialLoop {
   }
 
   bool PredictNow() const { return result.steps % options_.predict_every_steps == 0; }
+  double sim_dt_s() const { return options_.robot.dt_s; }
+  int substeps() const { return substeps_; }
   const sim::Pose2D& pose() const { return robot_.pose; }
   State state() const { return ToState(robot_.pose); }
 
@@ -144,7 +154,7 @@ StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec&
                                        const SamplingOptions& sampling,
                                        const FrameCollisionScorer& score, uint64_t render_seed) {
   CHECK_GE(options.predict_every_steps, 1);
-  TrialLoop loop(world, spec, options, sampling.dt_s);
+  TrialLoop loop(world, spec, options, options.mpc.dt_s);
   ASSIGN_OR_RETURN(LocalFrame frame, LocalFrame::Create(spec.datum));
   ASSIGN_OR_RETURN(loop.result.goal_m, frame.ToPlanar(spec.goal));
   const sim::Camera camera(options.camera);
@@ -152,9 +162,17 @@ StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec&
   sim::Rng rng(render_seed);
   Control current;
   ControlSequence plan_controls;
-  size_t next = 0;  // Into plan_controls.
+  int since_plan = 0;  // Sim substeps driven since the plan.
+  // The plan's control at a sim substep: its action steps are sampling.dt_s long, not
+  // necessarily a multiple of the loop's step, so the switch can fall inside a step.
+  const auto control_at = [&](int substep) {
+    const double t_s = (since_plan + substep) * loop.sim_dt_s();
+    const size_t k = static_cast<size_t>(std::floor(t_s / sampling.dt_s + 1e-9));
+    return plan_controls[std::min(k, plan_controls.size() - 1)];
+  };
   while (loop.Continue()) {
-    if (loop.PredictNow() || next >= plan_controls.size()) {
+    const double plan_length_s = static_cast<double>(plan_controls.size()) * sampling.dt_s;
+    if (loop.PredictNow() || since_plan * loop.sim_dt_s() >= plan_length_s - 1e-9) {
       const auto t0 = Clock::now();
       const sim::Frame f = sim::Render(world, camera, loop.pose(), rng);
       const CollisionScorer scorer = [&](const State& start,
@@ -167,10 +185,12 @@ StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec&
       loop.result.plan_ms.push_back(MsSince(t0));
       loop.result.plan_iterations.push_back(plan.candidates);
       plan_controls = std::move(plan.controls);
-      next = 0;
+      since_plan = 0;
     }
-    current = plan_controls[next++];
-    if (!loop.Drive(current)) break;
+    const bool driving = loop.DriveSubsteps(control_at);
+    since_plan += loop.substeps();
+    current = control_at(0);
+    if (!driving) break;
   }
   return std::move(loop.result);
 }

@@ -9,10 +9,11 @@
 // steps (a learnt model is slower than the planner); the MPC replans at every step over
 // the window it has (it reaches window_half_m - predict_every_steps * v_max * dt ahead).
 //
-// RunSamplingTrial is the same loop for an action-conditioned model (BADGR): no map; every
-// `predict_every_steps` steps it renders, has the SamplingPlanner's candidates scored by
-// the model on that frame, and drives the chosen sequence's controls until the next plan
-// (the planner's warm start then lags by the steps in between).
+// RunSamplingTrial is the same loop for an action-conditioned model (BADGR): no map of
+// the model's; every `predict_every_steps` steps it renders, has the SamplingPlanner's
+// candidates (BADGR's 8 x 0.25 s actions) scored by the model on that frame, and drives
+// the chosen sequence, each sim substep with the action of its time, until the next plan
+// (the planner's warm start shifts by one action step, whatever the time in between).
 //
 // Thread-safety: RunTrial is a pure function of its arguments (the world is read-only).
 #ifndef FEDEC_ROBOT_NAV_NAV_TRIAL_H_
@@ -81,14 +82,15 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
                                const NavTrialOptions& options,
                                const TraversabilityPredictor& predict, uint64_t render_seed);
 
-// p_collision[i] of candidates[i] seen from `frame` (the latest rendered) at `start`.
+// p_collision[i * H + t], the probability that candidates[i] (H controls) collides at or
+// before step t, seen from `frame` (the latest rendered) at `start`.
 using FrameCollisionScorer = std::function<Status(
     const sim::Frame& frame, const State& start, std::span<const ControlSequence> candidates,
     std::span<double> p_collision)>;
 
-// The BADGR loop: options.mpc is unused but for dt_s, limits and traction, which the
-// sampler takes from `sampling`. REQUIRES: sampling.dt_s is a whole multiple of
-// options.robot.dt_s.
+// The BADGR loop: the loop steps options.mpc.dt_s (predict_every_steps counts them); the
+// rest of options.mpc is unused (the sampler's limits and traction are in `sampling`).
+// REQUIRES: options.mpc.dt_s and sampling.dt_s are whole multiples of options.robot.dt_s.
 StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec& spec,
                                        const NavTrialOptions& options,
                                        const SamplingOptions& sampling,

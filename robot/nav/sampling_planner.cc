@@ -1,5 +1,7 @@
 #include "robot/nav/sampling_planner.h"
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "common/base/check.h"
@@ -9,31 +11,30 @@ namespace fedec::robot::nav {
 SamplingPlanner::SamplingPlanner(const SamplingOptions& options)
     : options_(options), rng_(options.seed) {
   CHECK_GT(options.horizon_steps, 0);
-  CHECK_GT(options.noise_knot_steps, 0);
+  CHECK_GT(options.dt_s, 0.0);
   CHECK_GE(options.random_samples, 0);
+  CHECK(options.noise_beta > 0 && options.noise_beta <= 1) << options.noise_beta;
+  CHECK_GT(options.temperature, 0.0);
 }
 
-ControlSequence SamplingPlanner::Perturbed(const ControlSequence& base) {
+ControlSequence SamplingPlanner::Sampled(const ControlSequence& mean, const Control& current) {
   std::normal_distribution<double> unit(0.0, 1.0);
-  const int n = options_.horizon_steps, step = options_.noise_knot_steps;
-  const int knots = n / step + 2;
-  std::vector<Control> noise(knots);
-  for (Control& c : noise) {
-    c = {options_.noise_v_m_per_s * unit(rng_), options_.noise_omega_rad_per_s * unit(rng_)};
-  }
-  ControlSequence out(n);
-  for (int k = 0; k < n; ++k) {
-    const int i = k / step;
-    const double t = static_cast<double>(k % step) / step;
-    out[k] = Clamp({base[k].v_m_per_s + (1 - t) * noise[i].v_m_per_s + t * noise[i + 1].v_m_per_s,
-                    base[k].omega_rad_per_s + (1 - t) * noise[i].omega_rad_per_s +
-                        t * noise[i + 1].omega_rad_per_s},
+  const double beta = options_.noise_beta;
+  ControlSequence out(mean.size());
+  Control previous = current;
+  for (size_t t = 0; t < mean.size(); ++t) {
+    const Control noisy{mean[t].v_m_per_s + options_.noise_v_m_per_s * unit(rng_),
+                        mean[t].omega_rad_per_s + options_.noise_omega_rad_per_s * unit(rng_)};
+    out[t] = Clamp({beta * noisy.v_m_per_s + (1 - beta) * previous.v_m_per_s,
+                    beta * noisy.omega_rad_per_s + (1 - beta) * previous.omega_rad_per_s},
                    options_.limits);
+    previous = out[t];
   }
   return out;
 }
 
 std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start,
+                                                         const Control& current,
                                                          const Eigen::Vector2d& goal_m) {
   const int n = options_.horizon_steps;
   std::vector<ControlSequence> out = ArcCandidates(n, options_.limits, options_.arc_fractions);
@@ -50,43 +51,116 @@ std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start,
     out.push_back(std::move(c));
   }
   out.push_back(TowardGoal(start, goal_m, n, options_.limits, options_.traction, options_.dt_s));
-  const ControlSequence base = previous_ ? ShiftedByOneStep(*previous_) : out.back();
-  if (previous_) out.push_back(base);
-  for (int i = 0; i < options_.random_samples; ++i) out.push_back(Perturbed(base));
+  if (best_) out.push_back(ShiftedByOneStep(*best_));
+  const ControlSequence mean = mean_ ? ShiftedByOneStep(*mean_) : out.back();
+  out.push_back(mean);
+  for (int i = 0; i < options_.random_samples; ++i) out.push_back(Sampled(mean, current));
   return out;
+}
+
+void SamplingPlanner::Remember(const std::vector<std::vector<State>>& rollouts,
+                               std::span<const double> p) {
+  const size_t h = static_cast<size_t>(options_.horizon_steps);
+  for (size_t i = 0; i < rollouts.size(); ++i) {
+    for (size_t t = 0; t < h; ++t) {
+      if (p[i * h + t] >= options_.memory_p) {
+        memory_->MarkBlocked(rollouts[i][t].x_m, rollouts[i][t].y_m);
+        break;
+      }
+    }
+  }
+}
+
+double SamplingPlanner::Score(const ControlSequence& u, const std::vector<State>& states,
+                              double p_last, const Control& current,
+                              const Eigen::Vector2d& goal_m) {
+  const State& end = states.back();
+  FieldSample v;
+  if (memory_) {
+    v = memory_->Guide().Sample(end.x_m, end.y_m);
+  } else {
+    const Eigen::Vector2d d = Eigen::Vector2d(end.x_m, end.y_m) - goal_m;
+    v.value = d.norm();
+    if (v.value > 0) v.gradient = d / v.value;
+  }
+  double heading = 0;
+  if (v.gradient.norm() > 1e-9) {
+    const double down = std::atan2(-v.gradient.y(), -v.gradient.x());
+    heading = 0.5 * (1 - std::cos(end.heading_rad - down));
+  }
+  double smooth = 0;
+  Control previous = current;
+  for (const Control& c : u) {
+    smooth += std::pow(c.v_m_per_s - previous.v_m_per_s, 2) +
+              std::pow(c.omega_rad_per_s - previous.omega_rad_per_s, 2);
+    previous = c;
+  }
+  return options_.collision_weight * p_last + options_.goal_weight * v.value +
+         options_.heading_weight * heading + options_.smoothness_weight * smooth;
+}
+
+void SamplingPlanner::UpdateMean(const std::vector<ControlSequence>& candidates,
+                                 const std::vector<double>& j) {
+  const double j_min = *std::min_element(j.begin(), j.end());
+  ControlSequence mean(static_cast<size_t>(options_.horizon_steps), Control{0, 0});
+  double total = 0;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const double w = std::exp(-(j[i] - j_min) / options_.temperature);
+    total += w;
+    for (size_t t = 0; t < mean.size(); ++t) {
+      mean[t].v_m_per_s += w * candidates[i][t].v_m_per_s;
+      mean[t].omega_rad_per_s += w * candidates[i][t].omega_rad_per_s;
+    }
+  }
+  for (Control& c : mean) c = {c.v_m_per_s / total, c.omega_rad_per_s / total};
+  mean_ = std::move(mean);
 }
 
 StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& current,
                                              const Eigen::Vector2d& goal_m,
                                              const CollisionScorer& scorer) {
-  const std::vector<ControlSequence> candidates = Candidates(start, goal_m);
-  std::vector<double> p(candidates.size(), 0.0);
+  if (options_.use_memory && (!memory_ || memory_->goal() != goal_m)) {
+    memory_.emplace(Eigen::Vector2d(start.x_m, start.y_m), goal_m, options_.memory);
+  }
+  const std::vector<ControlSequence> candidates = Candidates(start, current, goal_m);
+  const size_t h = static_cast<size_t>(options_.horizon_steps);
+  std::vector<double> p(candidates.size() * h, 0.0);
   Status s = scorer(start, candidates, p);
   if (!s.ok())
     return s.WithContext("scoring " + std::to_string(candidates.size()) +
                          " candidate action sequences");
-  const TrajectoryCost cost(options_.weights, goal_m, nullptr, options_.horizon_steps);
-  SamplingPlan plan;
-  plan.candidates = static_cast<int>(candidates.size());
-  int best = -1;
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    if (!(p[i] >= 0 && p[i] <= 1)) {
-      return InternalError("collision scorer returned p = " + std::to_string(p[i]) +
-                           " for candidate " + std::to_string(i) + " (must be in [0, 1])");
-    }
-    std::vector<State> states = Rollout(start, candidates[i], options_.traction, options_.dt_s);
-    const double score =
-        cost.Total(states, candidates[i], current) + options_.collision_weight * p[i];
-    if (best < 0 || score < plan.score) {
-      best = static_cast<int>(i);
-      plan.score = score;
-      plan.p_collision = p[i];
-      plan.trajectory = std::move(states);
+  for (size_t k = 0; k < p.size(); ++k) {
+    if (!(p[k] >= 0 && p[k] <= 1)) {
+      return InternalError("collision scorer returned p = " + std::to_string(p[k]) +
+                           " for candidate " + std::to_string(k / h) + " step " +
+                           std::to_string(k % h) + " (must be in [0, 1])");
     }
   }
+  std::vector<std::vector<State>> rollouts;
+  rollouts.reserve(candidates.size());
+  for (const ControlSequence& c : candidates) {
+    rollouts.push_back(Rollout(start, c, options_.traction, options_.dt_s));
+  }
+  if (memory_) {
+    Remember(rollouts, p);
+    memory_->Clear(start.x_m, start.y_m);
+  }
+  std::vector<double> j(candidates.size());
+  size_t best = 0;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    j[i] = Score(candidates[i], rollouts[i], p[i * h + h - 1], current, goal_m);
+    if (j[i] < j[best]) best = i;
+  }
+  UpdateMean(candidates, j);
+  SamplingPlan plan;
+  plan.candidates = static_cast<int>(candidates.size());
+  plan.score = j[best];
+  plan.p_collision = p[best * h + h - 1];
   plan.controls = candidates[best];
+  plan.trajectory = std::move(rollouts[best]);
   plan.first = plan.controls.front();
-  previous_ = plan.controls;
+  plan.blocked_cells = memory_ ? memory_->blocked_cells() : 0;
+  best_ = plan.controls;
   return plan;
 }
 

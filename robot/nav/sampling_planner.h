@@ -1,18 +1,40 @@
 // SamplingPlanner: the planner for action-conditioned models (BADGR), whose prediction is
-// a collision probability per candidate action sequence rather than a map, so it has no
-// gradient for Gauss-Newton to follow. Each step it samples candidate control sequences,
-// has the model score them, and keeps the cheapest
+// a collision probability per step of a candidate action sequence rather than a map, so
+// it has no gradient for Gauss-Newton to follow. BADGR plans with MPPI over H = 8
+// actions of 0.25 s; so does this planner, with two changes of ours (below).
 //
-//   score = TrajectoryCost without the map (goal distance, effort, smoothness)
-//         + collision_weight * p_collision,
+// Each Plan call samples candidate action sequences of `horizon_steps` x `dt_s`, has the
+// scorer give each step's cumulative collision probability p_t ("collided at or before
+// step t", the label BADGR trains on), and scores
 //
-// as BADGR's own planner does (it uses MPPI; the argmin of a structured + random sample set
-// is its zero-temperature limit). Candidates: straight and constant arcs at full and half
-// speed, standing still and turning on the spot (without them a robot close in front of
-// a wall has only colliding candidates: with a perfect collision oracle the first version
-// collided in 16 of 20 parking trials), the turn toward the goal, the previous best shifted by one
-// step, and `random_samples` smooth random perturbations of it (a seeded generator, so runs are
-// reproducible).
+//   J = collision_weight * p_H + goal_weight * V(x_H) + heading_weight * h(x_H)
+//       + smoothness_weight * sum_t |u_t - u_{t-1}|^2   (u_{-1} = the applied control),
+//
+// V the cost-to-go to the goal around the collisions remembered so far and h = (1 -
+// cos(heading - direction of steepest descent of V)) / 2, which is BADGR's heading-to-
+// goal cost with the guide's direction in place of the straight line to the goal.
+//
+// Sampling (MPPI): the mean is the previous step's MPPI mean shifted by one step (the
+// turn toward the goal at the first call); `random_samples` sequences are drawn around it
+// with BADGR's smoothed noise, u_t = beta (mean_t + eps_t) + (1 - beta) u_{t-1}, eps ~
+// N(0, diag(noise_v^2, noise_omega^2)), clamped to the box; the next mean is the
+// exp(-(J - J_min) / temperature) weighted average of every candidate. Besides them,
+// structured candidates: straight and constant arcs at full and half speed, standing
+// still and turning on the spot (without them a robot close in front of a wall has only
+// colliding candidates), the turn toward the goal, and the previous best shifted.
+//
+// Ours, not BADGR's:
+//   1. The sequence driven is the cheapest candidate, not the MPPI mean: the weighted
+//      mean of the ways round both sides of a post goes through it.
+//   2. The goal cost is the cost-to-go V over a CollisionMemory (collision_memory.h):
+//      every candidate whose p_t reaches `memory_p` marks the state at the end of that
+//      step as blocked. With the straight-line distance (or BADGR's heading cost) as the
+//      goal cost, the planner stops in front of anything wider than 2 s can get round:
+//      the first version, with a perfect collision predictor, reached 2 of 20 goals in
+//      each of the forest and the parking lot (Table III). `use_memory = false` gives the
+//      straight-line distance to the goal instead, for comparison.
+//
+// The random draws come from a seeded generator, so runs are reproducible.
 //
 // Thread-safety: not thread-safe; one planner per control loop.
 #ifndef FEDEC_ROBOT_NAV_SAMPLING_PLANNER_H_
@@ -26,30 +48,37 @@
 #include <vector>
 
 #include "common/base/statusor.h"
+#include "robot/nav/collision_memory.h"
 #include "robot/nav/control_sequence.h"
-#include "robot/nav/trajectory_cost.h"
 
 namespace fedec::robot::nav {
 
-// Writes p_collision[i] in [0, 1] for candidates[i], all of `horizon_steps` controls of dt,
-// seen from `start` (the model looks at the current image; `start` is for simulated or
-// oracle scorers). p_collision.size() == candidates.size().
+// Writes p_collision[i * horizon + t] in [0, 1], the probability that candidates[i]
+// collides at or before its step t, for all candidates of `horizon` controls of dt, seen
+// from `start` (a model looks at the current image; `start` is for simulated or oracle
+// scorers). p_collision.size() == candidates.size() * horizon.
 using CollisionScorer =
     std::function<Status(const State& start, std::span<const ControlSequence> candidates,
                          std::span<double> p_collision)>;
 
 struct SamplingOptions {
-  int horizon_steps = 25;
-  double dt_s = 0.1;
+  int horizon_steps = 8;  // BADGR's H.
+  double dt_s = 0.25;     // BADGR's action step.
   ControlLimits limits;
-  CostWeights weights;  // The traversability weight is not used.
   Traction traction;
   double collision_weight = 50.0;
+  double goal_weight = 1.0;     // Per metre of cost-to-go at the end of the sequence.
+  double heading_weight = 1.0;  // For facing away from the way down the cost-to-go.
+  double smoothness_weight = 0.05;
   std::vector<double> arc_fractions = {0.25, 0.5, 0.75, 1.0};
-  int random_samples = 64;
-  double noise_v_m_per_s = 0.3;  // Std of the perturbations' knots.
-  double noise_omega_rad_per_s = 0.6;
-  int noise_knot_steps = 5;  // Perturbations are linear between knots this far apart.
+  int random_samples = 256;        // BADGR's reference MPPI draws 4096.
+  double noise_v_m_per_s = 0.3;    // Std of eps.
+  double noise_omega_rad_per_s = 0.8;
+  double noise_beta = 0.6;         // BADGR's smoothing of the noise.
+  double temperature = 1.0;        // Of the MPPI weights, in units of J.
+  bool use_memory = true;
+  double memory_p = 0.5;
+  CollisionMemoryOptions memory;
   uint64_t seed = 1;
 };
 
@@ -58,8 +87,9 @@ struct SamplingPlan {
   ControlSequence controls;
   std::vector<State> trajectory;
   double score = 0;
-  double p_collision = 0;  // Of the chosen sequence.
+  double p_collision = 0;  // Of the chosen sequence, at its last step.
   int candidates = 0;
+  int blocked_cells = 0;  // In the memory after this plan.
 };
 
 class SamplingPlanner {
@@ -70,15 +100,28 @@ class SamplingPlanner {
   StatusOr<SamplingPlan> Plan(const State& start, const Control& current,
                               const Eigen::Vector2d& goal_m, const CollisionScorer& scorer);
 
-  void Reset() { previous_.reset(); }
+  // Forgets the warm start and the memory (a new trial).
+  void Reset() {
+    mean_.reset();
+    best_.reset();
+    memory_.reset();
+  }
 
  private:
-  std::vector<ControlSequence> Candidates(const State& start, const Eigen::Vector2d& goal_m);
-  ControlSequence Perturbed(const ControlSequence& base);
+  std::vector<ControlSequence> Candidates(const State& start, const Control& current,
+                                          const Eigen::Vector2d& goal_m);
+  ControlSequence Sampled(const ControlSequence& mean, const Control& current);
+  // Marks where candidates would collide; REQUIRES: memory_ is set.
+  void Remember(const std::vector<std::vector<State>>& rollouts, std::span<const double> p);
+  double Score(const ControlSequence& u, const std::vector<State>& states, double p_last,
+               const Control& current, const Eigen::Vector2d& goal_m);
+  void UpdateMean(const std::vector<ControlSequence>& candidates, const std::vector<double>& j);
 
   SamplingOptions options_;
   std::mt19937_64 rng_;
-  std::optional<ControlSequence> previous_;
+  std::optional<ControlSequence> mean_;  // MPPI's.
+  std::optional<ControlSequence> best_;  // The sequence chosen last.
+  std::optional<CollisionMemory> memory_;
 };
 
 }  // namespace fedec::robot::nav

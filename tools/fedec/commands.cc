@@ -32,6 +32,8 @@ std::span<const Command> AllCommands() {
       {"nav", "closed-loop navigation trials to GPS goals in a synthetic world", RunNav},
       {"nav adapt", "the adaptation scenario: hit a low branch, learn from the run, avoid it",
        RunNavAdapt},
+      {"nav collisions", "how well a BADGR model predicts collisions on held-out frames",
+       RunNavCollisions},
       {"experiment", "Local / Central / FedAvg / Fed-EC side by side on a fleet, and the report",
        RunExperiment},
   };

@@ -33,6 +33,7 @@ int RunBenchMpc(int argc, char** argv);
 int RunBenchTrain(int argc, char** argv);
 int RunNav(int argc, char** argv);
 int RunNavAdapt(int argc, char** argv);
+int RunNavCollisions(int argc, char** argv);
 int RunExperiment(int argc, char** argv);
 
 }  // namespace fedec::tools

@@ -34,6 +34,7 @@
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "robot/nav/badgr_scorer.h"
+#include "robot/nav/collision_quality.h"
 #include "robot/nav/nav_model.h"
 #include "robot/nav/nav_trial.h"
 #include "robot/nav/oracle_traversability.h"
@@ -61,7 +62,8 @@ struct NavFlags {
   int width = 128;
   int predict_every = 1;
   int threads = 1;
-  int badgr_random_samples = 24;
+  int badgr_random_samples = 256;
+  bool sampling_no_memory = false;  // The BADGR planner without its collision memory.
   double obstacle_mu = -1;  // < 0: the planner's defaults.
   double blocked_mu = -1;
   std::string guide_metric = "weighted";
@@ -121,8 +123,8 @@ class Driver {
     if (d->model_->preset.kind == models::ModelKind::kWayfast) {
       d->wayfast_ = std::make_unique<nav::WayfastPredictor>(d->model_.get());
     } else {
-      d->badgr_ = std::make_unique<nav::BadgrScorer>(d->model_.get(), options.mpc.dt_s);
       d->SetSampling(flags, options);
+      d->badgr_ = std::make_unique<nav::BadgrScorer>(d->model_.get(), d->sampling_.dt_s);
     }
     return d;
   }
@@ -138,16 +140,29 @@ class Driver {
       const nav::FrameCollisionScorer score = [&](const sim::Frame&, const nav::State& start,
                                                   std::span<const nav::ControlSequence> c,
                                                   std::span<double> p) {
-        for (size_t i = 0; i < c.size(); ++i) p[i] = Collides(world, options, start, c[i]);
+        const size_t h = static_cast<size_t>(sampling_.horizon_steps);
+        for (size_t i = 0; i < c.size(); ++i) {
+          CollisionSteps(world, options, start, c[i], p.subspan(i * h, h));
+        }
         return OkStatus();
       };
       return nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
     }
     if (badgr_) {
       sampling_.seed = seed;
-      const nav::FrameCollisionScorer score =
-          [this](const sim::Frame& f, const nav::State&, std::span<const nav::ControlSequence> c,
-                 std::span<double> p) { return badgr_->Score(f, c, p); };
+      // The model's scores, and what the collision oracle says of the same candidates.
+      const nav::FrameCollisionScorer score = [&](const sim::Frame& f, const nav::State& start,
+                                                  std::span<const nav::ControlSequence> c,
+                                                  std::span<double> p) {
+        RETURN_IF_ERROR(badgr_->Score(f, c, p));
+        const size_t h = static_cast<size_t>(sampling_.horizon_steps);
+        std::vector<double> truth(h);
+        for (size_t i = 0; i < c.size(); ++i) {
+          CollisionSteps(world, options, start, c[i], truth);
+          in_loop_.Add(p[i * h + h - 1], truth.back() > 0.5);
+        }
+        return OkStatus();
+      };
       return nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
     }
     const nav::TraversabilityPredictor predict = [&](const sim::Frame& f) {
@@ -158,6 +173,12 @@ class Driver {
       return mu;
     };
     return nav::RunTrial(world, spec, options, predict, seed);
+  }
+
+  // The BADGR model's collision probabilities (at the last step) of the candidates it
+  // scored against the collision oracle's verdict on them (null without a BADGR model).
+  nlohmann::json InLoopCollisionQuality() const {
+    return badgr_ ? in_loop_.ToJson() : nlohmann::json(nullptr);
   }
 
   // The WayFAST model's errors against the oracle over every frame so far (empty without).
@@ -174,28 +195,30 @@ class Driver {
   Driver() = default;
 
   void SetSampling(const NavFlags& flags, const nav::NavTrialOptions& options) {
-    sampling_.horizon_steps = options.mpc.horizon_steps;
-    sampling_.dt_s = options.mpc.dt_s;
+    // Horizon and step stay BADGR's (sampling_planner.h), not the MPC's.
     sampling_.limits = options.mpc.limits;
     sampling_.random_samples = flags.badgr_random_samples;
+    sampling_.use_memory = !flags.sampling_no_memory;
   }
 
-  // The collision oracle: 1 if the sim robot driving `controls` from `start` hits an
-  // obstacle within them, else 0 (what a perfect BADGR would predict).
-  static double Collides(const sim::World& world, const nav::NavTrialOptions& options,
-                         const nav::State& start, const nav::ControlSequence& controls) {
+  // The collision oracle: collided[t] = 1 from the step of `controls` in which the sim
+  // robot driving them from `start` hits an obstacle, else 0 (what a perfect BADGR would
+  // predict).
+  void CollisionSteps(const sim::World& world, const nav::NavTrialOptions& options,
+                      const nav::State& start, const nav::ControlSequence& controls,
+                      std::span<double> collided) const {
     sim::RobotState s;
     s.pose = {static_cast<float>(start.x_m), static_cast<float>(start.y_m),
               static_cast<float>(start.heading_rad)};
-    const int substeps = static_cast<int>(std::lround(options.mpc.dt_s / options.robot.dt_s));
-    for (const nav::Control& u : controls) {
-      for (int k = 0; k < substeps; ++k) {
+    const int substeps = static_cast<int>(std::lround(sampling_.dt_s / options.robot.dt_s));
+    for (size_t t = 0; t < collided.size(); ++t) {
+      const nav::Control& u = controls[std::min(t, controls.size() - 1)];
+      for (int k = 0; k < substeps && !s.collided; ++k) {
         s = sim::StepRobot(world, options.robot, s, static_cast<float>(u.v_m_per_s),
                            static_cast<float>(u.omega_rad_per_s));
-        if (s.collided) return 1.0;
       }
+      collided[t] = s.collided ? 1.0 : 0.0;
     }
-    return 0.0;
   }
 
   bool collision_oracle_ = false;
@@ -203,6 +226,7 @@ class Driver {
   std::unique_ptr<nav::WayfastPredictor> wayfast_;
   std::unique_ptr<nav::BadgrScorer> badgr_;
   nav::SamplingOptions sampling_;
+  nav::CollisionQuality in_loop_;
   nav::PredictionAudit audit_{0, 0};  // Set by Create.
 };
 
@@ -305,6 +329,7 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   out["plan_ms_p95"] = Quantile(plan_ms, 0.95);
   out["predict_ms_median"] = Quantile(predict_ms, 0.5);
   out["prediction_vs_oracle"] = driver->Audit();
+  out["collision_prediction_vs_oracle"] = driver->InLoopCollisionQuality();
   out["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
 }
@@ -354,7 +379,11 @@ int RunNav(int argc, char** argv) {
   schema.Double("blocked_mu", &flags.blocked_mu, -1, 1,
                 "mu_hat below which the cost-to-go treats a cell as blocked (-1 = 0.05)");
   schema.Int("badgr_random_samples", &flags.badgr_random_samples, 0, 4096,
-             "BADGR: random candidate sequences per plan, besides the arcs and the warm start");
+             "BADGR: MPPI's random candidate sequences per plan, besides the arcs and the warm "
+             "start (the reference draws 4096)");
+  schema.Bool("sampling_no_memory", &flags.sampling_no_memory,
+              "BADGR's planner without its memory of predicted collisions: the goal cost is the "
+              "straight-line distance (robot/nav/sampling_planner.h)");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
   if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
   if (cl->exit) return cl->exit_code;
@@ -384,6 +413,13 @@ int RunNav(int argc, char** argv) {
                 a["ground_mean_abs_error"].get<double>(),
                 a["ground_mean_signed_error"].get<double>(),
                 a["obstacle_mean_prediction"].get<double>());
+  }
+  if (const nlohmann::json& q = (*out)["collision_prediction_vs_oracle"]; !q.is_null()) {
+    auto num = [&q](const char* k) { return q[k].is_null() ? NAN : q[k].get<double>(); };
+    std::printf("collision predictions vs the oracle on %lld candidates (%.1f %% collide): AUC "
+                "%.3f, precision %.3f, recall %.3f at p >= 0.5\n",
+                static_cast<long long>(q["pairs"].get<int64_t>()), 100 * num("positive_rate"),
+                num("auc"), num("precision_at_0_5"), num("recall_at_0_5"));
   }
   if (!flags.json_path.empty()) {
     Status s = base::WriteFileAtomically(flags.json_path, out->dump(2) + "\n");

@@ -107,7 +107,7 @@ TEST(BatchBuilder, ColorJitterChangesColourWithinItsRangeButNotLabels) {
 }
 
 TEST(BatchBuilder, BadgrNormalisesImageActionsAndMasksDoneSteps) {
-  BatchBuilder b(Preset("badgr-lite"));
+  BatchBuilder b(Preset("badgr-lite"), {}, CollisionWeighting::kNone);
   Batch batch;
   ASSERT_TRUE(b.Build({testing::BadgrSample(48, 64, 8, false), testing::BadgrSample(48, 64, 8, true)},
                       nullptr, &batch)
@@ -136,6 +136,32 @@ TEST(BatchBuilder, RejectsMalformedSamplesNamingThem) {
   EXPECT_FALSE(wayfast.Build({grey}, nullptr, &batch).ok());
   Status h = badgr.Build({testing::BadgrSample(48, 64, 5, true)}, nullptr, &batch);
   EXPECT_NE(h.message().find("needs 8"), std::string::npos) << h;
+}
+
+TEST(BatchBuilder, BadgrBalancesCollisionAndFreeStepsOfTheBatch) {
+  const std::vector<data::Sample> samples = {testing::BadgrSample(48, 64, 8, false),
+                                             testing::BadgrSample(48, 64, 8, true)};
+  Batch plain, balanced;
+  ASSERT_TRUE(BatchBuilder(Preset("badgr-lite"), {}, CollisionWeighting::kNone)
+                  .Build(samples, nullptr, &plain)
+                  .ok());
+  ASSERT_TRUE(BatchBuilder(Preset("badgr-lite")).Build(samples, nullptr, &balanced).ok());
+  double kept = 0, positives = 0, positive_weight = 0, negative_weight = 0;
+  for (int64_t k = 0; k < plain.mask.size(); ++k) {
+    if (plain.mask[k] == 0) {
+      EXPECT_EQ(balanced.mask[k], 0.0f);  // Done steps stay out.
+      continue;
+    }
+    kept += 1;
+    const bool positive = plain.label[k] > 0.5f;
+    positives += positive ? 1 : 0;
+    (positive ? positive_weight : negative_weight) += balanced.mask[k];
+  }
+  ASSERT_GT(positives, 0);
+  ASSERT_LT(positives, kept);
+  // Each class carries half of the kept steps' weight, and the total is unchanged.
+  EXPECT_NEAR(positive_weight, kept / 2, 1e-4);
+  EXPECT_NEAR(negative_weight, kept / 2, 1e-4);
 }
 
 }  // namespace

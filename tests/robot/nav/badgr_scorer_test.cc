@@ -1,5 +1,8 @@
 #include "robot/nav/badgr_scorer.h"
 
+#include <cmath>
+
+#include "common/models/batch_builder.h"
 #include "common/sim/environment.h"
 #include "common/sim/rng.h"
 #include "gtest/gtest.h"
@@ -31,27 +34,67 @@ TEST(ResampleActions, AveragesOverEachActionsIntervalAndHoldsTheLastControl) {
   EXPECT_NEAR(a[2][0], 0.4, 1e-6);
 }
 
-TEST(BadgrScorer, ScoresEveryCandidateWithAProbabilityAndAgreesWithItself) {
+TEST(BadgrScorer, ScoresEveryStepOfEveryCandidateMonotonicallyAndAgreesWithItself) {
   StatusOr<std::unique_ptr<models::Model>> m = models::MakeModel("badgr-lite", 3);
   ASSERT_TRUE(m.ok());
   StatusOr<NavModel> model = NavModelFromState((*m)->ToModelState());
   ASSERT_TRUE(model.ok());
-  BadgrScorer scorer(&*model, 0.1);
+  BadgrScorer scorer(&*model, 0.25);
+  ASSERT_EQ(scorer.horizon(), 8);
   sim::Rng rng(2);
   const auto world = sim::BuildWorld(sim::Environment::kParking, rng);
   const sim::Frame f = sim::Render(*world, sim::Camera(sim::CameraSpec{}), {0, 0, 0}, rng);
-  std::vector<ControlSequence> candidates = ArcCandidates(25, ControlLimits{}, {0.5, 1.0});
+  std::vector<ControlSequence> candidates = ArcCandidates(8, ControlLimits{}, {0.5, 1.0});
   candidates.push_back(candidates.front());
-  std::vector<double> p(candidates.size(), -1);
+  std::vector<double> p(candidates.size() * 8, -1);
   ASSERT_TRUE(scorer.Score(f, candidates, p).ok());
-  for (double x : p) {
-    EXPECT_GE(x, 0.0);
-    EXPECT_LE(x, 1.0);
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    for (size_t t = 0; t < 8; ++t) {
+      EXPECT_GE(p[i * 8 + t], 0.0);
+      EXPECT_LE(p[i * 8 + t], 1.0);
+      if (t > 0) {
+        EXPECT_GE(p[i * 8 + t], p[i * 8 + t - 1]);  // Collided at or before t.
+      }
+    }
   }
-  EXPECT_DOUBLE_EQ(p.front(), p.back());  // The same sequence, the same frame.
-  EXPECT_NE(p[0], p[1]);                  // The actions reach the network.
+  const size_t last = candidates.size() - 1;
+  for (size_t t = 0; t < 8; ++t) EXPECT_DOUBLE_EQ(p[t], p[last * 8 + t]);  // Same sequence.
+  EXPECT_NE(p[7], p[15]);  // The actions reach the network.
   sim::Frame blank;
   EXPECT_FALSE(scorer.Score(blank, candidates, p).ok());
+}
+
+TEST(BadgrScorer, SharingTheFrameGivesWhatOneFramePerCandidateGives) {
+  StatusOr<std::unique_ptr<models::Model>> m = models::MakeModel("badgr-lite", 4);
+  ASSERT_TRUE(m.ok());
+  StatusOr<NavModel> model = NavModelFromState((*m)->ToModelState());
+  ASSERT_TRUE(model.ok());
+  BadgrScorer scorer(&*model, 0.25);
+  sim::Rng rng(3);
+  const auto world = sim::BuildWorld(sim::Environment::kForest, rng);
+  const sim::Frame f = sim::Render(*world, sim::Camera(sim::CameraSpec{}), {0, 0, 0}, rng);
+  const std::vector<ControlSequence> candidates = ArcCandidates(8, ControlLimits{}, {0.5, 1.0});
+  std::vector<double> shared(candidates.size() * 8);
+  ASSERT_TRUE(scorer.Score(f, candidates, shared).ok());
+  // The same through the trainer's batch of one frame per sequence.
+  models::BatchBuilder builder(model->preset, {}, models::CollisionWeighting::kNone);
+  std::vector<data::Sample> samples(candidates.size());
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    samples[i].color = f.color;
+    samples[i].actions = ResampleActions(candidates[i], 0.25, 0.25, 8);
+    samples[i].collision.assign(8, 0);
+    samples[i].done.assign(8, 0);
+  }
+  models::Batch batch;
+  ASSERT_TRUE(builder.Build(samples, nullptr, &batch).ok());
+  const models::Tensor& logits = model->model->Forward(batch);
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    float top = -INFINITY;
+    for (size_t t = 0; t < 8; ++t) {
+      top = std::max(top, logits[static_cast<int64_t>(i * 8 + t)]);
+      EXPECT_NEAR(shared[i * 8 + t], 1 / (1 + std::exp(-static_cast<double>(top))), 1e-6);
+    }
+  }
 }
 
 }  // namespace

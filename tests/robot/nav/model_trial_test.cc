@@ -77,7 +77,9 @@ TEST(ModelTrial, ATrainedWayfastDrivesTheMpcLoopFromItsBlob) {
 
 TEST(ModelTrial, ATrainedBadgrDrivesTheSamplingLoopFromItsBlob) {
   NavModel model = TrainedAndReloaded("badgr-lite");
-  BadgrScorer scorer(&model, 0.1);
+  SamplingOptions sampling;
+  sampling.random_samples = 8;
+  BadgrScorer scorer(&model, sampling.dt_s);
   int frames = 0;
   const FrameCollisionScorer score = [&](const sim::Frame& f, const State&,
                                          std::span<const ControlSequence> c, std::span<double> p) {
@@ -86,8 +88,6 @@ TEST(ModelTrial, ATrainedBadgrDrivesTheSamplingLoopFromItsBlob) {
   };
   NavTrialOptions options;
   options.predict_every_steps = 5;
-  SamplingOptions sampling;
-  sampling.random_samples = 8;
   const auto world = Forest();
   StatusOr<TrialResult> r = RunSamplingTrial(*world, ShortTrial(2.0), options, sampling, score, 7);
   ASSERT_TRUE(r.ok()) << r.status();

@@ -7,41 +7,122 @@
 namespace fedec::robot::nav {
 namespace {
 
-// An oracle in place of BADGR: a sequence collides if its rollout comes within 1.3 m of
-// a post at (5, 0).
-CollisionScorer PostAt(Eigen::Vector2d post, const SamplingOptions& o) {
-  return [post, o](const State& start, std::span<const ControlSequence> candidates,
+// An oracle in place of BADGR: p[i * H + t] = 1 from the first step t whose state is
+// `hits(state)`.
+template <typename Hits>
+CollisionScorer OracleOf(Hits hits, const SamplingOptions& o) {
+  return [hits, o](const State& start, std::span<const ControlSequence> candidates,
                    std::span<double> p) {
+    const size_t h = static_cast<size_t>(o.horizon_steps);
     for (size_t i = 0; i < candidates.size(); ++i) {
-      p[i] = 0;
-      for (const State& s : Rollout(start, candidates[i], o.traction, o.dt_s)) {
-        if ((Eigen::Vector2d(s.x_m, s.y_m) - post).norm() < 1.3) p[i] = 1;
+      const std::vector<State> states = Rollout(start, candidates[i], o.traction, o.dt_s);
+      bool hit = false;
+      for (size_t t = 0; t < h; ++t) {
+        hit = hit || hits(states[t]);
+        p[i * h + t] = hit ? 1 : 0;
       }
     }
     return OkStatus();
   };
 }
 
+CollisionScorer PostAt(Eigen::Vector2d post, const SamplingOptions& o) {
+  return OracleOf(
+      [post](const State& s) { return (Eigen::Vector2d(s.x_m, s.y_m) - post).norm() < 1.3; }, o);
+}
+
+CollisionScorer NothingCollides(const SamplingOptions& o) {
+  return OracleOf([](const State&) { return false; }, o);
+}
+
+struct Drive {
+  bool reached = false;
+  double closest_m = 1e9;  // To `obstacle`.
+  double time_s = 0;
+};
+
+// Closed loop with the planner's own model as the world: plan, apply the first action
+// step, until within 1.5 m of the goal or out of steps.
+template <typename Distance>
+Drive DriveTo(SamplingPlanner& planner, const SamplingOptions& o, const Eigen::Vector2d& goal,
+              const CollisionScorer& scorer, Distance distance_to_obstacle, int max_steps) {
+  State s{0, 0, 0};
+  Control current;
+  Drive d;
+  for (int step = 0; step < max_steps && !d.reached; ++step) {
+    StatusOr<SamplingPlan> plan = planner.Plan(s, current, goal, scorer);
+    EXPECT_TRUE(plan.ok()) << plan.status();
+    if (!plan.ok()) return d;
+    current = plan->first;
+    s = Step(s, current, o.traction, o.dt_s);
+    d.time_s += o.dt_s;
+    d.closest_m = std::min(d.closest_m, distance_to_obstacle(s));
+    d.reached = (Eigen::Vector2d(s.x_m, s.y_m) - goal).norm() < 1.5;
+  }
+  return d;
+}
+
+TEST(SamplingPlanner, ReachesAGoalInTheOpenAboutAsFastAsTheStraightLine) {
+  SamplingOptions options;
+  SamplingPlanner planner(options);
+  const Drive d = DriveTo(planner, options, {10, 0}, NothingCollides(options),
+                          [](const State&) { return 1e9; }, 200);
+  EXPECT_TRUE(d.reached);
+  EXPECT_LT(d.time_s, 10.0);  // 8.5 m at 1 m/s, plus slack for the sampling.
+}
+
 TEST(SamplingPlanner, AvoidsWhatTheScorerFlagsAndReachesTheGoal) {
   SamplingOptions options;
   SamplingPlanner planner(options);
-  const Eigen::Vector2d goal(10, 0), post(5, 0);
-  const CollisionScorer scorer = PostAt(post, options);
-  State s{0, 0, 0};
-  Control current;
-  bool reached = false;
-  double closest = 1e9;
-  for (int step = 0; step < 300 && !reached; ++step) {
-    StatusOr<SamplingPlan> plan = planner.Plan(s, current, goal, scorer);
-    ASSERT_TRUE(plan.ok()) << plan.status();
-    EXPECT_GT(plan->candidates, 64);
-    current = plan->first;
-    s = Step(s, current, options.traction, options.dt_s);
-    closest = std::min(closest, (Eigen::Vector2d(s.x_m, s.y_m) - post).norm());
-    reached = (Eigen::Vector2d(s.x_m, s.y_m) - goal).norm() < 1.5;
-  }
-  EXPECT_TRUE(reached);
-  EXPECT_GT(closest, 1.3);
+  const Eigen::Vector2d post(5, 0);
+  const Drive d = DriveTo(
+      planner, options, {10, 0}, PostAt(post, options),
+      [&](const State& s) { return (Eigen::Vector2d(s.x_m, s.y_m) - post).norm(); }, 200);
+  EXPECT_TRUE(d.reached);
+  EXPECT_GT(d.closest_m, 1.3);
+}
+
+// A wall across the way, from y = -6 to 6 at x = 3 (the robot's centre within 0.3 m of it
+// collides), the goal behind it: 12 m wide, far more than 2 s of driving can get round.
+double DistanceToWall(const State& s) {
+  const double dy = std::max(0.0, std::fabs(s.y_m) - 6);
+  return std::hypot(std::fabs(s.x_m - 3), dy);
+}
+
+bool HitsWall(const State& s) { return DistanceToWall(s) < 0.3; }
+
+TEST(SamplingPlanner, GoesRoundAWallWiderThanItsHorizonWhenTheOracleSaysCollision) {
+  SamplingOptions options;
+  SamplingPlanner planner(options);
+  const Drive d = DriveTo(planner, options, {6, 0}, OracleOf(HitsWall, options), DistanceToWall,
+                          400);
+  EXPECT_TRUE(d.reached);
+  EXPECT_GE(d.closest_m, 0.3);
+}
+
+TEST(SamplingPlanner, WithoutTheMemoryItStaysInFrontOfTheWideWall) {
+  // What the memory is for: with the straight-line distance as the goal cost the same
+  // wall is a minimum (the first version's 2/20 with the collision oracle).
+  SamplingOptions options;
+  options.use_memory = false;
+  SamplingPlanner planner(options);
+  const Drive d = DriveTo(planner, options, {6, 0}, OracleOf(HitsWall, options), DistanceToWall,
+                          400);
+  EXPECT_FALSE(d.reached);
+  EXPECT_GE(d.closest_m, 0.3);
+}
+
+TEST(SamplingPlanner, RemembersWhereTheScorerSaidItWouldCollide) {
+  SamplingOptions options;
+  SamplingPlanner planner(options);
+  StatusOr<SamplingPlan> plan =
+      planner.Plan({0, 0, 0}, {}, {6, 0}, OracleOf(HitsWall, options));
+  ASSERT_TRUE(plan.ok());
+  EXPECT_EQ(plan->blocked_cells, 0);  // The wall is 2.7 m away, beyond 2 s at full speed.
+  plan = planner.Plan({1.5, 0, 0}, {}, {6, 0}, OracleOf(HitsWall, options));
+  ASSERT_TRUE(plan.ok());
+  EXPECT_GT(plan->blocked_cells, 0);
+  EXPECT_EQ(plan->p_collision, 0.0);
 }
 
 TEST(SamplingPlanner, CloseInFrontOfAWallItStopsOrTurnsRatherThanCollide) {
@@ -51,20 +132,21 @@ TEST(SamplingPlanner, CloseInFrontOfAWallItStopsOrTurnsRatherThanCollide) {
   // A wall close ahead across the whole way, the goal behind it: every candidate that
   // moves forward more than 0.3 m collides (the tightest arc, half speed at full turn,
   // reaches 0.5 m).
-  const CollisionScorer wall = [&](const State& start, std::span<const ControlSequence> c,
-                                   std::span<double> p) {
-    for (size_t i = 0; i < c.size(); ++i) {
-      p[i] = 0;
-      for (const State& s : Rollout(start, c[i], options.traction, options.dt_s)) {
-        if (s.x_m > 0.3) p[i] = 1;
-      }
-    }
-    return OkStatus();
-  };
+  const CollisionScorer wall = OracleOf([](const State& s) { return s.x_m > 0.3; }, options);
   StatusOr<SamplingPlan> plan = planner.Plan({0, 0, 0}, {}, {10, 0}, wall);
   ASSERT_TRUE(plan.ok()) << plan.status();
   EXPECT_EQ(plan->p_collision, 0.0);
   EXPECT_EQ(plan->first.v_m_per_s, 0.0);
+}
+
+TEST(SamplingPlanner, PlansBadgrsEightStepsOfAQuarterSecond) {
+  SamplingOptions options;
+  SamplingPlanner planner(options);
+  StatusOr<SamplingPlan> plan = planner.Plan({0, 0, 0}, {}, {10, 0}, NothingCollides(options));
+  ASSERT_TRUE(plan.ok());
+  EXPECT_EQ(plan->controls.size(), 8u);
+  EXPECT_EQ(plan->trajectory.size(), 8u);
+  EXPECT_GT(plan->candidates, options.random_samples);
 }
 
 TEST(SamplingPlanner, SameSeedSamePlan) {

@@ -1,0 +1,59 @@
+#include "robot/nav/collision_memory.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/base/check.h"
+
+namespace fedec::robot::nav {
+namespace {
+
+GridSpec Around(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                const CollisionMemoryOptions& o) {
+  CHECK_GT(o.cell_m, 0.0);
+  CHECK_GE(o.margin_m, 0.0);
+  const Eigen::Vector2d lo = a.cwiseMin(b).array() - o.margin_m;
+  const Eigen::Vector2d hi = a.cwiseMax(b).array() + o.margin_m;
+  const double side_m = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  const int cells = std::max(1, static_cast<int>(std::ceil(side_m / o.cell_m)));
+  return {lo.x(), lo.y(), o.cell_m, cells, cells};
+}
+
+}  // namespace
+
+CollisionMemory::CollisionMemory(const Eigen::Vector2d& start_m, const Eigen::Vector2d& goal_m,
+                                 const CollisionMemoryOptions& options)
+    : goal_(goal_m), grid_(Around(start_m, goal_m, options), /*unknown_mu=*/1.0) {
+  guide_options_.resolution_m = options.cell_m;
+  guide_options_.metric = GuideMetric::kWeightedLength;
+}
+
+bool CollisionMemory::MarkBlocked(double x_m, double y_m) {
+  int c = 0, r = 0;
+  if (!grid_.CellOf(x_m, y_m, &c, &r) || grid_.cell(c, r) < 0.5) return false;
+  grid_.SetCell(c, r, 0.0);
+  ++blocked_cells_;
+  guide_.reset();
+  return true;
+}
+
+bool CollisionMemory::Clear(double x_m, double y_m) {
+  int c = 0, r = 0;
+  if (!grid_.CellOf(x_m, y_m, &c, &r) || grid_.cell(c, r) >= 0.5) return false;
+  grid_.SetCell(c, r, 1.0);  // Reads as never marked: mu 1 is the grid's prior.
+  --blocked_cells_;
+  guide_.reset();
+  return true;
+}
+
+bool CollisionMemory::blocked(double x_m, double y_m) const {
+  int c = 0, r = 0;
+  return grid_.CellOf(x_m, y_m, &c, &r) && grid_.cell(c, r) < 0.5;
+}
+
+const CostToGo& CollisionMemory::Guide() {
+  if (!guide_) guide_.emplace(grid_, goal_, guide_options_);
+  return *guide_;
+}
+
+}  // namespace fedec::robot::nav
