@@ -28,8 +28,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <optional>
+#include <random>
 #include <thread>
 
 #include "common/net/veth_namespace.h"
@@ -137,24 +139,51 @@ void CountClosedRound(const LiveServer& s, int64_t round, milliseconds timeout, 
   if (run.first_error.empty()) run.first_error = fmt::format("round {} did not close", round);
 }
 
+// A path's pieces: the namespace (loss), the live server, the proxy (delay).
+struct Rig {
+  std::optional<net::VethNamespace> ns;
+  std::unique_ptr<LiveServer> server;
+  std::unique_ptr<FaultProxy> proxy;
+  int netns_fd() const { return ns ? ns->fd() : -1; }
+  base::HostPort via() const { return proxy ? proxy->address() : server->address(); }
+};
+
+// Makes `rig` for `path`; false (with a skip or a failed check) when it cannot run.
+bool MakeRig(const PathSpec& path, const ServerSetup& setup, uint64_t seed, int subnet,
+             Report& report, Rig& rig) {
+  const std::string what = fmt::format("F3 {}", path.name);
+  if (path.loss_percent > 0) {
+    if (std::string why = net::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
+      report.Skip(what, why);
+      return false;
+    }
+    rig.ns.emplace(net::VethNamespaceOptions{.subnet = fmt::format("10.215.{}", subnet),
+                                             .drop_percent = path.loss_percent});
+    if (!rig.ns->error().empty()) {
+      report.Skip(what, rig.ns->error());
+      return false;
+    }
+  }
+  auto server = LiveServer::Create("latency", setup);
+  if (!report.Check(server.ok() && (*server)->Start().ok(), what + ": server starts")) {
+    return false;
+  }
+  rig.server = std::move(*server);
+  if (path.delayed) {
+    auto started = FaultProxy::Start(rig.server->address(),
+                                     rig.ns ? rig.ns->host_address() : "127.0.0.1");
+    if (!report.Check(started.ok(), what + ": proxy starts")) return false;
+    rig.proxy = std::move(*started);
+    rig.proxy->SetDefaultPlan({.up_delay = kOneWay, .down_delay = kOneWay, .delay_seed = seed});
+  }
+  return true;
+}
+
 // One path: a fresh server (and proxy, and namespace), `rounds` rounds of `robots`
 // uploads, the checks; the figure's part, or nullopt when it could not run.
 std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& options,
                                    const std::string& blob, int subnet, Report& report) {
   const int robots = 4, rounds = options.Count(1, 10);
-  std::optional<net::VethNamespace> ns;
-  if (path.loss_percent > 0) {
-    if (std::string why = net::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
-      report.Skip(fmt::format("F3 {}", path.name), why);
-      return std::nullopt;
-    }
-    ns.emplace(net::VethNamespaceOptions{.subnet = fmt::format("10.215.{}", subnet),
-                                         .drop_percent = path.loss_percent});
-    if (!ns->error().empty()) {
-      report.Skip(fmt::format("F3 {}", path.name), ns->error());
-      return std::nullopt;
-    }
-  }
   const double predicted_s = PredictedSeconds(blob.size(), path.delayed ? 0.1 : 0);
   const double chosen_deadline_s = 1.5 * predicted_s + 1;
   ServerSetup setup;
@@ -164,21 +193,12 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
   setup.round_deadline_s = options.long_mode ? chosen_deadline_s : 10 * chosen_deadline_s;
   setup.handshake_timeout_s = 2;  // fedec-server's default.
   setup.extra_args = {"--clustering", "fedavg"};
-  auto server = LiveServer::Create("latency", setup);
   const std::string what = fmt::format("F3 {}", path.name);
-  if (!report.Check(server.ok() && (*server)->Start().ok(), what + ": server starts")) {
-    return std::nullopt;
-  }
-  const LiveServer& s = **server;
-  std::unique_ptr<FaultProxy> proxy;
-  if (path.delayed) {
-    auto started = FaultProxy::Start(s.address(), ns ? ns->host_address() : "127.0.0.1");
-    if (!report.Check(started.ok(), what + ": proxy starts")) return std::nullopt;
-    proxy = std::move(*started);
-    proxy->SetDefaultPlan(
-        {.up_delay = kOneWay, .down_delay = kOneWay, .delay_seed = options.seed});
-  }
-  const base::HostPort via = proxy ? proxy->address() : s.address();
+  Rig rig;
+  if (!MakeRig(path, setup, options.seed, subnet, report, rig)) return std::nullopt;
+  const LiveServer& s = *rig.server;
+  const std::optional<net::VethNamespace>& ns = rig.ns;
+  const base::HostPort via = rig.via();
   std::string rtt_text;
   if (path.delayed) {
     // Two exchanges, each at least 2 x (mean - jitter): a lower bound, which load cannot
@@ -220,6 +240,52 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
       ns ? " (" + ns->DropCounters() + ")" : "");
 }
 
+// The Transfer figure's 100 MiB model (long mode): `robots` robots at once, random bytes
+// (the server refuses them at the commit, after ACKing every byte, which is all a transfer
+// needs), complete when the last ACK covers the whole blob.
+std::optional<std::string> LargeTransfer(const PathSpec& path, const RunOptions& options,
+                                         const std::string& blob, int subnet, Report& report) {
+  const int robots = 4;
+  ServerSetup setup;
+  setup.robots = robots + 1;
+  setup.handshake_timeout_s = 2;
+  Rig rig;
+  if (!MakeRig(path, setup, options.seed, subnet, report, rig)) return std::nullopt;
+  std::vector<double> seconds;
+  std::vector<std::atomic<uint64_t>> acked(static_cast<size_t>(robots));
+  std::vector<double> took(static_cast<size_t>(robots), 0);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < robots; ++i) {
+    threads.emplace_back([&, i] {
+      if (rig.netns_fd() >= 0 && !net::EnterNetworkNamespace(rig.netns_fd())) return;
+      proto::SessionOptions session;
+      session.send_rate_bits_per_s = kRateBitsPerS;
+      session.io_timeout = std::chrono::seconds(20);
+      UploadOutcome o = UploadVia(*rig.server, rig.via(), i + 1, 1, blob, kChunk, session,
+                                  &acked[static_cast<size_t>(i)]);
+      took[static_cast<size_t>(i)] = o.seconds;
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (int i = 0; i < robots; ++i) {
+    if (acked[static_cast<size_t>(i)].load() == blob.size()) {
+      seconds.push_back(took[static_cast<size_t>(i)]);
+    }
+  }
+  const double predicted_s = PredictedSeconds(blob.size(), path.delayed ? 0.1 : 0);
+  const double p50 = Percentile(seconds, 0.5), p95 = Percentile(seconds, 0.95);
+  const std::string what = fmt::format("F3 100 MiB, {}", path.name);
+  report.Check(static_cast<int>(seconds.size()) == robots,
+               fmt::format("{}: {}/{} transfers ACKed to the last byte", what, seconds.size(),
+                           robots));
+  report.Check(p50 <= 1.5 * predicted_s,
+               fmt::format("{}: median {:.1f} s <= 1.5 x the predicted {:.1f} s", what, p50,
+                           predicted_s));
+  return fmt::format("{}: {}/{} complete, p50/p95 {:.1f}/{:.1f} s (predicted {:.1f} s){}",
+                     path.name, seconds.size(), robots, p50, p95, predicted_s,
+                     rig.ns ? " (" + rig.ns->DropCounters() + ")" : "");
+}
+
 }  // namespace
 
 void RunLatencySuite(const RunOptions& options, Report& report) {
@@ -240,6 +306,22 @@ void RunLatencySuite(const RunOptions& options, Report& report) {
     first = false;
   }
   report.Figure("Latency", text);
+  if (!options.long_mode) {
+    report.Skip("F3 100 MiB transfers, clean and at 100 ms RTT + 1 % loss", "long mode only");
+    return;
+  }
+  std::string big(size_t{100} << 20, '\0');
+  std::mt19937_64 rng(options.seed);
+  for (char& c : big) c = static_cast<char>(rng());
+  std::string transfer = "100 MiB, 4 robots at once at 12 Mbit/s each: ";
+  first = true;
+  for (const PathSpec& path : {paths[0], paths[2]}) {
+    std::optional<std::string> part = LargeTransfer(path, options, big, subnet++, report);
+    if (!part) continue;
+    transfer += (first ? "" : "; ") + *part;
+    first = false;
+  }
+  report.Figure("Transfer", transfer);
 }
 
 }  // namespace fedec::reliability
