@@ -240,9 +240,10 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
       ns ? " (" + ns->DropCounters() + ")" : "");
 }
 
-// The Transfer figure's 100 MiB model (long mode): `robots` robots at once, random bytes
-// (the server refuses them at the commit, after ACKing every byte, which is all a transfer
-// needs), complete when the last ACK covers the whole blob.
+// The Transfer figure's 100 MiB model (long mode): `robots` robots at once, random bytes.
+// The server answers the last chunk only after the whole blob is durable and its SHA-256
+// matched: with a model, CHUNK_ACK{total}; with random bytes, REJECTED_UPDATE (not a
+// model), which ends the transfer just as well. A sha256 mismatch would be a failure.
 std::optional<std::string> LargeTransfer(const PathSpec& path, const RunOptions& options,
                                          const std::string& blob, int subnet, Report& report) {
   const int robots = 4;
@@ -251,33 +252,40 @@ std::optional<std::string> LargeTransfer(const PathSpec& path, const RunOptions&
   setup.handshake_timeout_s = 2;
   Rig rig;
   if (!MakeRig(path, setup, options.seed, subnet, report, rig)) return std::nullopt;
-  std::vector<double> seconds;
-  std::vector<std::atomic<uint64_t>> acked(static_cast<size_t>(robots));
-  std::vector<double> took(static_cast<size_t>(robots), 0);
+  std::vector<UploadOutcome> outcomes(static_cast<size_t>(robots));
   std::vector<std::thread> threads;
   for (int i = 0; i < robots; ++i) {
     threads.emplace_back([&, i] {
-      if (rig.netns_fd() >= 0 && !net::EnterNetworkNamespace(rig.netns_fd())) return;
+      UploadOutcome& out = outcomes[static_cast<size_t>(i)];
+      if (rig.netns_fd() >= 0 && !net::EnterNetworkNamespace(rig.netns_fd())) {
+        out.status = InternalError(fmt::format("setns into the netns: errno {}", errno));
+        return;
+      }
       proto::SessionOptions session;
       session.send_rate_bits_per_s = kRateBitsPerS;
       session.io_timeout = std::chrono::seconds(20);
-      UploadOutcome o = UploadVia(*rig.server, rig.via(), i + 1, 1, blob, kChunk, session,
-                                  &acked[static_cast<size_t>(i)]);
-      took[static_cast<size_t>(i)] = o.seconds;
+      out = UploadVia(*rig.server, rig.via(), i + 1, 1, blob, kChunk, session);
     });
   }
   for (std::thread& t : threads) t.join();
-  for (int i = 0; i < robots; ++i) {
-    if (acked[static_cast<size_t>(i)].load() == blob.size()) {
-      seconds.push_back(took[static_cast<size_t>(i)]);
+  std::vector<double> seconds;
+  std::string first_error;
+  for (const UploadOutcome& o : outcomes) {
+    const bool whole = o.status.ok() || (o.status.code() == StatusCode::kInvalidArgument &&
+                                         o.status.message().find("sha256") == std::string::npos);
+    if (whole) {
+      seconds.push_back(o.seconds);
+    } else if (first_error.empty()) {
+      first_error = o.status.ToString();
     }
   }
   const double predicted_s = PredictedSeconds(blob.size(), path.delayed ? 0.1 : 0);
   const double p50 = Percentile(seconds, 0.5), p95 = Percentile(seconds, 0.95);
   const std::string what = fmt::format("F3 100 MiB, {}", path.name);
   report.Check(static_cast<int>(seconds.size()) == robots,
-               fmt::format("{}: {}/{} transfers ACKed to the last byte", what, seconds.size(),
-                           robots));
+               fmt::format("{}: {}/{} transfers answered after the last byte{}", what,
+                           seconds.size(), robots,
+                           first_error.empty() ? "" : "; first failure: " + first_error));
   report.Check(p50 <= 1.5 * predicted_s,
                fmt::format("{}: median {:.1f} s <= 1.5 x the predicted {:.1f} s", what, p50,
                            predicted_s));
