@@ -28,7 +28,7 @@ void Usage() {
                "  points and disk faults, D authentication, P poisoning, S soak, F network,\n"
                "  L packet loss (netns + nft, root), R latency 100 ms RTT (+ 1 %% loss as root),\n"
                "  E systemd units, N readiness and watchdog (fake NOTIFY_SOCKET),\n"
-               "  Q a real robot's refusal backoff, O server outage (long)\n");
+               "  Q a real robot's refusal backoff, O server outage (long), M descriptor limit\n");
 }
 
 }  // namespace

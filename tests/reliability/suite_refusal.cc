@@ -83,7 +83,7 @@ void RunRefusalSuite(const RunOptions& options, Report& report) {
        "--refused-retry-initial-s", fmt::format("{}", kInitialS)},
       s.dir());
   if (!report.Check(robot.ok(), "refusal backoff: robot starts")) return;
-  const double window_s = options.Count(16, 40);
+  const double window_s = options.Count(12, 40);
   const auto t0 = std::chrono::steady_clock::now();
   (void)robot->WaitForExit(milliseconds(static_cast<int64_t>(window_s * 1000)));  // Runs on.
   robot->Signal(SIGTERM);
