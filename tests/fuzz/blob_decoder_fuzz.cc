@@ -1,11 +1,6 @@
 // libFuzzer target: the weight-blob decoder.
 //
-// Input: byte 0 = mode, then the bytes.
-//   mode even: the bytes are a whole blob, decoded as read from a file or the wire.
-//   mode odd:  the bytes are a raw blob body; the target wraps it in a valid header
-//              (lengths and SHA-256 fixed up) so that the record decoder sees fuzzed input.
-// Caps are lowered (64 MiB body, 4 M elements) so that a run stays within
-// -malloc_limit_mb=256.
+// Input: tests/fuzz/fuzz_blob.h's format (a mode byte, then a blob or a raw blob body).
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -15,15 +10,9 @@
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace fedec::proto;
   fedec::fuzz::FuzzInput input(data, size);
-  const uint8_t mode = input.Byte();
-  const std::string blob = (mode & 1) ? fedec::fuzz::WrapBlobBody(input.rest(), (mode >> 1) & 1)
-                                      : std::string(input.rest());
-  BlobDecodeOptions options;
-  options.max_raw_body_bytes = 64 << 20;
-  options.max_total_elements = 4 << 20;
-  auto decoded = DecodeBlob(blob, options);
+  const fedec::fuzz::FuzzBlob in = fedec::fuzz::ReadFuzzBlob(input);
+  auto decoded = fedec::proto::DecodeBlob(in.blob, fedec::fuzz::FuzzBlobOptions());
   (void)decoded;
   return 0;
 }

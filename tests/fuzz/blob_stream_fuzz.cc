@@ -5,13 +5,9 @@
 // fed in pieces whose sizes the input chooses, and aborts when the verdicts differ, when an
 // accepted blob's tensors differ, or when a sink call comes out of order.
 //
-// Input: the blob_decoder target's format, so that its corpus seeds this one:
-//   byte 0 = mode; bit 0 set: the rest is a raw blob body wrapped in a valid header
-//   (lengths and SHA-256 fixed up), bit 1 its compressed flag; bits 2-7 seed the sizes of
-//   the pieces the stream is fed (1 B to 4 KiB, from a small LCG, so that header, record
-//   and zlib boundaries fall anywhere).
-// Caps are lowered as in blob_decoder_fuzz.cc so that a run stays within
-// -malloc_limit_mb=256.
+// Input: tests/fuzz/fuzz_blob.h's format, so that the blob_decoder corpus seeds this one;
+// mode bits 2-7 seed the sizes of the pieces the stream is fed (1 B to 4 KiB, from a small
+// LCG, so that header, record and zlib boundaries fall anywhere).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -56,13 +52,8 @@ bool SameBits(const std::vector<fedec::tensor::NamedTensor>& a,
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fedec::fuzz::FuzzInput input(data, size);
-  const uint8_t mode = input.Byte();
-  const std::string blob = (mode & 1) ? fedec::fuzz::WrapBlobBody(input.rest(), (mode >> 1) & 1)
-                                      : std::string(input.rest());
-
-  BlobDecodeOptions options;
-  options.max_raw_body_bytes = 64 << 20;
-  options.max_total_elements = 4 << 20;
+  const auto [mode, blob] = fedec::fuzz::ReadFuzzBlob(input);
+  const BlobDecodeOptions options = fedec::fuzz::FuzzBlobOptions();
   auto whole = DecodeBlob(blob, options);
 
   std::vector<fedec::tensor::NamedTensor> streamed;
