@@ -170,8 +170,8 @@ bool MakeRig(const PathSpec& path, const ServerSetup& setup, uint64_t seed, int 
   }
   rig.server = std::move(*server);
   if (path.delayed) {
-    auto started = FaultProxy::Start(rig.server->address(),
-                                     rig.ns ? rig.ns->host_address() : "127.0.0.1");
+    auto started =
+        FaultProxy::Start(rig.server->address(), rig.ns ? rig.ns->host_address() : "127.0.0.1");
     if (!report.Check(started.ok(), what + ": proxy starts")) return false;
     rig.proxy = std::move(*started);
     rig.proxy->SetDefaultPlan({.up_delay = kOneWay, .down_delay = kOneWay, .delay_seed = seed});
@@ -214,15 +214,15 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
   PathRun run;
   for (int64_t round = 1; round <= rounds; ++round) {
     UploadRound(s, via, ns ? ns->fd() : -1, robots, round, blob, run);
-    CountClosedRound(s, round, milliseconds(static_cast<int64_t>(setup.round_deadline_s * 1000) + 10000),
-                     run);
+    CountClosedRound(
+        s, round, milliseconds(static_cast<int64_t>(setup.round_deadline_s * 1000) + 10000), run);
   }
   report.Check(run.committed == run.uploads && run.counted == run.uploads && run.stale == 0 &&
                    run.rounds_closed == rounds,
                fmt::format("{}: {}/{} uploads committed, {} counted in {}/{} closed rounds, {} "
                            "refused as stale (round deadline {:.1f} s){}",
-                           what, run.committed, run.uploads, run.counted, run.rounds_closed,
-                           rounds, run.stale, setup.round_deadline_s,
+                           what, run.committed, run.uploads, run.counted, run.rounds_closed, rounds,
+                           run.stale, setup.round_deadline_s,
                            run.first_error.empty() ? "" : "; first failure: " + run.first_error));
   const double p50 = Percentile(run.seconds, 0.5), p95 = Percentile(run.seconds, 0.95);
   if (options.long_mode) {
@@ -236,8 +236,7 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
       "{}: {}/{} committed and counted, p50/p95 {:.2f}/{:.2f} s (predicted {:.2f} s, {} over "
       "1.5x; deadline {:.1f} s{}){}",
       path.name, run.counted, run.uploads, p50, p95, predicted_s, slow, setup.round_deadline_s,
-      rtt_text,
-      ns ? " (" + ns->DropCounters() + ")" : "");
+      rtt_text, ns ? " (" + ns->DropCounters() + ")" : "");
 }
 
 // The Transfer figure's 100 MiB model (long mode): `robots` robots at once, random bytes.
@@ -282,13 +281,13 @@ std::optional<std::string> LargeTransfer(const PathSpec& path, const RunOptions&
   const double predicted_s = PredictedSeconds(blob.size(), path.delayed ? 0.1 : 0);
   const double p50 = Percentile(seconds, 0.5), p95 = Percentile(seconds, 0.95);
   const std::string what = fmt::format("F3 100 MiB, {}", path.name);
-  report.Check(static_cast<int>(seconds.size()) == robots,
-               fmt::format("{}: {}/{} transfers answered after the last byte{}", what,
-                           seconds.size(), robots,
-                           first_error.empty() ? "" : "; first failure: " + first_error));
-  report.Check(p50 <= 1.5 * predicted_s,
-               fmt::format("{}: median {:.1f} s <= 1.5 x the predicted {:.1f} s", what, p50,
-                           predicted_s));
+  report.Check(
+      static_cast<int>(seconds.size()) == robots,
+      fmt::format("{}: {}/{} transfers answered after the last byte{}", what, seconds.size(),
+                  robots, first_error.empty() ? "" : "; first failure: " + first_error));
+  report.Check(
+      p50 <= 1.5 * predicted_s,
+      fmt::format("{}: median {:.1f} s <= 1.5 x the predicted {:.1f} s", what, p50, predicted_s));
   return fmt::format("{}: {}/{} complete, p50/p95 {:.1f}/{:.1f} s (predicted {:.1f} s){}",
                      path.name, seconds.size(), robots, p50, p95, predicted_s,
                      rig.ns ? " (" + rig.ns->DropCounters() + ")" : "");

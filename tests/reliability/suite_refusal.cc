@@ -62,7 +62,7 @@ struct Announced {
 void RunRefusalSuite(const RunOptions& options, Report& report) {
   ServerSetup setup;
   setup.robots = 2;
-  setup.embedding_dim = 65;  // The robot's imagestats embedding.
+  setup.embedding_dim = 65;                             // The robot's imagestats embedding.
   setup.extra_args = {"--max-model-l2-norm", "0.001"};  // Every real model is refused.
   auto server = LiveServer::Create("refusal", setup);
   if (!report.Check(server.ok(), "refusal backoff: create")) return;
@@ -75,13 +75,29 @@ void RunRefusalSuite(const RunOptions& options, Report& report) {
   if (!report.Check(s.Start().ok(), "refusal backoff: server starts")) return;
   const std::string key = fmt::format("{}/{}.key", s.dir(), s.robot(1));
   (void)proto::WriteRobotKeyFile(key, {s.robot(1), s.key(1)});
-  StatusOr<testing::DaemonProcess> robot = testing::DaemonProcess::Start(
-      s.robot(1), kBin + "/robot/fedec-robot",
-      {"--id", s.robot(1), "--key-file", key, "--server", fmt::format("127.0.0.1:{}", s.port()),
-       "--data", s.dir() + "/fleet/robot-01", "--state-dir", s.dir() + "/" + s.robot(1),
-       "--model", "badgr-lite", "--local-epochs", "1", "--batch", "16", "--upload-mbps", "1000",
-       "--refused-retry-initial-s", fmt::format("{}", kInitialS)},
-      s.dir());
+  StatusOr<testing::DaemonProcess> robot =
+      testing::DaemonProcess::Start(s.robot(1), kBin + "/robot/fedec-robot",
+                                    {"--id",
+                                     s.robot(1),
+                                     "--key-file",
+                                     key,
+                                     "--server",
+                                     fmt::format("127.0.0.1:{}", s.port()),
+                                     "--data",
+                                     s.dir() + "/fleet/robot-01",
+                                     "--state-dir",
+                                     s.dir() + "/" + s.robot(1),
+                                     "--model",
+                                     "badgr-lite",
+                                     "--local-epochs",
+                                     "1",
+                                     "--batch",
+                                     "16",
+                                     "--upload-mbps",
+                                     "1000",
+                                     "--refused-retry-initial-s",
+                                     fmt::format("{}", kInitialS)},
+                                    s.dir());
   if (!report.Check(robot.ok(), "refusal backoff: robot starts")) return;
   const double window_s = options.Count(12, 40);
   const auto t0 = std::chrono::steady_clock::now();
@@ -89,10 +105,11 @@ void RunRefusalSuite(const RunOptions& options, Report& report) {
   robot->Signal(SIGTERM);
   const auto term = std::chrono::steady_clock::now();
   StatusOr<int> exit = robot->WaitForExit(milliseconds(20000));
-  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - term).count();
-  report.Check(exit.ok() && WIFEXITED(*exit) && WEXITSTATUS(*exit) == 0,
-               fmt::format("refusal backoff: SIGTERM during the wait exits 0 (after {:.2f} s)",
-                           stop_s));
+  const double stop_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - term).count();
+  report.Check(
+      exit.ok() && WIFEXITED(*exit) && WEXITSTATUS(*exit) == 0,
+      fmt::format("refusal backoff: SIGTERM during the wait exits 0 (after {:.2f} s)", stop_s));
   const double ran_s = std::chrono::duration<double>(term - t0).count();
 
   std::vector<double> refused_at;  // Server side.
@@ -149,15 +166,17 @@ void RunRefusalSuite(const RunOptions& options, Report& report) {
                                                 "policy's {}",
                                                 attempts, ran_s, allowed));
   std::string delays;
-  for (const Announced& a : announced) delays += fmt::format("{}{:.1f}", delays.empty() ? "" : ", ", a.delay_s);
-  report.Figure("Refusal backoff",
-                fmt::format("a real fedec-robot against a fedec-server refusing every update "
-                            "(--max-model-l2-norm 0.001), refused_retry_initial_s {} s: {} "
-                            "attempts in {:.1f} s (policy allows <= {}), waits announced {} s, "
-                            "server-side gaps between refusals {} s ({}/{} >= the wait before them, "
-                            "training included); SIGTERM mid-wait: exit status {} after {:.2f} s",
-                            kInitialS, attempts, ran_s, allowed, delays, gaps, waited, pairs,
-                            exit.ok() && WIFEXITED(*exit) ? WEXITSTATUS(*exit) : -1, stop_s));
+  for (const Announced& a : announced)
+    delays += fmt::format("{}{:.1f}", delays.empty() ? "" : ", ", a.delay_s);
+  report.Figure(
+      "Refusal backoff",
+      fmt::format("a real fedec-robot against a fedec-server refusing every update "
+                  "(--max-model-l2-norm 0.001), refused_retry_initial_s {} s: {} "
+                  "attempts in {:.1f} s (policy allows <= {}), waits announced {} s, "
+                  "server-side gaps between refusals {} s ({}/{} >= the wait before them, "
+                  "training included); SIGTERM mid-wait: exit status {} after {:.2f} s",
+                  kInitialS, attempts, ran_s, allowed, delays, gaps, waited, pairs,
+                  exit.ok() && WIFEXITED(*exit) ? WEXITSTATUS(*exit) : -1, stop_s));
 }
 
 }  // namespace fedec::reliability

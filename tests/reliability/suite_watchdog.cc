@@ -135,9 +135,9 @@ void RunWatchdogSuite(const RunOptions& options, Report& report) {
   const double last_ping_after_wedge_s = before.empty() ? -1e9 : before.back() - wedge_s;
   const size_t pings_after = recorder.Times("WATCHDOG=1", unwedge_s).size();
   const double interval_s = kWatchdogUsec / 1e6;
-  report.Check(serving_gaps.size() >= 2,
-               fmt::format("E3: WATCHDOG=1 pings arrive while serving ({} gaps)",
-                           serving_gaps.size()));
+  report.Check(
+      serving_gaps.size() >= 2,
+      fmt::format("E3: WATCHDOG=1 pings arrive while serving ({} gaps)", serving_gaps.size()));
   report.Check(marked && pings_while_wedged == 0 && pings_after >= 1,
                fmt::format("E3: no WATCHDOG=1 while the accept loop is wedged ({} seen; hook "
                            "marks {}/{}), {} after it resumes",
@@ -154,14 +154,16 @@ void RunWatchdogSuite(const RunOptions& options, Report& report) {
   report.Check(s.Stop().ok(), "E3: SIGTERM after the wedge");
   report.Figure(
       "Watchdog",
-      fmt::format("fake NOTIFY_SOCKET, WATCHDOG_USEC {:.1f} s: READY=1 after a SIGKILL answered "
-                  "the first status request, the committed upload already counted; while {} "
-                  "robots uploaded one after the other, {} WATCHDOG=1 gaps p50/max {:.3f}/{:.3f} s (bound {:.3f} s); "
-                  "accept loop wedged (FEDEC_WEDGE_FILE) for {:.1f} s: last ping {:+.3f} s from "
-                  "the wedge's start (bound +{:.1f} s), {} pings while wedged, {} in the 2 s after it",
-                  interval_s, uploads, serving_gaps.size(), Percentile(serving_gaps, 0.5), worst_gap,
-                  interval_s / 2, unwedge_s - wedge_s, last_ping_after_wedge_s, interval_s,
-                  pings_while_wedged, pings_after));
+      fmt::format(
+          "fake NOTIFY_SOCKET, WATCHDOG_USEC {:.1f} s: READY=1 after a SIGKILL answered "
+          "the first status request, the committed upload already counted; while {} "
+          "robots uploaded one after the other, {} WATCHDOG=1 gaps p50/max {:.3f}/{:.3f} s (bound "
+          "{:.3f} s); "
+          "accept loop wedged (FEDEC_WEDGE_FILE) for {:.1f} s: last ping {:+.3f} s from "
+          "the wedge's start (bound +{:.1f} s), {} pings while wedged, {} in the 2 s after it",
+          interval_s, uploads, serving_gaps.size(), Percentile(serving_gaps, 0.5), worst_gap,
+          interval_s / 2, unwedge_s - wedge_s, last_ping_after_wedge_s, interval_s,
+          pings_while_wedged, pings_after));
 }
 
 }  // namespace fedec::reliability
