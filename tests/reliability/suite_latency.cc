@@ -28,8 +28,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <optional>
+#include <random>
 #include <thread>
 
 #include "common/net/veth_namespace.h"
@@ -137,24 +139,51 @@ void CountClosedRound(const LiveServer& s, int64_t round, milliseconds timeout, 
   if (run.first_error.empty()) run.first_error = fmt::format("round {} did not close", round);
 }
 
+// A path's pieces: the namespace (loss), the live server, the proxy (delay).
+struct Rig {
+  std::optional<net::VethNamespace> ns;
+  std::unique_ptr<LiveServer> server;
+  std::unique_ptr<FaultProxy> proxy;
+  int netns_fd() const { return ns ? ns->fd() : -1; }
+  base::HostPort via() const { return proxy ? proxy->address() : server->address(); }
+};
+
+// Makes `rig` for `path`; false (with a skip or a failed check) when it cannot run.
+bool MakeRig(const PathSpec& path, const ServerSetup& setup, uint64_t seed, int subnet,
+             Report& report, Rig& rig) {
+  const std::string what = fmt::format("F3 {}", path.name);
+  if (path.loss_percent > 0) {
+    if (std::string why = net::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
+      report.Skip(what, why);
+      return false;
+    }
+    rig.ns.emplace(net::VethNamespaceOptions{.subnet = fmt::format("10.215.{}", subnet),
+                                             .drop_percent = path.loss_percent});
+    if (!rig.ns->error().empty()) {
+      report.Skip(what, rig.ns->error());
+      return false;
+    }
+  }
+  auto server = LiveServer::Create("latency", setup);
+  if (!report.Check(server.ok() && (*server)->Start().ok(), what + ": server starts")) {
+    return false;
+  }
+  rig.server = std::move(*server);
+  if (path.delayed) {
+    auto started =
+        FaultProxy::Start(rig.server->address(), rig.ns ? rig.ns->host_address() : "127.0.0.1");
+    if (!report.Check(started.ok(), what + ": proxy starts")) return false;
+    rig.proxy = std::move(*started);
+    rig.proxy->SetDefaultPlan({.up_delay = kOneWay, .down_delay = kOneWay, .delay_seed = seed});
+  }
+  return true;
+}
+
 // One path: a fresh server (and proxy, and namespace), `rounds` rounds of `robots`
 // uploads, the checks; the figure's part, or nullopt when it could not run.
 std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& options,
                                    const std::string& blob, int subnet, Report& report) {
   const int robots = 4, rounds = options.Count(1, 10);
-  std::optional<net::VethNamespace> ns;
-  if (path.loss_percent > 0) {
-    if (std::string why = net::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
-      report.Skip(fmt::format("F3 {}", path.name), why);
-      return std::nullopt;
-    }
-    ns.emplace(net::VethNamespaceOptions{.subnet = fmt::format("10.215.{}", subnet),
-                                         .drop_percent = path.loss_percent});
-    if (!ns->error().empty()) {
-      report.Skip(fmt::format("F3 {}", path.name), ns->error());
-      return std::nullopt;
-    }
-  }
   const double predicted_s = PredictedSeconds(blob.size(), path.delayed ? 0.1 : 0);
   const double chosen_deadline_s = 1.5 * predicted_s + 1;
   ServerSetup setup;
@@ -164,21 +193,12 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
   setup.round_deadline_s = options.long_mode ? chosen_deadline_s : 10 * chosen_deadline_s;
   setup.handshake_timeout_s = 2;  // fedec-server's default.
   setup.extra_args = {"--clustering", "fedavg"};
-  auto server = LiveServer::Create("latency", setup);
   const std::string what = fmt::format("F3 {}", path.name);
-  if (!report.Check(server.ok() && (*server)->Start().ok(), what + ": server starts")) {
-    return std::nullopt;
-  }
-  const LiveServer& s = **server;
-  std::unique_ptr<FaultProxy> proxy;
-  if (path.delayed) {
-    auto started = FaultProxy::Start(s.address(), ns ? ns->host_address() : "127.0.0.1");
-    if (!report.Check(started.ok(), what + ": proxy starts")) return std::nullopt;
-    proxy = std::move(*started);
-    proxy->SetDefaultPlan(
-        {.up_delay = kOneWay, .down_delay = kOneWay, .delay_seed = options.seed});
-  }
-  const base::HostPort via = proxy ? proxy->address() : s.address();
+  Rig rig;
+  if (!MakeRig(path, setup, options.seed, subnet, report, rig)) return std::nullopt;
+  const LiveServer& s = *rig.server;
+  const std::optional<net::VethNamespace>& ns = rig.ns;
+  const base::HostPort via = rig.via();
   std::string rtt_text;
   if (path.delayed) {
     // Two exchanges, each at least 2 x (mean - jitter): a lower bound, which load cannot
@@ -194,15 +214,15 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
   PathRun run;
   for (int64_t round = 1; round <= rounds; ++round) {
     UploadRound(s, via, ns ? ns->fd() : -1, robots, round, blob, run);
-    CountClosedRound(s, round, milliseconds(static_cast<int64_t>(setup.round_deadline_s * 1000) + 10000),
-                     run);
+    CountClosedRound(
+        s, round, milliseconds(static_cast<int64_t>(setup.round_deadline_s * 1000) + 10000), run);
   }
   report.Check(run.committed == run.uploads && run.counted == run.uploads && run.stale == 0 &&
                    run.rounds_closed == rounds,
                fmt::format("{}: {}/{} uploads committed, {} counted in {}/{} closed rounds, {} "
                            "refused as stale (round deadline {:.1f} s){}",
-                           what, run.committed, run.uploads, run.counted, run.rounds_closed,
-                           rounds, run.stale, setup.round_deadline_s,
+                           what, run.committed, run.uploads, run.counted, run.rounds_closed, rounds,
+                           run.stale, setup.round_deadline_s,
                            run.first_error.empty() ? "" : "; first failure: " + run.first_error));
   const double p50 = Percentile(run.seconds, 0.5), p95 = Percentile(run.seconds, 0.95);
   if (options.long_mode) {
@@ -216,8 +236,61 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
       "{}: {}/{} committed and counted, p50/p95 {:.2f}/{:.2f} s (predicted {:.2f} s, {} over "
       "1.5x; deadline {:.1f} s{}){}",
       path.name, run.counted, run.uploads, p50, p95, predicted_s, slow, setup.round_deadline_s,
-      rtt_text,
-      ns ? " (" + ns->DropCounters() + ")" : "");
+      rtt_text, ns ? " (" + ns->DropCounters() + ")" : "");
+}
+
+// The Transfer figure's 100 MiB model (long mode): `robots` robots at once, random bytes.
+// The server answers the last chunk only after the whole blob is durable and its SHA-256
+// matched: with a model, CHUNK_ACK{total}; with random bytes, REJECTED_UPDATE (not a
+// model), which ends the transfer just as well. A sha256 mismatch would be a failure.
+std::optional<std::string> LargeTransfer(const PathSpec& path, const RunOptions& options,
+                                         const std::string& blob, int subnet, Report& report) {
+  const int robots = 4;
+  ServerSetup setup;
+  setup.robots = robots + 1;
+  setup.handshake_timeout_s = 2;
+  Rig rig;
+  if (!MakeRig(path, setup, options.seed, subnet, report, rig)) return std::nullopt;
+  std::vector<UploadOutcome> outcomes(static_cast<size_t>(robots));
+  std::vector<std::thread> threads;
+  for (int i = 0; i < robots; ++i) {
+    threads.emplace_back([&, i] {
+      UploadOutcome& out = outcomes[static_cast<size_t>(i)];
+      if (rig.netns_fd() >= 0 && !net::EnterNetworkNamespace(rig.netns_fd())) {
+        out.status = InternalError(fmt::format("setns into the netns: errno {}", errno));
+        return;
+      }
+      proto::SessionOptions session;
+      session.send_rate_bits_per_s = kRateBitsPerS;
+      session.io_timeout = std::chrono::seconds(20);
+      out = UploadVia(*rig.server, rig.via(), i + 1, 1, blob, kChunk, session);
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  std::vector<double> seconds;
+  std::string first_error;
+  for (const UploadOutcome& o : outcomes) {
+    const bool whole = o.status.ok() || (o.status.code() == StatusCode::kInvalidArgument &&
+                                         o.status.message().find("sha256") == std::string::npos);
+    if (whole) {
+      seconds.push_back(o.seconds);
+    } else if (first_error.empty()) {
+      first_error = o.status.ToString();
+    }
+  }
+  const double predicted_s = PredictedSeconds(blob.size(), path.delayed ? 0.1 : 0);
+  const double p50 = Percentile(seconds, 0.5), p95 = Percentile(seconds, 0.95);
+  const std::string what = fmt::format("F3 100 MiB, {}", path.name);
+  report.Check(
+      static_cast<int>(seconds.size()) == robots,
+      fmt::format("{}: {}/{} transfers answered after the last byte{}", what, seconds.size(),
+                  robots, first_error.empty() ? "" : "; first failure: " + first_error));
+  report.Check(
+      p50 <= 1.5 * predicted_s,
+      fmt::format("{}: median {:.1f} s <= 1.5 x the predicted {:.1f} s", what, p50, predicted_s));
+  return fmt::format("{}: {}/{} complete, p50/p95 {:.1f}/{:.1f} s (predicted {:.1f} s){}",
+                     path.name, seconds.size(), robots, p50, p95, predicted_s,
+                     rig.ns ? " (" + rig.ns->DropCounters() + ")" : "");
 }
 
 }  // namespace
@@ -240,6 +313,22 @@ void RunLatencySuite(const RunOptions& options, Report& report) {
     first = false;
   }
   report.Figure("Latency", text);
+  if (!options.long_mode) {
+    report.Skip("F3 100 MiB transfers, clean and at 100 ms RTT + 1 % loss", "long mode only");
+    return;
+  }
+  std::string big(size_t{100} << 20, '\0');
+  std::mt19937_64 rng(options.seed);
+  for (char& c : big) c = static_cast<char>(rng());
+  std::string transfer = "100 MiB, 4 robots at once at 12 Mbit/s each: ";
+  first = true;
+  for (const PathSpec& path : {paths[0], paths[2]}) {
+    std::optional<std::string> part = LargeTransfer(path, options, big, subnet++, report);
+    if (!part) continue;
+    transfer += (first ? "" : "; ") + *part;
+    first = false;
+  }
+  report.Figure("Transfer", transfer);
 }
 
 }  // namespace fedec::reliability
