@@ -37,6 +37,7 @@ void RunLatencySuite(const RunOptions& options, Report& report);     // F3 RTT (
 void RunSystemdSuite(const RunOptions& options, Report& report);     // E1, E2
 void RunWatchdogSuite(const RunOptions& options, Report& report);    // E3 (fake NOTIFY_SOCKET)
 void RunOutageSuite(const RunOptions& options, Report& report);      // C7 (long)
+void RunFdLimitSuite(const RunOptions& options, Report& report);     // A10 at RLIMIT_NOFILE
 // A real fedec-robot's refusal backoff against a server that refuses its updates.
 void RunRefusalSuite(const RunOptions& options, Report& report);
 
