@@ -39,6 +39,27 @@ CREATE TABLE IF NOT EXISTS generation_assignments(
   PRIMARY KEY(generation, robot));
 )sql";
 
+// SQLite's page cache per connection. SQLite's default (2 000 KiB) is reached only as the
+// database grows (about 10 MB after 200 rounds x 20 robots), so the cache filled round
+// after round and took the server's RSS with it (+0.46 MiB over a soak, README
+// "Reliability", Soak). The state loop reads the current round's rows by primary key and
+// writes a few pages per transaction: 64 pages hold the B-tree interiors and that working
+// set. The whole cache is one allocation made when the connection opens (see
+// ConfigureSqliteOnce): at this size it is above the server's mmap threshold, so its pages
+// never sit between, and fragment, the arenas' short-lived blocks.
+constexpr int kSqliteCachePages = 64;
+
+// SQLite's process-wide page-cache setting: a single bulk allocation of
+// kSqliteCachePages lines per connection. sqlite3_config only works before SQLite is
+// initialised; if something in this process used SQLite first (a test), pages are
+// allocated one by one instead, which changes where they live, not how many there are.
+void ConfigureSqliteOnce() {
+  static const bool configured = [] {
+    return sqlite3_config(SQLITE_CONFIG_PAGECACHE, nullptr, 0, kSqliteCachePages) == SQLITE_OK;
+  }();
+  (void)configured;
+}
+
 constexpr const char* kRoundStatusNames[] = {"open", "closed", "aggregated", "skipped"};
 
 StatusOr<RoundStatus> ParseRoundStatus(const std::string& text) {
@@ -57,12 +78,6 @@ Status CheckRobotId(std::string_view id) {
   if (ok) return OkStatus();
   return InvalidArgumentError(fmt::format(
       "robot id '{}' must match [A-Za-z0-9_-][A-Za-z0-9._-]{{0,63}}", id));
-}
-
-Status FsyncFd(int fd, const std::string& path) {
-  if (::fdatasync(fd) == 0) return OkStatus();
-  return DataLossError(fmt::format("fdatasync of {} failed: {}", path,
-                                   ErrnoToStatus(errno, "fdatasync").message()));
 }
 
 Status PwriteAll(int fd, std::string_view bytes, int64_t offset, const std::string& path) {
@@ -161,6 +176,7 @@ StatusOr<std::unique_ptr<StateStore>> StateStore::Open(const std::string& dir,
                     lock_path));
   }
   std::unique_ptr<StateStore> store(new StateStore(dir, std::move(options), lock_fd));
+  ConfigureSqliteOnce();
   const std::string db_path = base::JoinPath(dir, "state.db");
   if (sqlite3_open_v2(db_path.c_str(), &store->db_,
                       SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
@@ -183,6 +199,8 @@ StateStore::~StateStore() {
 Status StateStore::InitSchema() {
   RETURN_IF_ERROR(sql::Exec(db_, "PRAGMA journal_mode=WAL"));
   RETURN_IF_ERROR(sql::Exec(db_, "PRAGMA synchronous=FULL"));
+  RETURN_IF_ERROR(
+      sql::Exec(db_, fmt::format("PRAGMA cache_size={}", kSqliteCachePages).c_str()));
   RETURN_IF_ERROR(sql::Exec(db_, kSchema));
   sql::Statement get(db_, "SELECT value FROM meta WHERE key = 'schema_version'");
   ASSIGN_OR_RETURN(bool found, get.Step());
@@ -228,14 +246,41 @@ std::string StateStore::UploadPath(int64_t round, std::string_view robot_id,
                      committed ? "blob" : "part");
 }
 
-Status StateStore::TruncateDurably(const std::string& path, int64_t size) {
+Status StateStore::SyncFile(int fd, const std::string& path) const {
+  if (::fdatasync(fd) != 0) {
+    return DataLossError(fmt::format("fdatasync of {} failed: {}", path,
+                                     ErrnoToStatus(errno, "fdatasync").message()));
+  }
+  if (options_.sync_observer) options_.sync_observer->FileSynced(path);
+  return OkStatus();
+}
+
+Status StateStore::SyncDirectory(const std::string& dir) const {
+  RETURN_IF_ERROR(base::FsyncDirectory(dir));
+  if (options_.sync_observer) options_.sync_observer->DirectorySynced(dir);
+  return OkStatus();
+}
+
+// The observer hears of the temporary file's fsync inside WriteFileAtomically only now:
+// until the directory fsync its name was not durable, so a power cut in between would
+// have found the image from before the call, which the observer already has.
+Status StateStore::WriteFileDurably(const std::string& path, std::string_view contents) const {
+  RETURN_IF_ERROR(base::WriteFileAtomically(path, contents, 0600));
+  if (options_.sync_observer) {
+    options_.sync_observer->FileSynced(path);
+    options_.sync_observer->DirectorySynced(base::DirName(path));
+  }
+  return OkStatus();
+}
+
+Status StateStore::TruncateDurably(const std::string& path, int64_t size) const {
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0600);
   if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
   Status s;
   if (::ftruncate(fd, size) != 0) {
     s = ErrnoToStatus(errno, fmt::format("truncating {} to {} bytes", path, size));
   }
-  if (s.ok()) s = FsyncFd(fd, path);
+  if (s.ok()) s = SyncFile(fd, path);
   ::close(fd);
   return s;
 }
@@ -372,11 +417,11 @@ StatusOr<int64_t> StateStore::BeginUpload(const UploadManifest& m) {
   const std::string round_dir = fmt::format("{}/uploads/{}", dir_, m.round);
   if (!base::PathExists(round_dir)) {
     RETURN_IF_ERROR(base::MakeDirectories(round_dir, 0700));
-    RETURN_IF_ERROR(base::FsyncDirectory(base::JoinPath(dir_, "uploads")));
+    RETURN_IF_ERROR(SyncDirectory(base::JoinPath(dir_, "uploads")));
   }
   const std::string part = UploadPath(m.round, m.robot_id, false);
   RETURN_IF_ERROR(TruncateDurably(part, 0));
-  RETURN_IF_ERROR(base::FsyncDirectory(round_dir));
+  RETURN_IF_ERROR(SyncDirectory(round_dir));
   StartRunningSha(part);
   return int64_t{0};
 }
@@ -415,7 +460,7 @@ StatusOr<int64_t> StateStore::AppendChunk(int64_t round, std::string_view robot_
   if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
   Status s = PwriteAll(fd, bytes, offset, path);
   if (s.ok()) CrashPoint("chunk_written");
-  if (s.ok()) s = FsyncFd(fd, path);
+  if (s.ok()) s = SyncFile(fd, path);
   ::close(fd);
   RETURN_IF_ERROR(s);
   CrashPoint("chunk_synced");
@@ -444,7 +489,7 @@ Status StateStore::DiscardUpload(int64_t round, std::string_view robot_id) {
       return ErrnoToStatus(errno, fmt::format("discarding {}", path));
     }
   }
-  return base::FsyncDirectory(fmt::format("{}/uploads/{}", dir_, round));
+  return SyncDirectory(fmt::format("{}/uploads/{}", dir_, round));
 }
 
 Status StateStore::MarkCommitted(int64_t round, std::string_view robot_id) {
@@ -484,7 +529,7 @@ Status StateStore::CommitUpload(int64_t round, std::string_view robot_id) {
   if (::rename(part.c_str(), blob.c_str()) != 0) {
     return ErrnoToStatus(errno, fmt::format("renaming {} to {}", part, blob));
   }
-  RETURN_IF_ERROR(base::FsyncDirectory(base::DirName(blob)));
+  RETURN_IF_ERROR(SyncDirectory(base::DirName(blob)));
   CrashPoint("upload_renamed");
   return MarkCommitted(round, robot_id);
 }
