@@ -42,6 +42,9 @@ fi
 
 mkdir -p "$out"
 echo "fuzz: ${#targets[@]} targets x ${seconds} s, output in $out"
+# A libFuzzer final statistic (-print_final_stats=1) from a target's log.
+stat() { sed -n "s/^stat::$2: *//p" "$1" | tail -1; }
+
 failed=0
 json="["
 for t in "${targets[@]}"; do
@@ -53,10 +56,9 @@ for t in "${targets[@]}"; do
   "$build_dir/tests/fuzz/${t}_fuzz" -max_total_time="$seconds" -malloc_limit_mb=512 \
     -rss_limit_mb=2048 -timeout=25 -print_final_stats=1 \
     -artifact_prefix="$out/artifacts/$t/" "$corpus" > "$log" 2>&1 || rc=$?
-  stat() { sed -n "s/^stat::$1: *//p" "$log" | tail -1; }
-  execs="$(stat number_of_executed_units)"
+  execs="$(stat "$log" number_of_executed_units)"
   cov="$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)"
-  rss="$(stat peak_rss_mb)"
+  rss="$(stat "$log" peak_rss_mb)"
   files="$(find "$corpus" -type f | wc -l)"
   echo "fuzz: $t rc $rc, ${execs:-0} executions, corpus $files files, edge coverage ${cov:-0}"
   if ((rc != 0)); then

@@ -100,7 +100,7 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
 }
 
 void ServerDaemon::BudgetDescriptors() {
-  StatusOr<int> open = base::OpenDescriptorCount();
+  StatusOr<int> open = base::OpenDescriptorCount(::getpid());
   descriptors_at_start_ = open.ok() ? *open : 0;
   StatusOr<std::optional<int64_t>> raised =
       base::RaiseDescriptorLimit(DescriptorsWanted(config_.max_connections, descriptors_at_start_));
@@ -143,8 +143,8 @@ void ServerDaemon::LogMemory(int64_t closed_round) {
   constexpr double kMiB = 1048576.0;
   log_.Info("memory after round {}: {:.2f} MiB allocated ({:.2f} MiB of it mapped blocks, "
             "{:.2f} MiB SQLite), {:.2f} MiB free in the arenas",
-            closed_round, static_cast<double>(m.uordblks + m.hblkhd) / kMiB, static_cast<double>(m.hblkhd) / kMiB,
-            static_cast<double>(sqlite3_memory_used()) / kMiB,
+            closed_round, static_cast<double>(m.uordblks + m.hblkhd) / kMiB,
+            static_cast<double>(m.hblkhd) / kMiB, static_cast<double>(sqlite3_memory_used()) / kMiB,
             static_cast<double>(m.fordblks) / kMiB);
 }
 

@@ -2,9 +2,11 @@
 
 #include <dirent.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
+#include <string>
 
 #include "fmt/format.h"
 
@@ -43,15 +45,14 @@ StatusOr<std::optional<int64_t>> RaiseDescriptorLimit(int64_t wanted) {
   return Finite(rl.rlim_cur);
 }
 
-StatusOr<int> OpenDescriptorCount() {
-  DIR* dir = opendir("/proc/self/fd");
-  if (dir == nullptr) {
-    return InternalError(fmt::format("listing /proc/self/fd: {}", std::strerror(errno)));
-  }
+StatusOr<int> OpenDescriptorCount(pid_t pid) {
+  const std::string path = fmt::format("/proc/{}/fd", pid);
+  DIR* dir = opendir(path.c_str());
+  if (dir == nullptr) return ErrnoToStatus(errno, "listing " + path);
   int entries = 0;
   while (const dirent* e = readdir(dir)) entries += e->d_name[0] != '.';
   closedir(dir);
-  return entries - 1;  // The directory stream's own descriptor.
+  return pid == getpid() ? entries - 1 : entries;  // Less the directory stream's own.
 }
 
 }  // namespace fedec::base

@@ -7,6 +7,8 @@
 #ifndef FEDEC_COMMON_BASE_DESCRIPTORS_H_
 #define FEDEC_COMMON_BASE_DESCRIPTORS_H_
 
+#include <sys/types.h>
+
 #include <cstdint>
 #include <optional>
 
@@ -25,9 +27,9 @@ DescriptorLimit CurrentDescriptorLimit();
 // it. The soft limit after the call.
 StatusOr<std::optional<int64_t>> RaiseDescriptorLimit(int64_t wanted);
 
-// The descriptors open in this process (the entries of /proc/self/fd, less the one used to
-// list them).
-StatusOr<int> OpenDescriptorCount();
+// The descriptors open in process `pid` (the entries of /proc/PID/fd; for this process,
+// less the one used to list them).
+StatusOr<int> OpenDescriptorCount(pid_t pid);
 
 }  // namespace fedec::base
 

@@ -1,10 +1,11 @@
 #include "tests/reliability/live_server.h"
 
-#include <dirent.h>
 #include <signal.h>
 
-#include <fstream>
+#include <cmath>
 
+#include "common/base/descriptors.h"
+#include "common/base/process_sample.h"
 #include "fmt/format.h"
 
 namespace fedec::reliability {
@@ -121,25 +122,13 @@ StatusOr<nlohmann::json> LiveServer::StatusJson() const {
 }
 
 int64_t LiveServer::RssKib() const {
-  std::ifstream in(fmt::format("/proc/{}/status", pid()));
-  std::string key;
-  while (in >> key) {
-    if (key == "VmRSS:") {
-      int64_t kib = -1;
-      in >> kib;
-      return kib;
-    }
-  }
-  return -1;
+  StatusOr<base::ProcessSample> sample = base::SampleProcess(pid());
+  return sample.ok() ? std::llround(sample->rss_mb * 1024) : -1;
 }
 
 int LiveServer::FdCount() const {
-  DIR* d = ::opendir(fmt::format("/proc/{}/fd", pid()).c_str());
-  if (d == nullptr) return -1;
-  int n = 0;
-  while (const dirent* e = ::readdir(d)) n += e->d_name[0] != '.';
-  ::closedir(d);
-  return n;
+  StatusOr<int> fds = base::OpenDescriptorCount(pid());
+  return fds.ok() ? *fds : -1;
 }
 
 }  // namespace fedec::reliability

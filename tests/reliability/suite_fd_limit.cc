@@ -13,10 +13,9 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 #include <thread>
 
+#include "common/base/process_sample.h"
 #include "fmt/format.h"
 #include "proto_bin/upload.h"
 #include "tests/reliability/connection_flood.h"
@@ -35,17 +34,8 @@ constexpr int kHeadroomFds = 40;
 
 // utime + stime of `pid` in seconds, -1 when unreadable.
 double CpuSeconds(pid_t pid) {
-  std::ifstream in(fmt::format("/proc/{}/stat", pid));
-  std::string line;
-  if (!std::getline(in, line)) return -1;
-  // Fields after the command (which may hold spaces) start past the last ')'.
-  std::istringstream rest(line.substr(line.rfind(')') + 2));
-  std::string field;
-  long ticks = 0;
-  for (int i = 3; i <= 15 && rest >> field; ++i) {
-    if (i == 14 || i == 15) ticks += std::stol(field);
-  }
-  return double(ticks) / double(sysconf(_SC_CLK_TCK));
+  StatusOr<base::ProcessSample> sample = base::SampleProcess(pid);
+  return sample.ok() ? sample->cpu_s : -1;
 }
 
 // Waits up to `timeout` for the server's descriptor count to come down to `target`;

@@ -21,20 +21,10 @@
 #include <vector>
 
 #include "common/base/child_process.h"
+#include "common/base/process_sample.h"
 #include "common/base/statusor.h"
 
 namespace fedec::bench {
-
-struct ProcessSample {
-  double cpu_s = 0;  // utime + stime.
-  double rss_mb = 0;
-  double peak_rss_mb = 0;  // VmHWM: the high-water mark since the process started.
-  int64_t threads = 0;
-  int64_t open_fds = 0;
-};
-
-// What /proc says about `pid` now (MB = 2^20 bytes).
-StatusOr<ProcessSample> SampleProcess(pid_t pid);
 
 class ServerProcess {
  public:
@@ -49,7 +39,7 @@ class ServerProcess {
   ServerProcess(const ServerProcess&) = delete;
 
   pid_t pid() const { return child_.pid(); }
-  StatusOr<ProcessSample> Sample() const { return SampleProcess(pid()); }
+  StatusOr<base::ProcessSample> Sample() const { return base::SampleProcess(pid()); }
   // The /metrics text (the HTTP body).
   StatusOr<std::string> Scrape() const;
   // SIGTERM, then waits up to `timeout` for a clean exit (code 0): OK, or how it ended

@@ -133,7 +133,7 @@ std::vector<std::string> ServerArgs(const Flags& f, const std::string& dir, uint
 }
 
 nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics,
-                         const bench::ProcessSample& before, const bench::ProcessSample& after) {
+                         const base::ProcessSample& before, const base::ProcessSample& after) {
   auto metric = [&](const char* name) { return bench::MetricValue(metrics, name).value_or(-1); };
   return {{"round", r.round},
           {"seconds", r.seconds},
@@ -159,8 +159,8 @@ nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics
 Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, bench::ServerProcess& server,
                  const base::HostPort& address, nlohmann::json* out) {
   auto progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  ASSIGN_OR_RETURN(bench::ProcessSample first, server.Sample());
-  bench::ProcessSample before = first, after = first;
+  ASSIGN_OR_RETURN(base::ProcessSample first, server.Sample());
+  base::ProcessSample before = first, after = first;
   std::vector<double> seconds;
   int64_t fds_peak = 0, threads_peak = 0;
   for (int round = 1; round <= f.rounds; ++round) {
@@ -237,7 +237,7 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
   Status stopped = server.Stop(milliseconds(30000));
   if (ran.ok()) ran = stopped;
   if (ran.ok()) {
-    ASSIGN_OR_RETURN(bench::ProcessSample self, bench::SampleProcess(::getpid()));
+    ASSIGN_OR_RETURN(base::ProcessSample self, base::SampleProcess(::getpid()));
     out["client_peak_rss_mb"] = self.peak_rss_mb;
   }
   if (!f.keep && f.work_dir.empty() && ran.ok()) {

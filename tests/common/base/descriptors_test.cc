@@ -9,14 +9,14 @@ namespace fedec::base {
 namespace {
 
 TEST(OpenDescriptorCount, CountsAPipeAndItsClose) {
-  StatusOr<int> before = OpenDescriptorCount();
+  StatusOr<int> before = OpenDescriptorCount(::getpid());
   ASSERT_TRUE(before.ok()) << before.status();
   int fds[2];
   ASSERT_EQ(pipe(fds), 0);
-  EXPECT_EQ(*OpenDescriptorCount(), *before + 2);
+  EXPECT_EQ(*OpenDescriptorCount(::getpid()), *before + 2);
   close(fds[0]);
   close(fds[1]);
-  EXPECT_EQ(*OpenDescriptorCount(), *before);
+  EXPECT_EQ(*OpenDescriptorCount(::getpid()), *before);
 }
 
 // Lowers the soft limit for one test (the hard one stays, so it can be raised back).
