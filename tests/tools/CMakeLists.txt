@@ -17,3 +17,4 @@ set_tests_properties(cli.fedec_server_bad_flag_names_value PROPERTIES
 fedec_add_subdirectories(bench_upload)
 fedec_add_subdirectories(experiment)
 fedec_add_subdirectories(bench_fleet)
+fedec_add_subdirectories(table3)
