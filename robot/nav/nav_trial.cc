@@ -121,6 +121,8 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
   projection.max_depth_m = options.camera.max_range_m;
   projection.max_point_height_m = options.robot.height_m + 0.05;  // What the body can touch.
   Mpc mpc(options.mpc);
+  StallRecovery recovery(options.recovery, options.mpc.limits, options.mpc.dt_s);
+  recovery.Observe(loop.state());
   sim::Rng rng(render_seed);
   Control current;
   std::optional<CostToGo> guide;
@@ -139,13 +141,31 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
     if (loop.result.steps % options.guide_every_steps == 0) {
       guide.emplace(map, loop.result.goal_m, options.cost_to_go);
     }
+    if (recovery.Stalled() || recovery.active()) {
+      // The raw map's clearance round the robot: the recovery must not touch what it saw.
+      const TraversabilityMap clearance =
+          map.Crop(s.x_m, s.y_m, options.recovery.probe_m + 1.0)
+              .Inflated(options.robot.radius_m + options.recovery.clearance_margin_m, 0);
+      if (!recovery.active() &&
+          recovery.Start(s, loop.result.goal_m, options.reached_m, clearance, *guide)) {
+        mpc.Reset();
+      }
+      if (const std::optional<Control> u = recovery.Next(s, clearance)) {
+        current = *u;
+        if (!loop.Drive(current)) break;
+        recovery.Observe(loop.state());
+        continue;
+      }
+    }
     const auto t0 = Clock::now();
     ASSIGN_OR_RETURN(MpcPlan plan, mpc.Plan({s, current, loop.result.goal_m, &*view, &*guide}));
     loop.result.plan_ms.push_back(MsSince(t0));
     loop.result.plan_iterations.push_back(plan.stats.iterations);
     current = plan.first;
     if (!loop.Drive(current)) break;
+    recovery.Observe(loop.state());
   }
+  loop.result.recoveries = recovery.recoveries();
   return std::move(loop.result);
 }
 

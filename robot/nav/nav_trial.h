@@ -15,6 +15,9 @@
 // the chosen sequence, each sim substep with the action of its time, until the next plan
 // (the planner's warm start shifts by one action step, whatever the time in between).
 //
+// When the robot stands still short of the goal, RunTrial hands the wheel to a bounded
+// recovery manoeuvre for a few seconds (stall_recovery.h), then back to the MPC.
+//
 // Thread-safety: RunTrial is a pure function of its arguments (the world is read-only).
 #ifndef FEDEC_ROBOT_NAV_NAV_TRIAL_H_
 #define FEDEC_ROBOT_NAV_NAV_TRIAL_H_
@@ -33,6 +36,7 @@
 #include "robot/nav/geodesy.h"
 #include "robot/nav/mpc.h"
 #include "robot/nav/sampling_planner.h"
+#include "robot/nav/stall_recovery.h"
 
 namespace fedec::robot::nav {
 
@@ -58,6 +62,7 @@ struct NavTrialOptions {
   CostToGoOptions cost_to_go;  // The global guidance, over everything seen so far.
   int guide_every_steps = 5;   // Recomputed this often (0.5 s).
   int predict_every_steps = 1;  // Render and predict this often.
+  StallRecoveryOptions recovery;  // RunTrial only: what it does when the MPC stands still.
 };
 
 // Per-pixel traversability (row-major, the frame's size, NaN = no prediction) of a frame.
@@ -75,6 +80,7 @@ struct TrialResult {
                                    // includes the render and the model's scoring).
   std::vector<double> predict_ms;  // Wall time of each render + prediction (MPC loop).
   std::vector<int> plan_iterations;
+  int recoveries = 0;  // RunTrial's stall recoveries (stall_recovery.h).
 };
 
 // REQUIRES: options.mpc.dt_s is a whole multiple of options.robot.dt_s.

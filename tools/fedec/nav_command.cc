@@ -64,6 +64,7 @@ struct NavFlags {
   int threads = 1;
   int badgr_random_samples = 256;
   bool sampling_no_memory = false;  // The BADGR planner without its collision memory.
+  bool no_recovery = false;         // The MPC loop without its stall recovery.
   double obstacle_mu = -1;  // < 0: the planner's defaults.
   double blocked_mu = -1;
   std::string guide_metric = "weighted";
@@ -245,6 +246,7 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   options.camera.height = flags.height;
   options.camera.width = flags.width;
   options.predict_every_steps = flags.predict_every;
+  options.recovery.enabled = !flags.no_recovery;
   if (flags.obstacle_mu >= 0) options.mpc.weights.obstacle_mu = flags.obstacle_mu;
   if (flags.blocked_mu >= 0) options.cost_to_go.blocked_mu = flags.blocked_mu;
   options.cost_to_go.metric = flags.guide_metric == "time" ? nav::GuideMetric::kTravelTime
@@ -268,6 +270,7 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
                         {"successes", 0},
                         {"collisions", 0},
                         {"timeouts", 0},
+                        {"recoveries", 0},
                         {"beyond_any_planner", 0},
                         {"per_trial", nlohmann::json::array()}};
   std::vector<double> plan_ms, predict_ms;
@@ -291,6 +294,7 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
                           : r.outcome == nav::TrialOutcome::kCollision ? "collisions"
                                                                        : "timeouts";
     out[counter] = out[counter].get<int>() + 1;
+    out["recoveries"] = out["recoveries"].get<int>() + r.recoveries;
     plan_ms.insert(plan_ms.end(), r.plan_ms.begin(), r.plan_ms.end());
     predict_ms.insert(predict_ms.end(), r.predict_ms.begin(), r.predict_ms.end());
     nlohmann::json t = {
@@ -305,6 +309,7 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
         {"time_bound_s", std::isfinite(bound_s) ? nlohmann::json(bound_s) : nullptr},
         {"path_m", r.path_m},
         {"steps", r.steps},
+        {"recoveries", r.recoveries},
         {"wall_s", wall_s},
         {"plan_ms_median", Quantile(r.plan_ms, 0.5)},
         {"predict_ms_median", Quantile(r.predict_ms, 0.5)}};
@@ -385,6 +390,8 @@ int RunNav(int argc, char** argv) {
   schema.Bool("sampling_no_memory", &flags.sampling_no_memory,
               "BADGR's planner without its memory of predicted collisions: the goal cost is the "
               "straight-line distance (robot/nav/sampling_planner.h)");
+  schema.Bool("no_recovery", &flags.no_recovery,
+              "the MPC loop without its stall recovery (robot/nav/stall_recovery.h)");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
   if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
   if (cl->exit) return cl->exit_code;
