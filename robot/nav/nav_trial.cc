@@ -142,15 +142,15 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
       guide.emplace(map, loop.result.goal_m, options.cost_to_go);
     }
     if (recovery.Stalled() || recovery.active()) {
-      // The raw map's clearance round the robot: the recovery must not touch what it saw.
-      const TraversabilityMap clearance =
-          map.Crop(s.x_m, s.y_m, options.recovery.probe_m + 1.0)
-              .Inflated(options.robot.radius_m + options.recovery.clearance_margin_m, 0);
+      // The raw map's clearance: the recovery must not touch what the robot has seen.
+      const double clear_m = options.robot.radius_m + options.recovery.clearance_margin_m;
       if (!recovery.active() &&
-          recovery.Start(s, loop.result.goal_m, options.reached_m, clearance, *guide)) {
+          recovery.Start(s, loop.result.goal_m, options.reached_m, map.Inflated(clear_m, 0))) {
         mpc.Reset();
       }
-      if (const std::optional<Control> u = recovery.Next(s, clearance)) {
+      const TraversabilityMap clearance =
+          map.Crop(s.x_m, s.y_m, options.recovery.window_half_m).Inflated(clear_m, 0);
+      if (const std::optional<Control> u = recovery.Next(s, clearance, *guide)) {
         current = *u;
         if (!loop.Drive(current)) break;
         recovery.Observe(loop.state());

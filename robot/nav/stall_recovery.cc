@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <queue>
+#include <utility>
 
 #include "common/base/check.h"
 
@@ -23,34 +26,68 @@ bool Clear(const TraversabilityMap& clearance, const Eigen::Vector2d& p, double 
   return mu >= clear_mu;
 }
 
-std::optional<EscapeHeading> ChooseEscape(const State& s, const Eigen::Vector2d& goal_m,
-                                          double reached_m, const TraversabilityMap& clearance,
-                                          const CostToGo& guide,
-                                          const StallRecoveryOptions& options) {
-  CHECK_GT(options.directions, 0);
-  const double step_m = clearance.spec().resolution_m;
-  const double here = guide.Sample(s.x_m, s.y_m).value;
-  std::optional<EscapeHeading> best;
-  double best_score = here - options.min_gain;
-  for (int i = 0; i < options.directions; ++i) {
-    const double heading = WrapAngle(s.heading_rad + 2 * std::numbers::pi * i / options.directions);
-    EscapeHeading e{heading, 0, here};
-    for (double d = step_m; d <= options.probe_m + 1e-9; d += step_m) {
-      const Eigen::Vector2d p = Along(s, heading, d);
-      if (!Clear(clearance, p, options.clear_mu)) break;
-      e.free_m = d;
-      const double value = (p - goal_m).norm() < reached_m ? 0.0 : guide.Sample(p.x(), p.y()).value;
-      e.best_value = std::min(e.best_value, value);
-    }
-    if (e.free_m < options.min_free_m) continue;
-    const double score =
-        e.best_value + options.turn_cost_per_rad * std::abs(WrapAngle(heading - s.heading_rad));
-    if (score < best_score) {
-      best_score = score;
-      best = e;
+std::optional<EscapePath> PlanEscape(const State& s, const Eigen::Vector2d& goal_m,
+                                     double reached_m, const TraversabilityMap& clearance,
+                                     const StallRecoveryOptions& options) {
+  const GridSpec& g = clearance.spec();
+  int robot_col = 0, robot_row = 0;
+  if (!clearance.CellOf(s.x_m, s.y_m, &robot_col, &robot_row)) return std::nullopt;
+  const int robot = robot_row * g.cols + robot_col;
+  const int n = g.cols * g.rows;
+  std::vector<double> mu(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const int c = i % g.cols, r = i / g.cols;
+    mu[i] = std::clamp(clearance.observed(c, r) ? clearance.cell(c, r) : clearance.unknown_mu(),
+                       0.0, 1.0);
+  }
+  // Dijkstra from every clear cell of the goal circle out to the robot's cell.
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  std::vector<double> value(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  std::vector<int> parent(static_cast<size_t>(n), -1);
+  int goal_col = 0, goal_row = 0;
+  clearance.CellOf(goal_m.x(), goal_m.y(), &goal_col, &goal_row);  // Clamped when off.
+  const int reach = static_cast<int>(std::ceil(reached_m / g.resolution_m));
+  for (int r = std::max(0, goal_row - reach); r <= std::min(g.rows - 1, goal_row + reach); ++r) {
+    for (int c = std::max(0, goal_col - reach); c <= std::min(g.cols - 1, goal_col + reach); ++c) {
+      const int i = r * g.cols + c;
+      if (mu[i] < options.clear_mu || (clearance.CellCenter(c, r) - goal_m).norm() >= reached_m)
+        continue;
+      value[i] = 0;
+      open.push({0.0, i});
     }
   }
-  return best;
+  while (!open.empty()) {
+    const auto [v, i] = open.top();
+    open.pop();
+    if (v > value[i]) continue;
+    if (i == robot) break;
+    const int c = i % g.cols, r = i / g.cols;
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int nc = c + dc, nr = r + dr;
+        if ((dc == 0 && dr == 0) || nc < 0 || nr < 0 || nc >= g.cols || nr >= g.rows) continue;
+        const int j = nr * g.cols + nc;
+        if (mu[j] < options.clear_mu && j != robot) continue;  // Its own cell may be tight.
+        const double length = g.resolution_m * ((dc != 0 && dr != 0) ? std::sqrt(2.0) : 1.0);
+        const double edge =
+            length * (1 + options.traversability_per_m * (1 - 0.5 * (mu[i] + mu[j])));
+        if (v + edge < value[j]) {
+          value[j] = v + edge;
+          parent[j] = i;
+          open.push({value[j], j});
+        }
+      }
+    }
+  }
+  if (!std::isfinite(value[robot])) return std::nullopt;
+  EscapePath e;
+  e.value = value[robot];
+  for (int i = parent[robot]; i >= 0; i = parent[i]) {
+    e.points.push_back(clearance.CellCenter(i % g.cols, i / g.cols));
+  }
+  if (e.points.empty()) return std::nullopt;
+  return e;
 }
 
 StallRecovery::StallRecovery(const StallRecoveryOptions& options, const ControlLimits& limits,
@@ -72,37 +109,54 @@ bool StallRecovery::Stalled() const {
 }
 
 bool StallRecovery::Start(const State& s, const Eigen::Vector2d& goal_m, double reached_m,
-                          const TraversabilityMap& clearance, const CostToGo& guide) {
+                          const TraversabilityMap& clearance) {
   recent_.clear();
-  const std::optional<EscapeHeading> e =
-      ChooseEscape(s, goal_m, reached_m, clearance, guide, options_);
+  std::optional<EscapePath> e = PlanEscape(s, goal_m, reached_m, clearance, options_);
   if (!e) return false;
   active_ = true;
-  turned_ = false;
   steps_ = 0;
-  heading_rad_ = e->heading_rad;
-  from_ = {s.x_m, s.y_m};
+  path_ = std::move(e->points);
+  next_point_ = 0;
+  driven_m_ = 0;
+  last_ = {s.x_m, s.y_m};
+  from_ = last_;
   ++recoveries_;
   return true;
 }
 
-std::optional<Control> StallRecovery::Next(const State& s, const TraversabilityMap& clearance) {
+std::optional<Control> StallRecovery::Next(const State& s, const TraversabilityMap& clearance,
+                                           const CostToGo& guide) {
   if (!active_) return std::nullopt;
-  const double error = WrapAngle(heading_rad_ - s.heading_rad);
-  if (!turned_ && std::abs(error) < options_.heading_tolerance_rad) turned_ = true;
-  const double omega =
-      std::clamp(error / dt_s_, -limits_.omega_max_rad_per_s, limits_.omega_max_rad_per_s);
-  const bool out_of_time = ++steps_ * dt_s_ > options_.max_recovery_s + 1e-9;
-  const bool far_enough = (Eigen::Vector2d(s.x_m, s.y_m) - from_).norm() >= options_.drive_m;
-  const bool blocked = turned_ && !Clear(clearance, Along(s, s.heading_rad, options_.look_ahead_m),
-                                         options_.clear_mu);
-  if (out_of_time || far_enough || blocked) {
+  const Eigen::Vector2d at(s.x_m, s.y_m);
+  driven_m_ += (at - last_).norm();
+  last_ = at;
+  constexpr double kPassedM = 0.3;
+  while (next_point_ < path_.size() && (path_[next_point_] - at).norm() < kPassedM) ++next_point_;
+  size_t target = next_point_;
+  while (target + 1 < path_.size() && (path_[target] - at).norm() < options_.pursuit_m) ++target;
+  const double error =
+      next_point_ < path_.size()
+          ? WrapAngle(std::atan2(path_[target].y() - at.y(), path_[target].x() - at.x()) -
+                      s.heading_rad)
+          : 0.0;
+  const bool blocked = !Clear(clearance, Along(s, s.heading_rad, options_.look_ahead_m),
+                              options_.clear_mu);
+  const bool past_the_stall =
+      driven_m_ >= options_.min_drive_m &&
+      guide.Sample(at.x(), at.y()).value < guide.Sample(from_.x(), from_.y()).value - options_.min_gain;
+  const bool done = ++steps_ * dt_s_ > options_.max_recovery_s + 1e-9 ||
+                    driven_m_ >= options_.drive_m || next_point_ >= path_.size() || past_the_stall ||
+                    (blocked && std::abs(error) < 0.1);  // Facing the path, blocked anyway.
+  if (done) {
     active_ = false;
     recent_.clear();
     return std::nullopt;
   }
-  if (!turned_) return Control{0, omega};
-  return Control{limits_.v_max_m_per_s, omega};
+  const double w = limits_.omega_max_rad_per_s;
+  if (blocked || std::abs(error) > options_.turn_in_place_rad) {
+    return Control{0, std::clamp(error / dt_s_, -w, w)};
+  }
+  return Control{limits_.v_max_m_per_s, std::clamp(options_.heading_gain_per_s * error, -w, w)};
 }
 
 }  // namespace fedec::robot::nav

@@ -7,17 +7,23 @@
 // (robot/nav/README.md, "The forest MPC oracle's stops, traced").
 //
 // Stall: the robot has moved less than `stall_m` over the last `window_s` (the loop's
-// caller ends the trial at the goal, so a stall is always short of it). Manoeuvre: of
-// `directions` headings round the robot, the one whose straight ray is free for at least
-// `min_free_m` on the clearance map and reaches the lowest cost-to-go within `probe_m`
-// (a point inside the goal circle counts as 0, since the cost-to-go aims at the goal
-// point and not at the circle), if that is lower than the cost-to-go where the robot
-// stands by `min_gain`; a small charge per radian of turn breaks ties toward the nearer
-// heading. The robot turns on the spot toward it (the body is a disc: turning cannot
-// touch anything the robot does not touch already), then drives along it at v_max until
-// `drive_m` from where it stood, the ground `look_ahead_m` ahead is not clear, or
-// `max_recovery_s` has passed, then hands back to the MPC (whose warm start the caller
-// should drop). At most `max_recoveries` manoeuvres per trial.
+// caller ends the trial at the goal, so a stall is always short of it).
+//
+// Manoeuvre: the way to the goal at the map's resolution. The cost-to-go is on a 0.5 m
+// grid; among trees it routes through gaps narrower than the robot (a coarse cell is open
+// when no obstacle is in it, whatever its neighbours hold), and the robot stops in front of
+// one (measured in the forest: round most stops no clear cell within 6 m had a lower
+// cost-to-go than the way there costs). So at a stall a Dijkstra runs over the clearance
+// map's clear cells (the whole map at 0.1 m) from the goal circle's to the robot's, edges
+// costed as the guide's (kWeightedLength), and the robot follows that path: turning on the
+// spot while its bearing to the point `pursuit_m` ahead on the path is more than
+// `turn_in_place_rad` off, or when the ground `look_ahead_m` ahead is not clear (the body
+// is a disc: turning cannot touch anything the robot does not touch already); otherwise
+// driving at v_max steering toward it. It hands back to the MPC (whose warm start the
+// caller should drop) once it has driven `min_drive_m` and the cost-to-go where it is has
+// fallen `min_gain` below that where it stalled (past the trap, by the MPC's own guide), or
+// after `drive_m`, at the path's end, or after `max_recovery_s`. At most `max_recoveries`
+// manoeuvres per trial.
 //
 // The clearance map is the raw map (not the MPC's blurred view) min-filtered by the robot's
 // radius plus a margin: a cell is clear when its mu is at least `clear_mu` (the MPC's
@@ -30,6 +36,7 @@
 
 #include <deque>
 #include <optional>
+#include <vector>
 
 #include "Eigen/Core"
 #include "robot/nav/control_sequence.h"
@@ -44,31 +51,32 @@ struct StallRecoveryOptions {
   double window_s = 3.0;
   double stall_m = 0.2;
   int max_recoveries = 10;
-  double max_recovery_s = 4.0;
-  int directions = 24;
-  double probe_m = 1.5;
-  double min_free_m = 0.4;
-  double drive_m = 1.0;
+  double max_recovery_s = 10.0;
+  double min_drive_m = 1.0;
+  double drive_m = 5.0;
+  double min_gain = 1.0;  // Cost-to-go units (metre-equivalents).
+  double pursuit_m = 0.5;
   double look_ahead_m = 0.2;
-  double min_gain = 0.2;           // Cost-to-go units (metre-equivalents).
-  double turn_cost_per_rad = 0.1;  // Likewise.
-  double heading_tolerance_rad = 0.08;
+  double turn_in_place_rad = 0.35;
+  double heading_gain_per_s = 2.0;
+  double traversability_per_m = 4.0;  // As CostToGoOptions's.
   double clear_mu = 0.15;
   double clearance_margin_m = 0.05;  // Added to the robot's radius for the clearance map.
+  double window_half_m = 2.0;        // Of the clearance map the caller cuts for Next.
 };
 
-// The manoeuvre chosen from a stall: the heading to turn to, and what it was chosen by.
-struct EscapeHeading {
-  double heading_rad = 0;
-  double free_m = 0;  // Along the ray, up to probe_m.
-  double best_value = 0;  // The lowest cost-to-go on the free part of the ray.
+// The way out of a stall: cell centres of the clearance map from the robot's (excluded) to
+// the goal circle.
+struct EscapePath {
+  std::vector<Eigen::Vector2d> points;
+  double value = 0;  // Its cost.
 };
 
-// The escape heading from `s`, or nullopt when no ray is free and downhill enough.
-std::optional<EscapeHeading> ChooseEscape(const State& s, const Eigen::Vector2d& goal_m,
-                                          double reached_m, const TraversabilityMap& clearance,
-                                          const CostToGo& guide,
-                                          const StallRecoveryOptions& options);
+// The way from `s` to the goal circle over the clear cells of `clearance`, or nullopt when
+// there is none.
+std::optional<EscapePath> PlanEscape(const State& s, const Eigen::Vector2d& goal_m,
+                                     double reached_m, const TraversabilityMap& clearance,
+                                     const StallRecoveryOptions& options);
 
 // Whether the robot's centre may be at `p` (see the header comment).
 bool Clear(const TraversabilityMap& clearance, const Eigen::Vector2d& p, double clear_mu);
@@ -82,13 +90,16 @@ class StallRecovery {
   void Observe(const State& s);
   // A stall, with recoveries left and no manoeuvre under way.
   bool Stalled() const;
-  // Starts a manoeuvre from `s` (counted); false when ChooseEscape finds none, and then the
-  // stall window starts again (no manoeuvre, none counted).
+  // Starts a manoeuvre from `s` (counted) along PlanEscape's path over `clearance` (which
+  // should hold the robot and the goal); false when there is none, and then the stall
+  // window starts again (no manoeuvre, none counted).
   bool Start(const State& s, const Eigen::Vector2d& goal_m, double reached_m,
-             const TraversabilityMap& clearance, const CostToGo& guide);
-  // The manoeuvre's control for the step from `s`, or nullopt once it has ended (the
-  // window starts again, the MPC drives).
-  std::optional<Control> Next(const State& s, const TraversabilityMap& clearance);
+             const TraversabilityMap& clearance);
+  // The manoeuvre's control for the step from `s` (`clearance` round the robot at least
+  // look_ahead_m, `guide` the MPC's), or nullopt once it has ended (the window starts
+  // again, the MPC drives).
+  std::optional<Control> Next(const State& s, const TraversabilityMap& clearance,
+                              const CostToGo& guide);
 
   bool active() const { return active_; }
   int recoveries() const { return recoveries_; }
@@ -100,10 +111,12 @@ class StallRecovery {
   int window_steps_;
   std::deque<Eigen::Vector2d> recent_;  // The last window_steps_ + 1 positions.
   bool active_ = false;
-  bool turned_ = false;
   int steps_ = 0;
-  double heading_rad_ = 0;
-  Eigen::Vector2d from_ = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> path_;
+  size_t next_point_ = 0;  // The first point of path_ not yet passed.
+  double driven_m_ = 0;
+  Eigen::Vector2d last_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d from_ = Eigen::Vector2d::Zero();  // Where it stalled.
   int recoveries_ = 0;
 };
 

@@ -65,24 +65,25 @@ TEST_P(StalledFacingAWall, TurnsTowardTheFreeSideAndDrivesOutWithoutTouchingIt) 
   ASSERT_TRUE(Clear(clearance, {s.x_m, s.y_m}, options.clear_mu));
   EXPECT_EQ(StandStillUntilStalled(&recovery, s, 100), 31);  // 3 s of 0.1 s, then the check.
 
-  ASSERT_TRUE(recovery.Start(s, goal, kReachedM, clearance, guide));
+  ASSERT_TRUE(recovery.Start(s, goal, kReachedM, clearance));
   EXPECT_EQ(recovery.recoveries(), 1);
-  const std::optional<Control> first = recovery.Next(s, clearance);
+  const std::optional<Control> first = recovery.Next(s, clearance, guide);
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(first->v_m_per_s, 0);  // On the spot first.
   EXPECT_GT(gap_north ? first->omega_rad_per_s : -first->omega_rad_per_s, 0);
   s = Step(s, *first);
   const Eigen::Vector2d from(0.2, 0);
   int steps = 1;
-  while (const std::optional<Control> u = recovery.Next(s, clearance)) {
+  while (const std::optional<Control> u = recovery.Next(s, clearance, guide)) {
     s = Step(s, *u);
     ASSERT_TRUE(Clear(clearance, {s.x_m, s.y_m}, options.clear_mu)) << s.x_m << ", " << s.y_m;
-    ASSERT_LE(++steps, 41);  // max_recovery_s.
+    ASSERT_LE(++steps, 100);  // max_recovery_s.
   }
   EXPECT_FALSE(recovery.active());
   EXPECT_GT((Eigen::Vector2d(s.x_m, s.y_m) - from).norm(), 0.5);
   EXPECT_GT(gap_north ? s.y_m : -s.y_m, 0.4);  // Out toward the gap.
-  EXPECT_LT(guide.Sample(s.x_m, s.y_m).value, guide.Sample(from.x(), from.y()).value);
+  const Eigen::Vector2d wall_end(1.0, gap_north ? 1.6 : -1.6);
+  EXPECT_LT((Eigen::Vector2d(s.x_m, s.y_m) - wall_end).norm(), 0.8);  // Was 1.7.
 }
 
 INSTANTIATE_TEST_SUITE_P(GapNorthAndSouth, StalledFacingAWall, ::testing::Bool());
@@ -108,15 +109,15 @@ TEST(StallRecovery, CountsAtMostMaxRecoveriesWhenTheRobotNeverMoves) {
   int manoeuvre_steps = 0;
   for (int i = 0; i < 2000; ++i) {
     if (recovery.Stalled()) {
-      ASSERT_TRUE(recovery.Start(stuck, goal, kReachedM, clearance, guide));
+      ASSERT_TRUE(recovery.Start(stuck, goal, kReachedM, clearance));
     }
-    if (recovery.Next(stuck, clearance)) ++manoeuvre_steps;
+    if (recovery.Next(stuck, clearance, guide)) ++manoeuvre_steps;
     recovery.Observe(stuck);
   }
   EXPECT_EQ(recovery.recoveries(), 3);
   EXPECT_FALSE(recovery.Stalled());
   EXPECT_FALSE(recovery.active());
-  EXPECT_EQ(manoeuvre_steps, 3 * 40);  // Each ends at max_recovery_s.
+  EXPECT_EQ(manoeuvre_steps, 3 * 100);  // Each ends at max_recovery_s.
 }
 
 TEST(StallRecovery, DoesNothingWhenEveryWayOutIsBlocked) {
@@ -134,16 +135,16 @@ TEST(StallRecovery, DoesNothingWhenEveryWayOutIsBlocked) {
   StallRecovery recovery(StallRecoveryOptions{}, ControlLimits{}, kDtS);
   const State s{0, 0, 0};
   ASSERT_GE(StandStillUntilStalled(&recovery, s, 100), 0);
-  EXPECT_FALSE(recovery.Start(s, goal, kReachedM, clearance, guide));
+  EXPECT_FALSE(recovery.Start(s, goal, kReachedM, clearance));
   EXPECT_EQ(recovery.recoveries(), 0);
-  EXPECT_FALSE(recovery.Next(s, clearance).has_value());
+  EXPECT_FALSE(recovery.Next(s, clearance, guide).has_value());
   EXPECT_FALSE(recovery.Stalled());  // The window starts again.
 }
 
-TEST(ChooseEscape, HeadsIntoTheGoalCircleEvenWhenTheGoalPointIsBehindAnObstacle) {
+TEST(PlanEscape, LeadsIntoTheGoalCircleWhenTheGoalPointIsBehindAnObstacle) {
   TraversabilityMap map = OpenMap();
   // A branch 0.2 m thick across y in [-3, 0.6] at x = 1.5, the goal point just behind it;
-  // the circle's near side is reachable north-east of the robot, past the branch's end.
+  // the circle's near side is free north-east of the robot, past the branch's end.
   for (int r = 0; r < 100; ++r) {
     for (int c = 0; c < 100; ++c) {
       const Eigen::Vector2d p = map.CellCenter(c, r);
@@ -154,10 +155,11 @@ TEST(ChooseEscape, HeadsIntoTheGoalCircleEvenWhenTheGoalPointIsBehindAnObstacle)
   const Eigen::Vector2d goal(2.0, 0);
   const CostToGo guide(map, goal, CostToGoOptions{});
   const State s{0.4, 1.2, 0};  // 1.75 m from the goal, just outside the circle.
-  const std::optional<EscapeHeading> e =
-      ChooseEscape(s, goal, kReachedM, clearance, guide, StallRecoveryOptions{});
+  const std::optional<EscapePath> e =
+      PlanEscape(s, goal, kReachedM, clearance, StallRecoveryOptions{});
   ASSERT_TRUE(e.has_value());
-  EXPECT_EQ(e->best_value, 0);  // A point of its ray lies in the circle.
+  EXPECT_LT((e->points.back() - goal).norm(), kReachedM);
+  EXPECT_LT(e->value, 1.0);  // Less than a metre to the circle, not round the branch.
 }
 
 }  // namespace
