@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "common/base/check.h"
+#include "fmt/format.h"
 #include "robot/nav/wayfast_predictor.h"
 
 namespace fedec::robot::nav {
@@ -31,6 +32,27 @@ double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
   const Eigen::Vector2d ab = b - a;
   const double u = std::clamp((p - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
   return (a + u * ab - p).norm();
+}
+
+// The model's predictions on the branch over the run's frames.
+StatusOr<BranchPrediction> PredictBranch(const RunFrames& run,
+                                         const std::vector<data::Sample>& samples, int branch,
+                                         const NavTrialOptions& options, double obstacle_mu,
+                                         NavModel* model) {
+  CHECK_EQ(run.frames.size(), samples.size());
+  const double max_depth_m = options.camera.max_range_m;
+  BranchPrediction out{ObstaclePrediction(branch, max_depth_m, obstacle_mu),
+                       ObstaclePrediction(branch, max_depth_m, obstacle_mu)};
+  WayfastPredictor predictor(model);
+  for (size_t i = 0; i < run.frames.size(); ++i) {
+    StatusOr<std::vector<float>> mu_hat = predictor.Predict(run.frames[i]);
+    if (!mu_hat.ok()) {
+      return mu_hat.status().WithContext(fmt::format("predicting run frame {}", i));
+    }
+    out.all.Add(run.frames[i], *mu_hat);
+    out.labelled.Add(run.frames[i], *mu_hat, samples[i].path);
+  }
+  return out;
 }
 
 }  // namespace
@@ -71,7 +93,6 @@ StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, co
                                          const AdaptationOptions& adaptation, NavModel* model,
                                          uint64_t seed) {
   CHECK(model->preset.kind == models::ModelKind::kWayfast) << model->preset.name;
-  CHECK(adaptation.update != nullptr);
   AdaptationReport report;
   report.branch = branch;
   auto drive = [&](TrialResult* out, bool* hit) -> Status {
@@ -84,18 +105,33 @@ StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, co
     return OkStatus();
   };
   RETURN_IF_ERROR(drive(&report.before, &report.before_hit_branch));
+  const RunFrames frames =
+      RenderRunFrames(world, spec, options, report.before, adaptation.run_samples, seed + 1);
   const std::vector<data::Sample> run =
-      SamplesOfRun(world, spec, options, report.before, adaptation.run_samples, seed + 1);
+      LabelRunFrames(world, options, frames, adaptation.run_samples);
   report.run_samples = static_cast<int>(run.size());
   report.dataset_samples = static_cast<int>(dataset.size());
-  if (!run.empty()) {
-    const WithRun source(dataset, run, adaptation.repeat_run);
-    StatusOr<double> loss = adaptation.update(source, model);
+  ASSIGN_OR_RETURN(report.branch_before,
+                   PredictBranch(frames, run, branch, options, adaptation.obstacle_mu, model));
+  if (!report.before_hit_branch && !adaptation.update_without_hit) return report;
+  const tensor::ModelState start = model->model->ToModelState();
+  for (const UpdateCondition& condition : adaptation.conditions) {
+    CHECK(condition.update != nullptr) << condition.name;
+    RETURN_IF_ERROR(model->model->LoadModelState(start));
+    ConditionReport c;
+    c.name = condition.name;
+    c.repeat_run = condition.repeat_run;
+    const WithRun source(dataset, run, condition.repeat_run);
+    c.update_samples = static_cast<int>(source.size());
+    StatusOr<double> loss = condition.update(source, model);
     model->model->SetTraining(false);
-    if (!loss.ok()) return loss.status().WithContext("updating the model with the run");
-    report.train_loss = *loss;
+    if (!loss.ok()) return loss.status().WithContext("updating the model: " + condition.name);
+    c.train_loss = *loss;
+    ASSIGN_OR_RETURN(c.branch,
+                     PredictBranch(frames, run, branch, options, adaptation.obstacle_mu, model));
+    RETURN_IF_ERROR(drive(&c.after, &c.after_hit_branch));
+    report.conditions.push_back(std::move(c));
   }
-  RETURN_IF_ERROR(drive(&report.after, &report.after_hit_branch));
   return report;
 }
 

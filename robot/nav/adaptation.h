@@ -6,12 +6,18 @@
 // at the height of the robot's body) laid across the line halfway, `branch_half_length_m`
 // each side of it. So the one thing in the robot's way is the branch.
 //
-// The scenario: run 1 drives with the model; the run's frames are labelled as the fleet's
-// data is (run_samples.h: a collision paints the branch's face mu = 0) and join the
-// robot's dataset, repeated `repeat_run` times; `update` changes the model with that
-// data (in `fedec nav adapt`, a Fed-EC round of the fleet, cluster_round.h, after which
-// the robot holds its cluster's model; LocalUpdate is the robot's local step alone, the
-// control); run 2 drives from the same start with the updated model.
+// The scenario: run 1 drives with the model. Only a run 1 that hits the branch makes an
+// adaptation case; otherwise no update is made (unless `update_without_hit`). The run's
+// frames are labelled as the fleet's data is (run_samples.h: a collision paints the
+// branch's face mu = 0). Then, for each update condition, from the same starting model:
+// the run's samples join the robot's dataset `repeat_run` times (0: not at all, the
+// control that tells the run's data from any further training), `update` changes the
+// model with that data (in `fedec nav adapt`, a Fed-EC round of the fleet,
+// cluster_round.h, after which the robot holds its cluster's model; LocalUpdate is the
+// robot's local step alone), and run 2 drives from the same start with the updated model.
+// Before any update and after each, the model's mu_hat on the branch's pixels over run 1's
+// frames is read (obstacle_prediction.h): all the branch pixels the camera returns, and
+// those the run's labels reach (path mask, mu = 0).
 //
 // Thread-safety: not thread-safe (the model is trained in place).
 #ifndef FEDEC_ROBOT_NAV_ADAPTATION_H_
@@ -19,6 +25,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "common/base/statusor.h"
 #include "common/data/sample.h"
@@ -26,6 +34,7 @@
 #include "common/sim/world.h"
 #include "robot/nav/nav_model.h"
 #include "robot/nav/nav_trial.h"
+#include "robot/nav/obstacle_prediction.h"
 #include "robot/nav/run_samples.h"
 
 namespace fedec::robot::nav {
@@ -49,22 +58,49 @@ using ModelUpdate =
 // The update as the robot's own training alone: `train.epochs` epochs on `with_run`.
 ModelUpdate LocalUpdate(const models::TrainOptions& train);
 
-struct AdaptationOptions {
-  RunSampleOptions run_samples;
-  int repeat_run = 4;
+struct UpdateCondition {
+  std::string name;    // Names it in reports ("round", "round_norun").
+  int repeat_run = 4;  // Times the run's samples join the data; 0: not at all.
   ModelUpdate update;  // Required.
 };
 
-struct AdaptationReport {
-  TrialResult before, after;
-  int branch = -1;
-  bool before_hit_branch = false, after_hit_branch = false;
-  int run_samples = 0;
-  int dataset_samples = 0;
-  double train_loss = 0;  // Of the update's last epoch.
+struct AdaptationOptions {
+  RunSampleOptions run_samples;
+  std::vector<UpdateCondition> conditions;
+  bool update_without_hit = false;  // Run the conditions when run 1 missed the branch too.
+  double obstacle_mu = 0.15;        // ObstaclePrediction's threshold.
 };
 
-// REQUIRES: model is a WayFAST model; `world` holds the scene (PlaceLowBranch).
+// What the model predicts on the branch over run 1's frames.
+struct BranchPrediction {
+  ObstaclePrediction all{-1, 0};       // Every branch pixel the camera returns.
+  ObstaclePrediction labelled{-1, 0};  // Those the run's labels reach (path = 255, mu = 0).
+};
+
+struct ConditionReport {
+  std::string name;
+  int repeat_run = 0;
+  int update_samples = 0;  // The dataset plus repeat_run x the run's samples.
+  double train_loss = 0;   // Of the update's last epoch.
+  BranchPrediction branch;
+  TrialResult after;
+  bool after_hit_branch = false;
+};
+
+struct AdaptationReport {
+  int branch = -1;
+  TrialResult before;
+  bool before_hit_branch = false;  // The scene is an adaptation case.
+  int run_samples = 0;
+  int dataset_samples = 0;
+  BranchPrediction branch_before;
+  std::vector<ConditionReport> conditions;  // Empty when run 1 missed the branch (unless
+                                            // update_without_hit).
+};
+
+// The model holds the last condition's update afterwards.
+// REQUIRES: model is a WayFAST model; `world` holds the scene (PlaceLowBranch); every
+// condition has an update.
 StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, const TrialSpec& spec,
                                          const NavTrialOptions& options,
                                          const data::SampleSource& dataset,

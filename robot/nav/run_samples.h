@@ -8,7 +8,11 @@
 // path (sim/labels.h). BADGR columns are not written (the run's commands are 0.1 s MPC controls,
 // not BADGR's 0.25 s actions).
 //
-// Thread-safety: a pure function of its arguments.
+// The rendered frames (RenderRunFrames) are kept apart from their labels (LabelRunFrames)
+// so that a model's predictions can be read on exactly the frames the run left
+// (obstacle_prediction.h: what a model predicts on the branch's pixels).
+//
+// Thread-safety: pure functions of their arguments.
 #ifndef FEDEC_ROBOT_NAV_RUN_SAMPLES_H_
 #define FEDEC_ROBOT_NAV_RUN_SAMPLES_H_
 
@@ -16,17 +20,37 @@
 #include <vector>
 
 #include "common/data/sample.h"
+#include "common/sim/renderer.h"
 #include "common/sim/world.h"
 #include "robot/nav/nav_trial.h"
 
 namespace fedec::robot::nav {
 
 struct RunSampleOptions {
-  int every_steps = 2;  // One frame per 0.2 s of the run.
+  int every_steps = 2;    // One frame per 0.2 s of the run.
   double future_s = 3.0;  // The fleet's label horizon (12 x 0.25 s).
 };
 
-// REQUIRES: run.path starts one planning step (options.mpc.dt_s) after spec.start.
+// A run's frames and the states they were rendered at.
+struct RunFrames {
+  std::vector<sim::RobotState> states;  // Every planning step, the start first; the last
+                                        // one carries the collision, if any.
+  std::vector<size_t> frame_state;      // Per frame, its index into `states`.
+  std::vector<sim::Frame> frames;
+};
+
+// REQUIRES: run.path starts one planning step (options.mpc.dt_s) after spec.start;
+// sample_options.every_steps >= 1.
+RunFrames RenderRunFrames(const sim::World& world, const TrialSpec& spec,
+                          const NavTrialOptions& options, const TrialResult& run,
+                          const RunSampleOptions& sample_options, uint64_t render_seed);
+
+// One sample per frame of `run`, labelled over the next sample_options.future_s.
+std::vector<data::Sample> LabelRunFrames(const sim::World& world, const NavTrialOptions& options,
+                                         const RunFrames& run,
+                                         const RunSampleOptions& sample_options);
+
+// LabelRunFrames(RenderRunFrames(...)).
 std::vector<data::Sample> SamplesOfRun(const sim::World& world, const TrialSpec& spec,
                                        const NavTrialOptions& options, const TrialResult& run,
                                        const RunSampleOptions& sample_options,

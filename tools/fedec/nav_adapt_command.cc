@@ -1,19 +1,24 @@
 // `fedec nav adapt --fleet DIR --models DIR --robot ID [--update round|local] [--seed S]
-//  [--distance-m D] [--max-trial-s S] [--epochs E] [--repeat R] [--learning-rate LR]
-//  [--batch B] [--codec C] [--eps E] [--min-pts K] [--embedder SPEC] [--work-dir DIR]
-//  [--predict-every K] [--threads T] [--json OUT] [--png-dir DIR]`: the paper's adaptation
-// scenario (robot/nav/adaptation.h). In a forest world (--seed) a corridor from the start
-// to a goal D m east is cleared and one low branch is laid across it halfway; robot ID of
-// the fleet (--fleet, a `fedec synth` folder) drives with the model it holds
-// (--models DIR/ID.blob, e.g. an experiment's OUT/models/fedec); the run's frames are
-// labelled and join its training split (fedec-robot's split), R times; then the update:
+//  [--distance-m D] [--max-trial-s S] [--epochs E] [--repeat R] [--control BOOL]
+//  [--update-without-hit BOOL] [--learning-rate LR] [--batch B] [--codec C] [--eps E]
+//  [--min-pts K] [--embedder SPEC] [--work-dir DIR] [--predict-every K] [--threads T]
+//  [--json OUT] [--png-dir DIR]`: the paper's adaptation scenario (robot/nav/adaptation.h).
+// In a forest world (--seed) a corridor from the start to a goal D m east is cleared and
+// one low branch is laid across it halfway; robot ID of the fleet (--fleet, a `fedec synth`
+// folder) drives with the model it holds (--models DIR/ID.blob, e.g. an experiment's
+// OUT/models/fedec). If run 1 hit the branch (or --update-without-hit), the run's frames
+// are labelled and join its training split (fedec-robot's split), R times; then the update:
 //   round  one Fed-EC round of the whole fleet (robot/nav/cluster_round.h): every robot
 //          trains E epochs from its model in DIR on its own data (ID on its data plus the
 //          run), uploads to a server::Federation in process, which clusters the robots'
 //          embeddings and averages within each cluster; ID installs its cluster's model;
-//   local  ID's own E epochs alone (the control: no peers, no server);
-// and it drives again from the same start. Prints and writes both runs' outcomes, whether
-// each hit the branch, the round's clusters, and a PNG of each path.
+//   local  ID's own E epochs alone (no peers, no server);
+// and it drives again from the same start. With --control (the default) the same update
+// is made a second time from the same starting model without the run's frames (R = 0),
+// and run 2 driven with that model too: what any further training does, the run's data
+// apart. Prints and writes run 1's outcome, each condition's run 2 outcome, whether each
+// hit the branch, the model's mu_hat on the branch's pixels over run 1's frames before
+// and after each update, the rounds' clusters, and a PNG of each path.
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -49,6 +54,7 @@ struct AdaptFlags {
   double max_trial_s = 60;
   int epochs = 2, repeat = 4, batch = 16, predict_every = 3, threads = 2, min_pts = 2;
   double learning_rate = 1e-3;
+  bool control = true, update_without_hit = false;
 };
 
 nlohmann::json RunJson(const nav::TrialResult& r, bool hit_branch, const std::string& png) {
@@ -57,6 +63,26 @@ nlohmann::json RunJson(const nav::TrialResult& r, bool hit_branch, const std::st
           {"time_s", r.time_s},
           {"path_m", r.path_m},
           {"png", png}};
+}
+
+nlohmann::json PredictionJson(const nav::ObstaclePrediction& p) {
+  return {{"frames", p.frames()},
+          {"frames_with_pixels", p.frames_with_pixels()},
+          {"pixels", p.pixels()},
+          {"mean_mu_hat", p.mean_mu_hat()},  // NaN (null) without pixels.
+          {"share_below_obstacle_mu", p.share_below_obstacle_mu()}};
+}
+
+nlohmann::json BranchJson(const nav::BranchPrediction& b) {
+  return {{"all", PredictionJson(b.all)}, {"labelled", PredictionJson(b.labelled)}};
+}
+
+std::string BranchLine(const nav::BranchPrediction& b) {
+  return fmt::format(
+      "branch mu_hat over run 1's {} frames: {:.3f} on {} pixels ({:.1f} % < 0.15); on the "
+      "{} labelled ones {:.3f} ({:.1f} % < 0.15)",
+      b.all.frames(), b.all.mean_mu_hat(), b.all.pixels(), 100 * b.all.share_below_obstacle_mu(),
+      b.labelled.pixels(), b.labelled.mean_mu_hat(), 100 * b.labelled.share_below_obstacle_mu());
 }
 
 // The fleet's robots that train from the start, with their splits and embeddings.
@@ -149,6 +175,65 @@ nav::ModelUpdate RoundUpdate(const AdaptFlags& flags, const FleetData& fleet, nl
   };
 }
 
+// The update conditions: the run's frames R times, and with --control the same without.
+std::vector<nav::UpdateCondition> ConditionsOf(const AdaptFlags& flags, const FleetData& fleet,
+                                               std::vector<nlohmann::json>* round_logs) {
+  std::vector<int> repeats = {flags.repeat};
+  if (flags.control && flags.repeat != 0) repeats.push_back(0);
+  round_logs->resize(repeats.size());
+  std::vector<nav::UpdateCondition> conditions;
+  for (size_t i = 0; i < repeats.size(); ++i) {
+    nav::UpdateCondition c;
+    c.name = flags.update + (repeats[i] == 0 ? "_norun" : "");
+    c.repeat_run = repeats[i];
+    c.update = flags.update == "round" ? RoundUpdate(flags, fleet, &(*round_logs)[i])
+                                       : nav::LocalUpdate(TrainOptionsOf(flags));
+    conditions.push_back(std::move(c));
+  }
+  return conditions;
+}
+
+// Prints each run and writes its PNG; returns the conditions' JSON.
+StatusOr<nlohmann::json> Report(const AdaptFlags& flags, const sim::World& world,
+                                const nav::TrialSpec& spec, const nav::NavTrialOptions& options,
+                                const nav::AdaptationReport& r,
+                                const std::vector<nlohmann::json>& round_logs,
+                                std::string* run1_png) {
+  auto png = [&](const std::string& name, const nav::TrialResult& run) -> StatusOr<std::string> {
+    if (flags.png_dir.empty()) return std::string();
+    const std::string path = fmt::format("{}/nav_adapt_{}.png", flags.png_dir, name);
+    RETURN_IF_ERROR(nav::WritePng(path, nav::DrawTrial(world, spec.start, run, options.reached_m)));
+    return path;
+  };
+  auto print = [](const std::string& what, const nav::TrialResult& run, bool hit) {
+    std::printf("%s: %s after %.1f s, %.1f m driven%s\n", what.c_str(),
+                nav::TrialOutcomeName(run.outcome), run.time_s, run.path_m,
+                hit ? ", hit the low branch" : "");
+  };
+  print("run 1", r.before, r.before_hit_branch);
+  std::printf("before any update, %s\n", BranchLine(r.branch_before).c_str());
+  ASSIGN_OR_RETURN(*run1_png, png("run1", r.before));
+  if (!r.before_hit_branch && r.conditions.empty()) {
+    std::printf("run 1 did not hit the branch: not an adaptation case, no update made\n");
+  }
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t i = 0; i < r.conditions.size(); ++i) {
+    const nav::ConditionReport& c = r.conditions[i];
+    std::printf("after %s (run x %d, %d samples): %s\n", c.name.c_str(), c.repeat_run,
+                c.update_samples, BranchLine(c.branch).c_str());
+    print("run 2 after " + c.name, c.after, c.after_hit_branch);
+    ASSIGN_OR_RETURN(std::string path, png(c.name + "_run2", c.after));
+    out.push_back({{"name", c.name},
+                   {"repeat_run", c.repeat_run},
+                   {"update_samples", c.update_samples},
+                   {"train_loss", c.train_loss},
+                   {"round", i < round_logs.size() ? round_logs[i] : nlohmann::json()},
+                   {"branch", BranchJson(c.branch)},
+                   {"after", RunJson(c.after, c.after_hit_branch, path)}});
+  }
+  return out;
+}
+
 StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
   sim::Rng rng(static_cast<uint64_t>(flags.seed));
   std::unique_ptr<sim::World> world = sim::BuildWorld(sim::Environment::kForest, rng);
@@ -170,42 +255,31 @@ StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
                                 " model; the scenario needs a WayFAST one");
   }
   nav::AdaptationOptions adaptation;
-  adaptation.repeat_run = flags.repeat;
-  nlohmann::json round_log;
-  adaptation.update = flags.update == "round" ? RoundUpdate(flags, fleet, &round_log)
-                                              : nav::LocalUpdate(TrainOptionsOf(flags));
+  adaptation.update_without_hit = flags.update_without_hit;
+  std::vector<nlohmann::json> round_logs;
+  adaptation.conditions = ConditionsOf(flags, fleet, &round_logs);
   std::printf("run 1 with %s (%s) ...\n", model_path.c_str(), model.preset.name.c_str());
   std::fflush(stdout);
   const experiment::RobotData& self = fleet.robots[fleet.self];
   ASSIGN_OR_RETURN(nav::AdaptationReport r,
                    nav::RunAdaptation(*world, branch, spec, options, *self.train, adaptation,
                                       &model, static_cast<uint64_t>(flags.seed)));
-  std::string png[2];
-  const nav::TrialResult* runs[2] = {&r.before, &r.after};
-  for (int i = 0; i < 2 && !flags.png_dir.empty(); ++i) {
-    png[i] = fmt::format("{}/nav_adapt_{}_run{}.png", flags.png_dir, flags.update, i + 1);
-    RETURN_IF_ERROR(
-        nav::WritePng(png[i], nav::DrawTrial(*world, spec.start, *runs[i], options.reached_m)));
-  }
-  for (int i = 0; i < 2; ++i) {
-    std::printf("run %d: %s after %.1f s, %.1f m driven%s\n", i + 1,
-                nav::TrialOutcomeName(runs[i]->outcome), runs[i]->time_s, runs[i]->path_m,
-                (i == 0 ? r.before_hit_branch : r.after_hit_branch) ? ", hit the low branch" : "");
-  }
+  std::string run1_png;
+  ASSIGN_OR_RETURN(nlohmann::json conditions,
+                   Report(flags, *world, spec, options, r, round_logs, &run1_png));
   return nlohmann::json{{"model", model_path},
                         {"robot", flags.robot},
                         {"fleet", flags.fleet},
                         {"update", flags.update},
                         {"seed", flags.seed},
                         {"distance_m", flags.distance_m},
+                        {"epochs", flags.epochs},
                         {"run_samples", r.run_samples},
                         {"dataset_samples", r.dataset_samples},
-                        {"repeat_run", flags.repeat},
-                        {"epochs", flags.epochs},
-                        {"train_loss", r.train_loss},
-                        {"round", round_log},
-                        {"before", RunJson(r.before, r.before_hit_branch, png[0])},
-                        {"after", RunJson(r.after, r.after_hit_branch, png[1])}};
+                        {"adaptation_case", r.before_hit_branch},
+                        {"before", RunJson(r.before, r.before_hit_branch, run1_png)},
+                        {"branch_before", BranchJson(r.branch_before)},
+                        {"conditions", conditions}};
 }
 
 }  // namespace
@@ -229,7 +303,13 @@ int RunNavAdapt(int argc, char** argv) {
   schema.Double("max_trial_s", &flags.max_trial_s, 5, 600, "time limit of each run");
   schema.Int("epochs", &flags.epochs, 1, 100, "epochs of the update");
   schema.Int("repeat", &flags.repeat, 0, 100,
-             "times the run's frames appear in the update (0: not at all, the control)");
+             "times the run's frames appear in the update (0: not at all)");
+  schema.Bool("control", &flags.control,
+              "also make the same update from the same starting model without the run's "
+              "frames, and drive run 2 with it (--control=false: not)");
+  schema.Bool("update_without_hit", &flags.update_without_hit,
+              "make the updates even when run 1 did not hit the branch (not an adaptation "
+              "case)");
   schema.Int("batch", &flags.batch, 1, 1024, "batch size of the update");
   schema.Double("learning_rate", &flags.learning_rate, 1e-8, 1, "Adam learning rate");
   schema.Int("predict_every", &flags.predict_every, 1, 100, "render and predict every K steps");
@@ -241,7 +321,7 @@ int RunNavAdapt(int argc, char** argv) {
   schema.String("work_dir", &flags.work_dir,
                 "the round's server state, removed after it (default: --json's folder/adapt_work)");
   schema.String("json", &flags.json_path, "write the results as JSON to this file");
-  schema.String("png_dir", &flags.png_dir, "write both runs' PNGs here (default: --json's folder)");
+  schema.String("png_dir", &flags.png_dir, "write every run's PNG here (default: --json's folder)");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
   if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
   if (cl->exit) return cl->exit_code;

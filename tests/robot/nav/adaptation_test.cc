@@ -1,6 +1,7 @@
 #include "robot/nav/adaptation.h"
 
 #include <cmath>
+#include <string>
 
 #include "common/sim/environment.h"
 #include "common/sim/rng.h"
@@ -91,32 +92,68 @@ class TinyDataset : public data::SampleSource {
   std::vector<data::Sample> samples_;
 };
 
-TEST(RunAdaptation, RunsTrainsOnTheRunAndDrivesAgain) {
-  Scene s = BranchAcrossTheLine(1.5);
-  StatusOr<std::unique_ptr<models::Model>> m = models::MakeModel("wayfast-lite", 1);
-  ASSERT_TRUE(m.ok());
-  StatusOr<NavModel> model = NavModelFromState((*m)->ToModelState());
-  ASSERT_TRUE(model.ok());
-  const tensor::ModelState before = model->model->ToModelState();
+struct TinySetup {
+  StatusOr<NavModel> model =
+      NavModelFromState((*models::MakeModel("wayfast-lite", 1))->ToModelState());
   NavTrialOptions options;
-  options.predict_every_steps = 5;
-  AdaptationOptions a;
-  a.run_samples.every_steps = 5;
-  a.repeat_run = 2;
-  models::TrainOptions train;
-  train.epochs = 1;
-  train.batch_size = 4;
-  train.validation_fraction = 0;
-  a.update = LocalUpdate(train);
-  const TinyDataset dataset;
+  AdaptationOptions adaptation;
+  TinyDataset dataset;
+  TinySetup() {
+    CHECK(model.ok()) << model.status();
+    options.predict_every_steps = 5;
+    adaptation.run_samples.every_steps = 5;
+  }
+  void AddLocalCondition(const std::string& name, int repeat) {
+    models::TrainOptions train;
+    train.epochs = 1;
+    train.batch_size = 4;
+    train.validation_fraction = 0;
+    adaptation.conditions.push_back({name, repeat, LocalUpdate(train)});
+  }
+};
+
+TEST(RunAdaptation, ARunThatMissesTheBranchIsNotAnAdaptationCaseAndMakesNoUpdate) {
+  Scene s = BranchAcrossTheLine(1.5);  // Too short to reach the branch.
+  TinySetup t;
+  t.AddLocalCondition("local", 2);
+  const tensor::ModelState before = t.model->model->ToModelState();
   StatusOr<AdaptationReport> r =
-      RunAdaptation(*s.world, s.branch, s.spec, options, dataset, a, &*model, 3);
+      RunAdaptation(*s.world, s.branch, s.spec, t.options, t.dataset, t.adaptation, &*t.model, 3);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_FALSE(r->before_hit_branch);
+  EXPECT_TRUE(r->conditions.empty());
+  EXPECT_EQ(t.model->model->ToModelState(), before);
+  // The branch, 5 m ahead, is in view from the start: its pixels are read before.
+  EXPECT_EQ(r->branch_before.all.frames(), r->run_samples);
+  EXPECT_GT(r->branch_before.all.pixels(), 0);
+  EXPECT_LE(r->branch_before.labelled.pixels(), r->branch_before.all.pixels());
+}
+
+TEST(RunAdaptation, EachConditionStartsFromTheSameModelAndDrivesAgain) {
+  Scene s = BranchAcrossTheLine(1.5);
+  TinySetup t;
+  t.adaptation.update_without_hit = true;
+  t.AddLocalCondition("local", 2);
+  t.AddLocalCondition("local_again", 2);  // The same update: the same model after it.
+  t.AddLocalCondition("local_norun", 0);
+  const tensor::ModelState before = t.model->model->ToModelState();
+  StatusOr<AdaptationReport> r =
+      RunAdaptation(*s.world, s.branch, s.spec, t.options, t.dataset, t.adaptation, &*t.model, 3);
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->dataset_samples, 4);
   EXPECT_EQ(r->run_samples, (r->before.steps + 4) / 5);
-  EXPECT_GT(r->after.steps, 0);
-  EXPECT_TRUE(std::isfinite(r->train_loss));
-  EXPECT_NE(model->model->ToModelState(), before);  // The update changed the model.
+  ASSERT_EQ(r->conditions.size(), 3u);
+  const ConditionReport &a = r->conditions[0], &b = r->conditions[1], &none = r->conditions[2];
+  EXPECT_EQ(a.update_samples, 4 + 2 * r->run_samples);
+  EXPECT_EQ(none.update_samples, 4);
+  EXPECT_GT(a.after.steps, 0);
+  EXPECT_TRUE(std::isfinite(a.train_loss));
+  EXPECT_EQ(a.train_loss, b.train_loss);
+  EXPECT_EQ(a.branch.all.pixels(), r->branch_before.all.pixels());  // The same frames.
+  EXPECT_EQ(a.branch.all.mean_mu_hat(), b.branch.all.mean_mu_hat());
+  EXPECT_NE(a.branch.all.mean_mu_hat(), r->branch_before.all.mean_mu_hat());  // It learnt.
+  EXPECT_NE(none.branch.all.mean_mu_hat(), a.branch.all.mean_mu_hat());
+  EXPECT_NE(t.model->model->ToModelState(), before);  // The updates changed the model.
 }
 
 }  // namespace
