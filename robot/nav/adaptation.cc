@@ -55,6 +55,16 @@ StatusOr<BranchPrediction> PredictBranch(const RunFrames& run,
   return out;
 }
 
+// One run with the model; *hit: it ended on the branch.
+Status Drive(const sim::World& world, const TrialSpec& spec, const NavTrialOptions& options,
+             int branch, uint64_t seed, NavModel* model, TrialResult* out, bool* hit) {
+  WayfastPredictor predictor(model);
+  const TraversabilityPredictor predict = [&](const sim::Frame& f) { return predictor.Predict(f); };
+  ASSIGN_OR_RETURN(*out, RunTrial(world, spec, options, predict, seed));
+  *hit = out->outcome == TrialOutcome::kCollision && out->collided_obstacle == branch;
+  return OkStatus();
+}
+
 }  // namespace
 
 ModelUpdate LocalUpdate(const models::TrainOptions& train) {
@@ -95,14 +105,8 @@ StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, co
   CHECK(model->preset.kind == models::ModelKind::kWayfast) << model->preset.name;
   AdaptationReport report;
   report.branch = branch;
-  auto drive = [&](TrialResult* out, bool* hit) -> Status {
-    WayfastPredictor predictor(model);
-    const TraversabilityPredictor predict = [&](const sim::Frame& f) {
-      return predictor.Predict(f);
-    };
-    ASSIGN_OR_RETURN(*out, RunTrial(world, spec, options, predict, seed));
-    *hit = out->outcome == TrialOutcome::kCollision && out->collided_obstacle == branch;
-    return OkStatus();
+  auto drive = [&](TrialResult* out, bool* hit) {
+    return Drive(world, spec, options, branch, seed, model, out, hit);
   };
   RETURN_IF_ERROR(drive(&report.before, &report.before_hit_branch));
   const RunFrames frames =
