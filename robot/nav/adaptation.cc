@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "common/base/check.h"
+#include "common/sim/rng.h"
 #include "fmt/format.h"
 #include "robot/nav/wayfast_predictor.h"
 
@@ -34,23 +35,45 @@ double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
   return (a + u * ab - p).norm();
 }
 
-// The model's predictions on the branch over the run's frames.
+// Views of the run the update never trains on: every frame's pose shifted offset_m to
+// the left and to the right of its heading.
+std::vector<sim::Frame> HeldOutViews(const sim::World& world, const NavTrialOptions& options,
+                                     const RunFrames& run, double offset_m, uint64_t seed) {
+  const sim::Camera camera(options.camera);
+  sim::Rng rng(seed);
+  std::vector<sim::Frame> views;
+  for (size_t k : run.frame_state) {
+    const sim::Pose2D& p = run.states[k].pose;
+    for (double side : {-1.0, 1.0}) {
+      const auto d = static_cast<float>(side * offset_m);
+      const sim::Pose2D shifted{p.x - d * std::sin(p.yaw), p.y + d * std::cos(p.yaw), p.yaw};
+      views.push_back(sim::Render(world, camera, shifted, rng));
+    }
+  }
+  return views;
+}
+
+// The model's predictions on the branch over the run's frames and the held-out views.
 StatusOr<BranchPrediction> PredictBranch(const RunFrames& run,
-                                         const std::vector<data::Sample>& samples, int branch,
+                                         const std::vector<data::Sample>& samples,
+                                         const std::vector<sim::Frame>& held_out, int branch,
                                          const NavTrialOptions& options, double obstacle_mu,
                                          NavModel* model) {
   CHECK_EQ(run.frames.size(), samples.size());
-  const double max_depth_m = options.camera.max_range_m;
-  BranchPrediction out{ObstaclePrediction(branch, max_depth_m, obstacle_mu),
-                       ObstaclePrediction(branch, max_depth_m, obstacle_mu)};
+  const ObstaclePrediction empty(branch, options.camera.max_range_m, obstacle_mu);
+  BranchPrediction out{empty, empty, empty};
   WayfastPredictor predictor(model);
-  for (size_t i = 0; i < run.frames.size(); ++i) {
-    StatusOr<std::vector<float>> mu_hat = predictor.Predict(run.frames[i]);
-    if (!mu_hat.ok()) {
-      return mu_hat.status().WithContext(fmt::format("predicting run frame {}", i));
+  for (size_t i = 0; i < run.frames.size() + held_out.size(); ++i) {
+    const bool own = i < run.frames.size();
+    const sim::Frame& f = own ? run.frames[i] : held_out[i - run.frames.size()];
+    StatusOr<std::vector<float>> mu_hat = predictor.Predict(f);
+    if (!mu_hat.ok()) return mu_hat.status().WithContext(fmt::format("predicting view {}", i));
+    if (!own) {
+      out.held_out.Add(f, *mu_hat);
+      continue;
     }
-    out.all.Add(run.frames[i], *mu_hat);
-    out.labelled.Add(run.frames[i], *mu_hat, samples[i].path);
+    out.all.Add(f, *mu_hat);
+    out.labelled.Add(f, *mu_hat, samples[i].path);
   }
   return out;
 }
@@ -115,8 +138,12 @@ StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, co
       LabelRunFrames(world, options, frames, adaptation.run_samples);
   report.run_samples = static_cast<int>(run.size());
   report.dataset_samples = static_cast<int>(dataset.size());
-  ASSIGN_OR_RETURN(report.branch_before,
-                   PredictBranch(frames, run, branch, options, adaptation.obstacle_mu, model));
+  const std::vector<sim::Frame> held_out =
+      HeldOutViews(world, options, frames, adaptation.held_out_offset_m, seed + 2);
+  auto predict_branch = [&]() {
+    return PredictBranch(frames, run, held_out, branch, options, adaptation.obstacle_mu, model);
+  };
+  ASSIGN_OR_RETURN(report.branch_before, predict_branch());
   if (!report.before_hit_branch && !adaptation.update_without_hit) return report;
   const tensor::ModelState start = model->model->ToModelState();
   for (const UpdateCondition& condition : adaptation.conditions) {
@@ -131,8 +158,7 @@ StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, co
     model->model->SetTraining(false);
     if (!loss.ok()) return loss.status().WithContext("updating the model: " + condition.name);
     c.train_loss = *loss;
-    ASSIGN_OR_RETURN(c.branch,
-                     PredictBranch(frames, run, branch, options, adaptation.obstacle_mu, model));
+    ASSIGN_OR_RETURN(c.branch, predict_branch());
     RETURN_IF_ERROR(drive(&c.after, &c.after_hit_branch));
     report.conditions.push_back(std::move(c));
   }

@@ -15,9 +15,11 @@
 // model with that data (in `fedec nav adapt`, a Fed-EC round of the fleet,
 // cluster_round.h, after which the robot holds its cluster's model; LocalUpdate is the
 // robot's local step alone), and run 2 drives from the same start with the updated model.
-// Before any update and after each, the model's mu_hat on the branch's pixels over run 1's
-// frames is read (obstacle_prediction.h): all the branch pixels the camera returns, and
-// those the run's labels reach (path mask, mu = 0).
+// Before any update and after each, the model's mu_hat on the branch's pixels is read
+// (obstacle_prediction.h) over run 1's frames (the very frames the update trains on, when
+// repeat_run > 0): all the branch pixels the camera returns, and those the run's labels
+// reach (path mask, mu = 0); and over held-out views the update never trains on: each of
+// run 1's poses shifted `held_out_offset_m` to either side, rendered anew.
 //
 // Thread-safety: not thread-safe (the model is trained in place).
 #ifndef FEDEC_ROBOT_NAV_ADAPTATION_H_
@@ -69,12 +71,14 @@ struct AdaptationOptions {
   std::vector<UpdateCondition> conditions;
   bool update_without_hit = false;  // Run the conditions when run 1 missed the branch too.
   double obstacle_mu = 0.15;        // ObstaclePrediction's threshold.
+  double held_out_offset_m = 0.5;   // Sideways shift of the held-out views.
 };
 
 // What the model predicts on the branch over run 1's frames.
 struct BranchPrediction {
   ObstaclePrediction all{-1, 0};       // Every branch pixel the camera returns.
   ObstaclePrediction labelled{-1, 0};  // Those the run's labels reach (path = 255, mu = 0).
+  ObstaclePrediction held_out{-1, 0};  // Every branch pixel of the held-out views.
 };
 
 struct ConditionReport {

@@ -74,15 +74,19 @@ nlohmann::json PredictionJson(const nav::ObstaclePrediction& p) {
 }
 
 nlohmann::json BranchJson(const nav::BranchPrediction& b) {
-  return {{"all", PredictionJson(b.all)}, {"labelled", PredictionJson(b.labelled)}};
+  return {{"all", PredictionJson(b.all)},
+          {"labelled", PredictionJson(b.labelled)},
+          {"held_out", PredictionJson(b.held_out)}};
 }
 
 std::string BranchLine(const nav::BranchPrediction& b) {
   return fmt::format(
       "branch mu_hat over run 1's {} frames: {:.3f} on {} pixels ({:.1f} % < 0.15); on the "
-      "{} labelled ones {:.3f} ({:.1f} % < 0.15)",
+      "{} labelled ones {:.3f} ({:.1f} % < 0.15); held-out views (+-0.5 m): {:.3f} on {} pixels "
+      "({:.1f} % < 0.15)",
       b.all.frames(), b.all.mean_mu_hat(), b.all.pixels(), 100 * b.all.share_below_obstacle_mu(),
-      b.labelled.pixels(), b.labelled.mean_mu_hat(), 100 * b.labelled.share_below_obstacle_mu());
+      b.labelled.pixels(), b.labelled.mean_mu_hat(), 100 * b.labelled.share_below_obstacle_mu(),
+      b.held_out.mean_mu_hat(), b.held_out.pixels(), 100 * b.held_out.share_below_obstacle_mu());
 }
 
 // The fleet's robots that train from the start, with their splits and embeddings.

@@ -127,6 +127,8 @@ TEST(RunAdaptation, ARunThatMissesTheBranchIsNotAnAdaptationCaseAndMakesNoUpdate
   EXPECT_EQ(r->branch_before.all.frames(), r->run_samples);
   EXPECT_GT(r->branch_before.all.pixels(), 0);
   EXPECT_LE(r->branch_before.labelled.pixels(), r->branch_before.all.pixels());
+  EXPECT_EQ(r->branch_before.held_out.frames(), 2 * r->run_samples);  // Left and right.
+  EXPECT_GT(r->branch_before.held_out.pixels(), 0);
 }
 
 TEST(RunAdaptation, EachConditionStartsFromTheSameModelAndDrivesAgain) {
@@ -153,6 +155,7 @@ TEST(RunAdaptation, EachConditionStartsFromTheSameModelAndDrivesAgain) {
   EXPECT_EQ(a.branch.all.mean_mu_hat(), b.branch.all.mean_mu_hat());
   EXPECT_NE(a.branch.all.mean_mu_hat(), r->branch_before.all.mean_mu_hat());  // It learnt.
   EXPECT_NE(none.branch.all.mean_mu_hat(), a.branch.all.mean_mu_hat());
+  EXPECT_EQ(a.branch.held_out.pixels(), r->branch_before.held_out.pixels());
   EXPECT_NE(t.model->model->ToModelState(), before);  // The updates changed the model.
 }
 
