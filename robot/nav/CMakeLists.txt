@@ -2,7 +2,8 @@
 # the Gauss-Newton MPC on CHOLMOD, the sampling planner for BADGR, GPS geodesy, trained
 # models as predictors and scorers, and the closed-loop trial in the synthetic world.
 fedec_add_library(NAME fedec_nav ALIAS fedec::nav
-  SOURCES adaptation.cc badgr_scorer.cc cluster_round.cc collision_memory.cc collision_quality.cc
+  SOURCES adaptation.cc badgr_scorer.cc candidate_risk.cc cluster_round.cc collision_memory.cc
+          collision_oracle.cc collision_quality.cc
           control_sequence.cc cost_to_go.cc geodesy.cc
           ground_projection.cc kinodynamics.cc mpc.cc nav_model.cc nav_trial.cc
           oracle_traversability.cc prediction_audit.cc run_samples.cc sampling_planner.cc

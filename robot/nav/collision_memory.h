@@ -15,6 +15,12 @@
 // mu = 1, so it is the shortest way round everything remembered; before anything is
 // marked it is the octile distance to the goal. It is rebuilt only after a cell changed.
 //
+// Evidence (ours): with a perfect predictor one mark is proof, but a learnt model's false
+// alarms (precision 0.1-0.35 at p >= 0.5 in Table III's loop) would fill the memory and
+// stand the robot still. Observe() counts, per cell, the plans (frames) in which some
+// candidate was predicted to collide there; a cell is blocked once `hits_to_block` plans
+// have said so (1: the first mark, as MarkBlocked). Clear() forgets a cell's count too.
+//
 // Tried and measured worse (robot/nav/README.md): no diagonal moves between two blocked
 // cells, interpolating only between reachable cells, and marking the way the guide leads
 // when the robot stands still; together 14/20 forest but 3/20 parking, against 13/20 and
@@ -25,6 +31,8 @@
 #define FEDEC_ROBOT_NAV_COLLISION_MEMORY_H_
 
 #include <optional>
+#include <span>
+#include <vector>
 
 #include "Eigen/Core"
 #include "robot/nav/cost_to_go.h"
@@ -34,7 +42,8 @@ namespace fedec::robot::nav {
 
 struct CollisionMemoryOptions {
   double cell_m = 0.25;
-  double margin_m = 15;  // Around the start and the goal.
+  double margin_m = 15;   // Around the start and the goal.
+  int hits_to_block = 1;  // Plans that must predict a collision in a cell (Observe).
 };
 
 class CollisionMemory {
@@ -45,6 +54,11 @@ class CollisionMemory {
 
   // Marks the cell of (x, y) blocked; true if it was not. Points off the grid are ignored.
   bool MarkBlocked(double x_m, double y_m);
+  // One plan's evidence: every cell holding one or more of `points_m` gains one hit (once
+  // per call, however many points fall in it) and is blocked when it reaches
+  // hits_to_block. Returns the number of cells newly blocked. Points off the grid are
+  // ignored.
+  int Observe(std::span<const Eigen::Vector2d> points_m);
   // Unmarks the cell of (x, y) (where the robot is); true if it was blocked.
   bool Clear(double x_m, double y_m);
   bool blocked(double x_m, double y_m) const;
@@ -60,6 +74,8 @@ class CollisionMemory {
   TraversabilityMap grid_;  // mu 1 (never marked or cleared) or 0 (blocked).
   CostToGoOptions guide_options_;
   std::optional<CostToGo> guide_;
+  int hits_to_block_;
+  std::vector<int> hits_;  // Per cell, row-major.
   int blocked_cells_ = 0;
 };
 

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <optional>
 
 #include "common/base/check.h"
@@ -175,15 +175,14 @@ StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec&
     if (loop.PredictNow() || since_plan * loop.sim_dt_s() >= plan_length_s - 1e-9) {
       const auto t0 = Clock::now();
       const sim::Frame f = sim::Render(world, camera, loop.pose(), rng);
-      const CollisionScorer scorer = [&](const State& start,
-                                         std::span<const ControlSequence> candidates,
-                                         std::span<double> p) {
-        return score(f, start, candidates, p);
-      };
+      const CollisionScorer scorer =
+          [&](const State& start, std::span<const ControlSequence> candidates,
+              std::span<double> p) { return score(f, start, candidates, p); };
       ASSIGN_OR_RETURN(SamplingPlan plan,
                        planner.Plan(loop.state(), current, loop.result.goal_m, scorer));
       loop.result.plan_ms.push_back(MsSince(t0));
       loop.result.plan_iterations.push_back(plan.candidates);
+      loop.result.driven.push_back({loop.state(), plan.controls, plan.p_collision});
       plan_controls = std::move(plan.controls);
       since_plan = 0;
     }

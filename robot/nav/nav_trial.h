@@ -55,13 +55,20 @@ struct NavTrialOptions {
   double window_half_m = 6.0;  // Of the map window the planner reads around the robot.
   double inflate_m = 0.3;      // The robot's radius.
   double blur_m = 0.3;
-  CostToGoOptions cost_to_go;  // The global guidance, over everything seen so far.
-  int guide_every_steps = 5;   // Recomputed this often (0.5 s).
+  CostToGoOptions cost_to_go;   // The global guidance, over everything seen so far.
+  int guide_every_steps = 5;    // Recomputed this often (0.5 s).
   int predict_every_steps = 1;  // Render and predict this often.
 };
 
 // Per-pixel traversability (row-major, the frame's size, NaN = no prediction) of a frame.
 using TraversabilityPredictor = std::function<StatusOr<std::vector<float>>(const sim::Frame&)>;
+
+// A sequence the sampling planner chose, from the state it was planned at.
+struct DrivenPlan {
+  State start;
+  ControlSequence controls;
+  double p_collision = 0;  // The planner's (SamplingPlan::p_collision).
+};
 
 struct TrialResult {
   TrialOutcome outcome = TrialOutcome::kTimeout;
@@ -75,6 +82,7 @@ struct TrialResult {
                                    // includes the render and the model's scoring).
   std::vector<double> predict_ms;  // Wall time of each render + prediction (MPC loop).
   std::vector<int> plan_iterations;
+  std::vector<DrivenPlan> driven;  // Every plan of the sampling loop (empty for the MPC).
 };
 
 // REQUIRES: options.mpc.dt_s is a whole multiple of options.robot.dt_s.
@@ -84,9 +92,9 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
 
 // p_collision[i * H + t], the probability that candidates[i] (H controls) collides at or
 // before step t, seen from `frame` (the latest rendered) at `start`.
-using FrameCollisionScorer = std::function<Status(
-    const sim::Frame& frame, const State& start, std::span<const ControlSequence> candidates,
-    std::span<double> p_collision)>;
+using FrameCollisionScorer = std::function<Status(const sim::Frame& frame, const State& start,
+                                                  std::span<const ControlSequence> candidates,
+                                                  std::span<double> p_collision)>;
 
 // The BADGR loop: the loop steps options.mpc.dt_s (predict_every_steps counts them); the
 // rest of options.mpc is unused (the sampler's limits and traction are in `sampling`).

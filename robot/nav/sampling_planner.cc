@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/base/check.h"
+#include "robot/nav/candidate_risk.h"
 
 namespace fedec::robot::nav {
 
@@ -33,8 +34,7 @@ ControlSequence SamplingPlanner::Sampled(const ControlSequence& mean, const Cont
   return out;
 }
 
-std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start,
-                                                         const Control& current,
+std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start, const Control& current,
                                                          const Eigen::Vector2d& goal_m) {
   const int n = options_.horizon_steps;
   std::vector<ControlSequence> out = ArcCandidates(n, options_.limits, options_.arc_fractions);
@@ -61,14 +61,16 @@ std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start,
 void SamplingPlanner::Remember(const std::vector<std::vector<State>>& rollouts,
                                std::span<const double> p) {
   const size_t h = static_cast<size_t>(options_.horizon_steps);
+  std::vector<Eigen::Vector2d> points;
   for (size_t i = 0; i < rollouts.size(); ++i) {
     for (size_t t = 0; t < h; ++t) {
       if (p[i * h + t] >= options_.memory_p) {
-        memory_->MarkBlocked(rollouts[i][t].x_m, rollouts[i][t].y_m);
+        points.emplace_back(rollouts[i][t].x_m, rollouts[i][t].y_m);
         break;
       }
     }
   }
+  memory_->Observe(points);
 }
 
 double SamplingPlanner::Score(const ControlSequence& u, const std::vector<State>& states,
@@ -97,23 +99,6 @@ double SamplingPlanner::Score(const ControlSequence& u, const std::vector<State>
   }
   return options_.collision_weight * p_last + options_.goal_weight * v.value +
          options_.heading_weight * heading + options_.smoothness_weight * smooth;
-}
-
-void SamplingPlanner::UpdateMean(const std::vector<ControlSequence>& candidates,
-                                 const std::vector<double>& j) {
-  const double j_min = *std::min_element(j.begin(), j.end());
-  ControlSequence mean(static_cast<size_t>(options_.horizon_steps), Control{0, 0});
-  double total = 0;
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    const double w = std::exp(-(j[i] - j_min) / options_.temperature);
-    total += w;
-    for (size_t t = 0; t < mean.size(); ++t) {
-      mean[t].v_m_per_s += w * candidates[i][t].v_m_per_s;
-      mean[t].omega_rad_per_s += w * candidates[i][t].omega_rad_per_s;
-    }
-  }
-  for (Control& c : mean) c = {c.v_m_per_s / total, c.omega_rad_per_s / total};
-  mean_ = std::move(mean);
 }
 
 StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& current,
@@ -145,21 +130,37 @@ StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& 
     Remember(rollouts, p);
     memory_->Clear(start.x_m, start.y_m);
   }
+  std::vector<double> p_last(candidates.size());
+  for (size_t i = 0; i < candidates.size(); ++i) p_last[i] = p[i * h + h - 1];
+  const std::vector<double> risk =
+      NeighbourhoodRisk(candidates, p_last, options_.limits, options_.risk_neighbours);
   std::vector<double> j(candidates.size());
   size_t best = 0;
   for (size_t i = 0; i < candidates.size(); ++i) {
-    j[i] = Score(candidates[i], rollouts[i], p[i * h + h - 1], current, goal_m);
+    j[i] = Score(candidates[i], rollouts[i], risk[i], current, goal_m);
     if (j[i] < j[best]) best = i;
   }
-  UpdateMean(candidates, j);
+  std::vector<double> weights;
+  mean_ = MppiMean(candidates, j, options_.temperature, &weights);
   SamplingPlan plan;
   plan.candidates = static_cast<int>(candidates.size());
-  plan.score = j[best];
-  plan.p_collision = p[best * h + h - 1];
-  plan.controls = candidates[best];
-  plan.trajectory = std::move(rollouts[best]);
-  plan.first = plan.controls.front();
   plan.blocked_cells = memory_ ? memory_->blocked_cells() : 0;
+  if (options_.drive == SamplingDrive::kMppiMean) {
+    plan.controls = *mean_;
+    plan.trajectory = Rollout(start, plan.controls, options_.traction, options_.dt_s);
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      plan.score += weights[i] * j[i];
+      plan.p_collision += weights[i] * p_last[i];
+    }
+    plan.chosen = -1;
+  } else {
+    plan.score = j[best];
+    plan.p_collision = p_last[best];
+    plan.controls = candidates[best];
+    plan.trajectory = std::move(rollouts[best]);
+    plan.chosen = static_cast<int>(best);
+  }
+  plan.first = plan.controls.front();
   best_ = plan.controls;
   return plan;
 }

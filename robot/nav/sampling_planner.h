@@ -61,6 +61,12 @@ using CollisionScorer =
     std::function<Status(const State& start, std::span<const ControlSequence> candidates,
                          std::span<double> p_collision)>;
 
+// Which sequence a plan drives.
+enum class SamplingDrive {
+  kCheapest,  // The candidate of least J (ours).
+  kMppiMean,  // MPPI's weighted mean of all candidates (BADGR's).
+};
+
 struct SamplingOptions {
   int horizon_steps = 8;  // BADGR's H.
   double dt_s = 0.25;     // BADGR's action step.
@@ -71,11 +77,15 @@ struct SamplingOptions {
   double heading_weight = 1.0;  // For facing away from the way down the cost-to-go.
   double smoothness_weight = 0.05;
   std::vector<double> arc_fractions = {0.25, 0.5, 0.75, 1.0};
-  int random_samples = 256;        // BADGR's reference MPPI draws 4096.
-  double noise_v_m_per_s = 0.3;    // Std of eps.
+  int random_samples = 256;      // BADGR's reference MPPI draws 4096.
+  double noise_v_m_per_s = 0.3;  // Std of eps.
   double noise_omega_rad_per_s = 0.8;
-  double noise_beta = 0.6;         // BADGR's smoothing of the noise.
-  double temperature = 1.0;        // Of the MPPI weights, in units of J.
+  double noise_beta = 0.6;   // BADGR's smoothing of the noise.
+  double temperature = 1.0;  // Of the MPPI weights, in units of J.
+  SamplingDrive drive = SamplingDrive::kCheapest;
+  // J's collision term uses the largest p_H among a candidate and its this many nearest
+  // candidates in action space (candidate_risk.h); 0: its own p_H.
+  int risk_neighbours = 0;
   bool use_memory = true;
   double memory_p = 0.5;
   CollisionMemoryOptions memory;
@@ -87,7 +97,9 @@ struct SamplingPlan {
   ControlSequence controls;
   std::vector<State> trajectory;
   double score = 0;
-  double p_collision = 0;  // Of the chosen sequence, at its last step.
+  double p_collision = 0;  // Of the chosen sequence at its last step (the weighted mean
+                           // of the candidates' for the MPPI mean).
+  int chosen = -1;         // The candidate driven; -1 for the MPPI mean.
   int candidates = 0;
   int blocked_cells = 0;  // In the memory after this plan.
 };
@@ -115,7 +127,6 @@ class SamplingPlanner {
   void Remember(const std::vector<std::vector<State>>& rollouts, std::span<const double> p);
   double Score(const ControlSequence& u, const std::vector<State>& states, double p_last,
                const Control& current, const Eigen::Vector2d& goal_m);
-  void UpdateMean(const std::vector<ControlSequence>& candidates, const std::vector<double>& j);
 
   SamplingOptions options_;
   std::mt19937_64 rng_;

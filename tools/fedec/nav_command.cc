@@ -34,6 +34,7 @@
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "robot/nav/badgr_scorer.h"
+#include "robot/nav/collision_oracle.h"
 #include "robot/nav/collision_quality.h"
 #include "robot/nav/nav_model.h"
 #include "robot/nav/nav_trial.h"
@@ -64,6 +65,14 @@ struct NavFlags {
   int threads = 1;
   int badgr_random_samples = 256;
   bool sampling_no_memory = false;  // The BADGR planner without its collision memory.
+  std::string badgr_drive = "cheapest";
+  double badgr_temperature = 1.0;
+  int badgr_risk_neighbours = 0;
+  double badgr_memory_p = 0.5;
+  int badgr_memory_hits = 1;
+  std::string badgr_speed_rule = "distance";
+  double badgr_prior = 0.1;
+  double badgr_collision_weight = 50;
   double obstacle_mu = -1;  // < 0: the planner's defaults.
   double blocked_mu = -1;
   std::string guide_metric = "weighted";
@@ -124,7 +133,10 @@ class Driver {
       d->wayfast_ = std::make_unique<nav::WayfastPredictor>(d->model_.get());
     } else {
       d->SetSampling(flags, options);
-      d->badgr_ = std::make_unique<nav::BadgrScorer>(d->model_.get(), d->sampling_.dt_s);
+      nav::BadgrScorerOptions scorer;
+      scorer.match_distance = flags.badgr_speed_rule == "distance";
+      scorer.training_positive_rate = flags.badgr_prior;
+      d->badgr_ = std::make_unique<nav::BadgrScorer>(d->model_.get(), d->sampling_.dt_s, scorer);
     }
     return d;
   }
@@ -142,7 +154,8 @@ class Driver {
                                                   std::span<double> p) {
         const size_t h = static_cast<size_t>(sampling_.horizon_steps);
         for (size_t i = 0; i < c.size(); ++i) {
-          CollisionSteps(world, options, start, c[i], p.subspan(i * h, h));
+          nav::CollisionSteps(world, options.robot, sampling_.dt_s, start, c[i],
+                              p.subspan(i * h, h));
         }
         return OkStatus();
       };
@@ -158,12 +171,15 @@ class Driver {
         const size_t h = static_cast<size_t>(sampling_.horizon_steps);
         std::vector<double> truth(h);
         for (size_t i = 0; i < c.size(); ++i) {
-          CollisionSteps(world, options, start, c[i], truth);
+          nav::CollisionSteps(world, options.robot, sampling_.dt_s, start, c[i], truth);
           in_loop_.Add(p[i * h + h - 1], truth.back() > 0.5);
         }
         return OkStatus();
       };
-      return nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
+      StatusOr<nav::TrialResult> r =
+          nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
+      if (r.ok()) JudgeDriven(world, options, r->driven);
+      return r;
     }
     const nav::TraversabilityPredictor predict = [&](const sim::Frame& f) {
       std::vector<float> oracle = nav::OracleTraversability(world, f);
@@ -181,6 +197,12 @@ class Driver {
     return badgr_ ? in_loop_.ToJson() : nlohmann::json(nullptr);
   }
 
+  // The planner's p of each sequence it drove against the collision oracle's verdict on
+  // it from where it was planned (null without a BADGR model).
+  nlohmann::json DrivenCollisionQuality() const {
+    return badgr_ ? driven_.ToJson() : nlohmann::json(nullptr);
+  }
+
   // The WayFAST model's errors against the oracle over every frame so far (empty without).
   nlohmann::json Audit() const {
     if (!wayfast_) return nullptr;
@@ -195,31 +217,27 @@ class Driver {
  private:
   Driver() = default;
 
+  void JudgeDriven(const sim::World& world, const nav::NavTrialOptions& options,
+                   const std::vector<nav::DrivenPlan>& driven) {
+    std::vector<double> truth(static_cast<size_t>(sampling_.horizon_steps));
+    for (const nav::DrivenPlan& d : driven) {
+      nav::CollisionSteps(world, options.robot, sampling_.dt_s, d.start, d.controls, truth);
+      driven_.Add(d.p_collision, truth.back() > 0.5);
+    }
+  }
+
   void SetSampling(const NavFlags& flags, const nav::NavTrialOptions& options) {
     // Horizon and step stay BADGR's (sampling_planner.h), not the MPC's.
     sampling_.limits = options.mpc.limits;
     sampling_.random_samples = flags.badgr_random_samples;
     sampling_.use_memory = !flags.sampling_no_memory;
-  }
-
-  // The collision oracle: collided[t] = 1 from the step of `controls` in which the sim
-  // robot driving them from `start` hits an obstacle, else 0 (what a perfect BADGR would
-  // predict).
-  void CollisionSteps(const sim::World& world, const nav::NavTrialOptions& options,
-                      const nav::State& start, const nav::ControlSequence& controls,
-                      std::span<double> collided) const {
-    sim::RobotState s;
-    s.pose = {static_cast<float>(start.x_m), static_cast<float>(start.y_m),
-              static_cast<float>(start.heading_rad)};
-    const int substeps = static_cast<int>(std::lround(sampling_.dt_s / options.robot.dt_s));
-    for (size_t t = 0; t < collided.size(); ++t) {
-      const nav::Control& u = controls[std::min(t, controls.size() - 1)];
-      for (int k = 0; k < substeps && !s.collided; ++k) {
-        s = sim::StepRobot(world, options.robot, s, static_cast<float>(u.v_m_per_s),
-                           static_cast<float>(u.omega_rad_per_s));
-      }
-      collided[t] = s.collided ? 1.0 : 0.0;
-    }
+    sampling_.drive =
+        flags.badgr_drive == "mean" ? nav::SamplingDrive::kMppiMean : nav::SamplingDrive::kCheapest;
+    sampling_.temperature = flags.badgr_temperature;
+    sampling_.collision_weight = flags.badgr_collision_weight;
+    sampling_.risk_neighbours = flags.badgr_risk_neighbours;
+    sampling_.memory_p = flags.badgr_memory_p;
+    sampling_.memory.hits_to_block = flags.badgr_memory_hits;
   }
 
   bool collision_oracle_ = false;
@@ -227,7 +245,7 @@ class Driver {
   std::unique_ptr<nav::WayfastPredictor> wayfast_;
   std::unique_ptr<nav::BadgrScorer> badgr_;
   nav::SamplingOptions sampling_;
-  nav::CollisionQuality in_loop_;
+  nav::CollisionQuality in_loop_, driven_;
   nav::PredictionAudit audit_{0, 0};  // Set by Create.
 };
 
@@ -331,6 +349,7 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   out["predict_ms_median"] = Quantile(predict_ms, 0.5);
   out["prediction_vs_oracle"] = driver->Audit();
   out["collision_prediction_vs_oracle"] = driver->InLoopCollisionQuality();
+  out["driven_vs_oracle"] = driver->DrivenCollisionQuality();
   out["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return out;
 }
@@ -385,6 +404,28 @@ int RunNav(int argc, char** argv) {
   schema.Bool("sampling_no_memory", &flags.sampling_no_memory,
               "BADGR's planner without its memory of predicted collisions: the goal cost is the "
               "straight-line distance (robot/nav/sampling_planner.h)");
+  schema.Choice("badgr_drive", &flags.badgr_drive, {"cheapest", "mean"},
+                "BADGR: drive the cheapest candidate or MPPI's weighted mean (BADGR's)");
+  schema.Double("badgr_temperature", &flags.badgr_temperature, 1e-3, 1e3,
+                "BADGR: MPPI's temperature, in units of the cost (50 per unit of p)");
+  schema.Int("badgr_risk_neighbours", &flags.badgr_risk_neighbours, 0, 256,
+             "BADGR: a candidate's collision cost uses the largest p among it and its K "
+             "nearest candidates in action space (robot/nav/candidate_risk.h)");
+  schema.Double("badgr_memory_p", &flags.badgr_memory_p, 0, 1,
+                "BADGR: p at which a candidate's predicted collision counts as evidence for "
+                "the collision memory");
+  schema.Int("badgr_memory_hits", &flags.badgr_memory_hits, 1, 100,
+             "BADGR: plans that must predict a collision in a memory cell before it is "
+             "blocked (robot/nav/collision_memory.h)");
+  schema.Choice("badgr_speed_rule", &flags.badgr_speed_rule, {"clamp", "distance"},
+                "BADGR: a step slower than the fleet's 0.75 m/s gets the model's p at the "
+                "distance driven (default; robot/nav/badgr_scorer.h) or at 0.75 m/s (clamp)");
+  schema.Double(
+      "badgr_prior", &flags.badgr_prior, 0, 0.99,
+      "BADGR: the share of colliding steps in the training data; the class-balanced "
+      "model's logits are shifted to that prior (0 or 0.5: none; robot/nav/badgr_scorer.h)");
+  schema.Double("badgr_collision_weight", &flags.badgr_collision_weight, 0, 1e4,
+                "BADGR: the planner's cost of a certain collision, in metres of cost-to-go");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
   if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
   if (cl->exit) return cl->exit_code;
@@ -419,10 +460,19 @@ int RunNav(int argc, char** argv) {
   }
   if (const nlohmann::json& q = (*out)["collision_prediction_vs_oracle"]; !q.is_null()) {
     auto num = [&q](const char* k) { return q[k].is_null() ? NAN : q[k].get<double>(); };
-    std::printf("collision predictions vs the oracle on %lld candidates (%.1f %% collide): AUC "
-                "%.3f, precision %.3f, recall %.3f at p >= 0.5\n",
-                static_cast<long long>(q["pairs"].get<int64_t>()), 100 * num("positive_rate"),
-                num("auc"), num("precision_at_0_5"), num("recall_at_0_5"));
+    std::printf(
+        "collision predictions vs the oracle on %lld candidates (%.1f %% collide): AUC "
+        "%.3f, precision %.3f, recall %.3f at p >= 0.5\n",
+        static_cast<long long>(q["pairs"].get<int64_t>()), 100 * num("positive_rate"), num("auc"),
+        num("precision_at_0_5"), num("recall_at_0_5"));
+  }
+  if (const nlohmann::json& q = (*out)["driven_vs_oracle"]; !q.is_null()) {
+    std::printf(
+        "driven sequences: %lld plans, %lld collide within 2 s by the oracle, mean p "
+        "of those %.3f\n",
+        static_cast<long long>(q["pairs"].get<int64_t>()),
+        static_cast<long long>(q["positives"].get<int64_t>()),
+        q["mean_p_collided"].is_null() ? NAN : q["mean_p_collided"].get<double>());
   }
   if (!flags.json_path.empty()) {
     Status s = base::WriteFileAtomically(flags.json_path, out->dump(2) + "\n");

@@ -1,6 +1,8 @@
 #include "robot/nav/badgr_scorer.h"
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "common/models/batch_builder.h"
 #include "common/sim/environment.h"
@@ -32,6 +34,37 @@ TEST(ResampleActions, AveragesOverEachActionsIntervalAndHoldsTheLastControl) {
   EXPECT_NEAR(a[1][1], -0.32, 1e-6);
   // [0.5, 0.75): past the end, the last control (0.4) held.
   EXPECT_NEAR(a[2][0], 0.4, 1e-6);
+}
+
+using Actions = std::vector<std::array<float, 2>>;
+const std::vector<double> kCurve = {0.1, 0.2, 0.4, 0.8};  // A model's cumulative p.
+
+TEST(DistanceMatchedP, AtTheTrainedSpeedsThePIsUnchanged) {
+  const Actions a = {{0.75f, 0.3f}, {1.0f, 0}, {1.25f, -1}, {0.9f, 0}};
+  const std::vector<double> p = DistanceMatchedP(a, kCurve, 0.25, 0.75, 1.25);
+  for (size_t t = 0; t < p.size(); ++t) EXPECT_NEAR(p[t], kCurve[t], 1e-12) << t;
+}
+
+TEST(DistanceMatchedP, StandingStillCannotCollide) {
+  const Actions a(4, {0.0f, 1.0f});  // Turning on the spot.
+  for (double p : DistanceMatchedP(a, kCurve, 0.25, 0.75, 1.25)) EXPECT_EQ(p, 0.0);
+}
+
+TEST(DistanceMatchedP, HalfTheSlowestTrainedSpeedReadsTheCurveAtHalfTheDistance) {
+  // 0.375 m/s drives in two steps what the model's clamped 0.75 m/s drives in one.
+  const Actions a(4, {0.375f, 0.0f});
+  const std::vector<double> p = DistanceMatchedP(a, kCurve, 0.25, 0.75, 1.25);
+  EXPECT_NEAR(p[0], 0.05, 1e-9);  // Half way to the first step's 0.1.
+  EXPECT_NEAR(p[1], 0.1, 1e-9);
+  EXPECT_NEAR(p[2], 0.15, 1e-9);
+  EXPECT_NEAR(p[3], 0.2, 1e-9);
+}
+
+TEST(DistanceMatchedP, StoppingAfterAStepKeepsThatStepsP) {
+  const Actions a = {{1.0f, 0}, {0, 0}, {0, 0}, {0, 0}};
+  const std::vector<double> p = DistanceMatchedP(a, kCurve, 0.25, 0.75, 1.25);
+  EXPECT_NEAR(p[0], 0.1, 1e-12);
+  for (size_t t = 1; t < 4; ++t) EXPECT_NEAR(p[t], 0.1, 1e-12) << t;
 }
 
 TEST(BadgrScorer, ScoresEveryStepOfEveryCandidateMonotonicallyAndAgreesWithItself) {
@@ -69,7 +102,9 @@ TEST(BadgrScorer, SharingTheFrameGivesWhatOneFramePerCandidateGives) {
   ASSERT_TRUE(m.ok());
   StatusOr<NavModel> model = NavModelFromState((*m)->ToModelState());
   ASSERT_TRUE(model.ok());
-  BadgrScorer scorer(&*model, 0.25);
+  BadgrScorerOptions raw;
+  raw.training_positive_rate = 0;  // The network's own sigmoid, as the trainer computes it.
+  BadgrScorer scorer(&*model, 0.25, raw);
   sim::Rng rng(3);
   const auto world = sim::BuildWorld(sim::Environment::kForest, rng);
   const sim::Frame f = sim::Render(*world, sim::Camera(sim::CameraSpec{}), {0, 0, 0}, rng);
@@ -94,6 +129,28 @@ TEST(BadgrScorer, SharingTheFrameGivesWhatOneFramePerCandidateGives) {
       top = std::max(top, logits[static_cast<int64_t>(i * 8 + t)]);
       EXPECT_NEAR(shared[i * 8 + t], 1 / (1 + std::exp(-static_cast<double>(top))), 1e-6);
     }
+  }
+}
+
+TEST(BadgrScorer, ThePriorCorrectionShiftsEveryLogitByTheLogOddsOfTheDatasRate) {
+  StatusOr<std::unique_ptr<models::Model>> m = models::MakeModel("badgr-lite", 4);
+  ASSERT_TRUE(m.ok());
+  StatusOr<NavModel> model = NavModelFromState((*m)->ToModelState());
+  ASSERT_TRUE(model.ok());
+  BadgrScorerOptions balanced, corrected;
+  balanced.training_positive_rate = 0.5;  // log(0.5 / 0.5) = 0: no shift.
+  corrected.training_positive_rate = 0.1;
+  BadgrScorer a(&*model, 0.25, balanced), b(&*model, 0.25, corrected);
+  sim::Rng rng(5);
+  const auto world = sim::BuildWorld(sim::Environment::kForest, rng);
+  const sim::Frame f = sim::Render(*world, sim::Camera(sim::CameraSpec{}), {0, 0, 0}, rng);
+  const std::vector<ControlSequence> candidates = ArcCandidates(8, ControlLimits{}, {1.0});
+  std::vector<double> pa(candidates.size() * 8), pb(pa.size());
+  ASSERT_TRUE(a.Score(f, candidates, pa).ok());
+  ASSERT_TRUE(b.Score(f, candidates, pb).ok());
+  const auto logit = [](double p) { return std::log(p / (1 - p)); };
+  for (size_t k = 0; k < pa.size(); ++k) {
+    EXPECT_NEAR(logit(pb[k]) - logit(pa[k]), std::log(0.1 / 0.9), 1e-4) << k;
   }
 }
 

@@ -1,6 +1,7 @@
 #include "robot/nav/collision_memory.h"
 
 #include <cmath>
+#include <vector>
 
 #include "gtest/gtest.h"
 
@@ -43,6 +44,50 @@ TEST(CollisionMemory, IgnoresPointsOffItsGrid) {
   EXPECT_FALSE(m.MarkBlocked(100, 0));  // 15 m margin.
   EXPECT_FALSE(m.blocked(100, 0));
   EXPECT_EQ(m.blocked_cells(), 0);
+}
+
+TEST(CollisionMemory, BlocksACellOnlyOnceEnoughPlansSaidSo) {
+  CollisionMemoryOptions o;
+  o.hits_to_block = 3;
+  CollisionMemory m({0, 0}, {10, 0}, o);
+  const std::vector<Eigen::Vector2d> plan = {{3, 1}};
+  EXPECT_EQ(m.Observe(plan), 0);
+  EXPECT_EQ(m.Observe(plan), 0);
+  EXPECT_FALSE(m.blocked(3, 1));
+  EXPECT_EQ(m.Observe(plan), 1);
+  EXPECT_TRUE(m.blocked(3, 1));
+  EXPECT_EQ(m.Observe(plan), 0);  // Already blocked.
+  EXPECT_EQ(m.blocked_cells(), 1);
+}
+
+TEST(CollisionMemory, CountsACellOncePerPlanHoweverManyCandidatesHitIt) {
+  CollisionMemoryOptions o;
+  o.hits_to_block = 2;
+  CollisionMemory m({0, 0}, {10, 0}, o);
+  const std::vector<Eigen::Vector2d> one_plan = {{3, 1}, {3.01, 1.01}, {3.05, 1.05}};
+  EXPECT_EQ(m.Observe(one_plan), 0);
+  EXPECT_FALSE(m.blocked(3, 1));
+}
+
+TEST(CollisionMemory, ClearingACellForgetsItsEvidence) {
+  CollisionMemoryOptions o;
+  o.hits_to_block = 2;
+  CollisionMemory m({0, 0}, {10, 0}, o);
+  const std::vector<Eigen::Vector2d> plan = {{3, 1}};
+  EXPECT_EQ(m.Observe(plan), 0);
+  m.Clear(3, 1);  // The robot drove there: the alarm was false.
+  EXPECT_EQ(m.Observe(plan), 0);
+  EXPECT_FALSE(m.blocked(3, 1));
+  EXPECT_EQ(m.Observe(plan), 1);
+}
+
+TEST(CollisionMemory, WithOneHitObserveBlocksAsMarkBlockedDoes) {
+  CollisionMemory a({0, 0}, {10, 0}, {}), b({0, 0}, {10, 0}, {});
+  const std::vector<Eigen::Vector2d> plan = {{3, 1}, {5, -2}, {100, 100}};
+  EXPECT_EQ(a.Observe(plan), 2);
+  for (const Eigen::Vector2d& q : plan) b.MarkBlocked(q.x(), q.y());
+  EXPECT_EQ(a.blocked_cells(), b.blocked_cells());
+  EXPECT_NEAR(a.Guide().Sample(0, 0).value, b.Guide().Sample(0, 0).value, 1e-12);
 }
 
 }  // namespace

@@ -79,7 +79,11 @@ TEST(ModelTrial, ATrainedBadgrDrivesTheSamplingLoopFromItsBlob) {
   NavModel model = TrainedAndReloaded("badgr-lite");
   SamplingOptions sampling;
   sampling.random_samples = 8;
-  BadgrScorer scorer(&model, sampling.dt_s);
+  // A model trained for a few steps sees collisions everywhere; with its p read at the
+  // distance driven (the default) standing still would win, and nothing would be driven.
+  BadgrScorerOptions scorer_options;
+  scorer_options.match_distance = false;
+  BadgrScorer scorer(&model, sampling.dt_s, scorer_options);
   int frames = 0;
   const FrameCollisionScorer score = [&](const sim::Frame& f, const State&,
                                          std::span<const ControlSequence> c, std::span<double> p) {

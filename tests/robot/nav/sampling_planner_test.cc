@@ -65,8 +65,8 @@ Drive DriveTo(SamplingPlanner& planner, const SamplingOptions& o, const Eigen::V
 TEST(SamplingPlanner, ReachesAGoalInTheOpenAboutAsFastAsTheStraightLine) {
   SamplingOptions options;
   SamplingPlanner planner(options);
-  const Drive d = DriveTo(planner, options, {10, 0}, NothingCollides(options),
-                          [](const State&) { return 1e9; }, 200);
+  const Drive d = DriveTo(
+      planner, options, {10, 0}, NothingCollides(options), [](const State&) { return 1e9; }, 200);
   EXPECT_TRUE(d.reached);
   EXPECT_LT(d.time_s, 10.0);  // 8.5 m at 1 m/s, plus slack for the sampling.
 }
@@ -94,8 +94,8 @@ bool HitsWall(const State& s) { return DistanceToWall(s) < 0.3; }
 TEST(SamplingPlanner, GoesRoundAWallWiderThanItsHorizonWhenTheOracleSaysCollision) {
   SamplingOptions options;
   SamplingPlanner planner(options);
-  const Drive d = DriveTo(planner, options, {6, 0}, OracleOf(HitsWall, options), DistanceToWall,
-                          400);
+  const Drive d =
+      DriveTo(planner, options, {6, 0}, OracleOf(HitsWall, options), DistanceToWall, 400);
   EXPECT_TRUE(d.reached);
   EXPECT_GE(d.closest_m, 0.3);
 }
@@ -106,8 +106,8 @@ TEST(SamplingPlanner, WithoutTheMemoryItStaysInFrontOfTheWideWall) {
   SamplingOptions options;
   options.use_memory = false;
   SamplingPlanner planner(options);
-  const Drive d = DriveTo(planner, options, {6, 0}, OracleOf(HitsWall, options), DistanceToWall,
-                          400);
+  const Drive d =
+      DriveTo(planner, options, {6, 0}, OracleOf(HitsWall, options), DistanceToWall, 400);
   EXPECT_FALSE(d.reached);
   EXPECT_GE(d.closest_m, 0.3);
 }
@@ -115,8 +115,7 @@ TEST(SamplingPlanner, WithoutTheMemoryItStaysInFrontOfTheWideWall) {
 TEST(SamplingPlanner, RemembersWhereTheScorerSaidItWouldCollide) {
   SamplingOptions options;
   SamplingPlanner planner(options);
-  StatusOr<SamplingPlan> plan =
-      planner.Plan({0, 0, 0}, {}, {6, 0}, OracleOf(HitsWall, options));
+  StatusOr<SamplingPlan> plan = planner.Plan({0, 0, 0}, {}, {6, 0}, OracleOf(HitsWall, options));
   ASSERT_TRUE(plan.ok());
   EXPECT_EQ(plan->blocked_cells, 0);  // The wall is 2.7 m away, beyond 2 s at full speed.
   plan = planner.Plan({1.5, 0, 0}, {}, {6, 0}, OracleOf(HitsWall, options));
@@ -137,6 +136,56 @@ TEST(SamplingPlanner, CloseInFrontOfAWallItStopsOrTurnsRatherThanCollide) {
   ASSERT_TRUE(plan.ok()) << plan.status();
   EXPECT_EQ(plan->p_collision, 0.0);
   EXPECT_EQ(plan->first.v_m_per_s, 0.0);
+}
+
+TEST(SamplingPlanner, DrivingTheMppiMeanReachesAGoalInTheOpen) {
+  SamplingOptions options;
+  options.drive = SamplingDrive::kMppiMean;
+  SamplingPlanner planner(options);
+  StatusOr<SamplingPlan> plan = planner.Plan({0, 0, 0}, {}, {10, 0}, NothingCollides(options));
+  ASSERT_TRUE(plan.ok());
+  EXPECT_EQ(plan->chosen, -1);  // Not one of the candidates.
+  EXPECT_EQ(plan->trajectory.size(), plan->controls.size());
+  SamplingPlanner again(options);
+  const Drive d = DriveTo(
+      again, options, {10, 0}, NothingCollides(options), [](const State&) { return 1e9; }, 200);
+  EXPECT_TRUE(d.reached);
+}
+
+// A model that is right about everything nearly straight ahead colliding, but wrong about
+// the one exactly straight candidate (p 0), the cheapest by its own p.
+CollisionScorer MisjudgesStraightAhead(const SamplingOptions& o) {
+  return [o](const State&, std::span<const ControlSequence> candidates, std::span<double> p) {
+    const size_t h = static_cast<size_t>(o.horizon_steps);
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      double omega = 0;
+      bool straight = true;
+      for (const Control& u : candidates[i]) {
+        omega += u.omega_rad_per_s / static_cast<double>(h);
+        straight = straight && u.omega_rad_per_s == 0 && u.v_m_per_s == o.limits.v_max_m_per_s;
+      }
+      const double q = !straight && std::fabs(omega) < 0.3 ? 1.0 : 0.0;
+      for (size_t t = 0; t < h; ++t) p[i * h + t] = q;
+    }
+    return OkStatus();
+  };
+}
+
+TEST(SamplingPlanner, NeighbourhoodRiskTurnsAwayFromAMisjudgedCandidate) {
+  SamplingOptions options;
+  options.use_memory = false;
+  SamplingPlanner trusting(options);
+  StatusOr<SamplingPlan> plan =
+      trusting.Plan({0, 0, 0}, {}, {10, 0}, MisjudgesStraightAhead(options));
+  ASSERT_TRUE(plan.ok());
+  EXPECT_EQ(plan->first.omega_rad_per_s, 0.0);  // It takes the misjudged one.
+  options.risk_neighbours = 8;
+  SamplingPlanner averse(options);
+  plan = averse.Plan({0, 0, 0}, {}, {10, 0}, MisjudgesStraightAhead(options));
+  ASSERT_TRUE(plan.ok());
+  double omega = 0;
+  for (const Control& u : plan->controls) omega += u.omega_rad_per_s / 8;
+  EXPECT_GE(std::fabs(omega), 0.3);
 }
 
 TEST(SamplingPlanner, PlansBadgrsEightStepsOfAQuarterSecond) {
