@@ -9,6 +9,13 @@
 
 namespace fedec::robot::nav {
 
+SamplingOptions WithLearntScorerRules(SamplingOptions options) {
+  options.risk_neighbours = 8;
+  options.memory_p = 0.1;
+  options.memory.hits_to_block = 3;
+  return options;
+}
+
 SamplingPlanner::SamplingPlanner(const SamplingOptions& options)
     : options_(options), rng_(options.seed) {
   CHECK_GT(options.horizon_steps, 0);

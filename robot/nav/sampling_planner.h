@@ -24,15 +24,22 @@
 // colliding candidates), the turn toward the goal, and the previous best shifted.
 //
 // Ours, not BADGR's:
-//   1. The sequence driven is the cheapest candidate, not the MPPI mean: the weighted
-//      mean of the ways round both sides of a post goes through it.
+//   1. The sequence driven is the cheapest candidate, not the MPPI mean (`drive`): the
+//      weighted mean of the ways round both sides of a post goes through it. Driving the
+//      mean, as BADGR does, was measured and collided more with the learnt models
+//      (robot/nav/README.md).
 //   2. The goal cost is the cost-to-go V over a CollisionMemory (collision_memory.h):
-//      every candidate whose p_t reaches `memory_p` marks the state at the end of that
-//      step as blocked. With the straight-line distance (or BADGR's heading cost) as the
-//      goal cost, the planner stops in front of anything wider than 2 s can get round:
+//      a candidate whose p_t reaches `memory_p` is evidence that the state at the end of
+//      that step is blocked. With the straight-line distance (or BADGR's heading cost) as
+//      the goal cost, the planner stops in front of anything wider than 2 s can get round:
 //      the first version, with a perfect collision predictor, reached 2 of 20 goals in
 //      each of the forest and the parking lot (Table III). `use_memory = false` gives the
 //      straight-line distance to the goal instead, for comparison.
+//   3. With `risk_neighbours` > 0 the collision term uses, in place of a candidate's own
+//      p_H, the largest p_H among it and its nearest candidates in action space
+//      (candidate_risk.h): the argmin over ~290 candidates otherwise finds the colliding
+//      ones a learnt model misjudges. WithLearntScorerRules() sets the rules measured for
+//      a learnt model; the defaults are those for a perfect scorer.
 //
 // The random draws come from a seeded generator, so runs are reproducible.
 //
@@ -72,9 +79,9 @@ struct SamplingOptions {
   double dt_s = 0.25;     // BADGR's action step.
   ControlLimits limits;
   Traction traction;
-  double collision_weight = 50.0;
-  double goal_weight = 1.0;     // Per metre of cost-to-go at the end of the sequence.
-  double heading_weight = 1.0;  // For facing away from the way down the cost-to-go.
+  double collision_weight = 50.0;  // Of p_H (after the neighbourhood rule).
+  double goal_weight = 1.0;        // Per metre of cost-to-go at the end of the sequence.
+  double heading_weight = 1.0;     // For facing away from the way down the cost-to-go.
   double smoothness_weight = 0.05;
   std::vector<double> arc_fractions = {0.25, 0.5, 0.75, 1.0};
   int random_samples = 256;      // BADGR's reference MPPI draws 4096.
@@ -91,6 +98,13 @@ struct SamplingOptions {
   CollisionMemoryOptions memory;
   uint64_t seed = 1;
 };
+
+// The rules for a learnt, imperfect scorer (measured in robot/nav/README.md, "BADGR
+// models that drive"): a collision counts as a candidate's when its neighbours' p says so
+// too (risk_neighbours 8), and the memory blocks a cell once 3 plans predicted a
+// collision there at p >= 0.1 (prior-corrected p, badgr_scorer.h). The defaults above are
+// the rules for a perfect scorer (the collision oracle), whose every mark is true.
+SamplingOptions WithLearntScorerRules(SamplingOptions options);
 
 struct SamplingPlan {
   Control first;

@@ -67,9 +67,11 @@ struct NavFlags {
   bool sampling_no_memory = false;  // The BADGR planner without its collision memory.
   std::string badgr_drive = "cheapest";
   double badgr_temperature = 1.0;
-  int badgr_risk_neighbours = 0;
-  double badgr_memory_p = 0.5;
-  int badgr_memory_hits = 1;
+  // < 0: the rules for the scorer (nav::WithLearntScorerRules for a model, the planner's
+  // defaults for the collision oracle).
+  int badgr_risk_neighbours = -1;
+  double badgr_memory_p = -1;
+  int badgr_memory_hits = -1;
   std::string badgr_speed_rule = "distance";
   double badgr_prior = 0.1;
   double badgr_collision_weight = 50;
@@ -235,9 +237,10 @@ class Driver {
         flags.badgr_drive == "mean" ? nav::SamplingDrive::kMppiMean : nav::SamplingDrive::kCheapest;
     sampling_.temperature = flags.badgr_temperature;
     sampling_.collision_weight = flags.badgr_collision_weight;
-    sampling_.risk_neighbours = flags.badgr_risk_neighbours;
-    sampling_.memory_p = flags.badgr_memory_p;
-    sampling_.memory.hits_to_block = flags.badgr_memory_hits;
+    if (!collision_oracle_) sampling_ = nav::WithLearntScorerRules(sampling_);
+    if (flags.badgr_risk_neighbours >= 0) sampling_.risk_neighbours = flags.badgr_risk_neighbours;
+    if (flags.badgr_memory_p >= 0) sampling_.memory_p = flags.badgr_memory_p;
+    if (flags.badgr_memory_hits >= 0) sampling_.memory.hits_to_block = flags.badgr_memory_hits;
   }
 
   bool collision_oracle_ = false;
@@ -408,15 +411,17 @@ int RunNav(int argc, char** argv) {
                 "BADGR: drive the cheapest candidate or MPPI's weighted mean (BADGR's)");
   schema.Double("badgr_temperature", &flags.badgr_temperature, 1e-3, 1e3,
                 "BADGR: MPPI's temperature, in units of the cost (50 per unit of p)");
-  schema.Int("badgr_risk_neighbours", &flags.badgr_risk_neighbours, 0, 256,
+  schema.Int("badgr_risk_neighbours", &flags.badgr_risk_neighbours, -1, 256,
              "BADGR: a candidate's collision cost uses the largest p among it and its K "
-             "nearest candidates in action space (robot/nav/candidate_risk.h)");
-  schema.Double("badgr_memory_p", &flags.badgr_memory_p, 0, 1,
+             "nearest candidates in action space (robot/nav/candidate_risk.h); -1 = 8 with a "
+             "model, 0 with --oracle-sampling");
+  schema.Double("badgr_memory_p", &flags.badgr_memory_p, -1, 1,
                 "BADGR: p at which a candidate's predicted collision counts as evidence for "
-                "the collision memory");
-  schema.Int("badgr_memory_hits", &flags.badgr_memory_hits, 1, 100,
+                "the collision memory; -1 = 0.1 with a model, 0.5 with --oracle-sampling");
+  schema.Int("badgr_memory_hits", &flags.badgr_memory_hits, -1, 100,
              "BADGR: plans that must predict a collision in a memory cell before it is "
-             "blocked (robot/nav/collision_memory.h)");
+             "blocked (robot/nav/collision_memory.h); -1 = 3 with a model, 1 with "
+             "--oracle-sampling");
   schema.Choice("badgr_speed_rule", &flags.badgr_speed_rule, {"clamp", "distance"},
                 "BADGR: a step slower than the fleet's 0.75 m/s gets the model's p at the "
                 "distance driven (default; robot/nav/badgr_scorer.h) or at 0.75 m/s (clamp)");
