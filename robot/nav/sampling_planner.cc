@@ -9,6 +9,21 @@
 
 namespace fedec::robot::nav {
 
+namespace {
+
+Status CheckProbabilities(std::span<const double> p, size_t horizon) {
+  for (size_t k = 0; k < p.size(); ++k) {
+    if (!(p[k] >= 0 && p[k] <= 1)) {
+      return InternalError("collision scorer returned p = " + std::to_string(p[k]) +
+                           " for candidate " + std::to_string(k / horizon) + " step " +
+                           std::to_string(k % horizon) + " (must be in [0, 1])");
+    }
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
 SamplingOptions WithLearntScorerRules(SamplingOptions options) {
   options.risk_neighbours = 8;
   options.memory_p = 0.1;
@@ -121,13 +136,7 @@ StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& 
   if (!s.ok())
     return s.WithContext("scoring " + std::to_string(candidates.size()) +
                          " candidate action sequences");
-  for (size_t k = 0; k < p.size(); ++k) {
-    if (!(p[k] >= 0 && p[k] <= 1)) {
-      return InternalError("collision scorer returned p = " + std::to_string(p[k]) +
-                           " for candidate " + std::to_string(k / h) + " step " +
-                           std::to_string(k % h) + " (must be in [0, 1])");
-    }
-  }
+  RETURN_IF_ERROR(CheckProbabilities(p, h));
   std::vector<std::vector<State>> rollouts;
   rollouts.reserve(candidates.size());
   for (const ControlSequence& c : candidates) {
@@ -149,6 +158,18 @@ StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& 
   }
   std::vector<double> weights;
   mean_ = MppiMean(candidates, j, options_.temperature, &weights);
+  SamplingPlan plan =
+      Chosen(start, candidates, std::move(rollouts[best]), best, j, p_last, weights);
+  best_ = plan.controls;
+  return plan;
+}
+
+SamplingPlan SamplingPlanner::Chosen(const State& start,
+                                     const std::vector<ControlSequence>& candidates,
+                                     std::vector<State> best_rollout, size_t best,
+                                     const std::vector<double>& j,
+                                     const std::vector<double>& p_last,
+                                     const std::vector<double>& weights) const {
   SamplingPlan plan;
   plan.candidates = static_cast<int>(candidates.size());
   plan.blocked_cells = memory_ ? memory_->blocked_cells() : 0;
@@ -164,11 +185,10 @@ StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& 
     plan.score = j[best];
     plan.p_collision = p_last[best];
     plan.controls = candidates[best];
-    plan.trajectory = std::move(rollouts[best]);
+    plan.trajectory = std::move(best_rollout);
     plan.chosen = static_cast<int>(best);
   }
   plan.first = plan.controls.front();
-  best_ = plan.controls;
   return plan;
 }
 

@@ -139,6 +139,11 @@ class SamplingPlanner {
   ControlSequence Sampled(const ControlSequence& mean, const Control& current);
   // Marks where candidates would collide; REQUIRES: memory_ is set.
   void Remember(const std::vector<std::vector<State>>& rollouts, std::span<const double> p);
+  // The plan driving candidates[best] (whose rollout is best_rollout) or the MPPI mean
+  // (mean_, already updated), by options_.drive.
+  SamplingPlan Chosen(const State& start, const std::vector<ControlSequence>& candidates,
+                      std::vector<State> best_rollout, size_t best, const std::vector<double>& j,
+                      const std::vector<double>& p_last, const std::vector<double>& weights) const;
   double Score(const ControlSequence& u, const std::vector<State>& states, double p_last,
                const Control& current, const Eigen::Vector2d& goal_m);
 
