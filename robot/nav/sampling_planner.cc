@@ -5,8 +5,31 @@
 #include <string>
 
 #include "common/base/check.h"
+#include "robot/nav/candidate_risk.h"
 
 namespace fedec::robot::nav {
+
+namespace {
+
+Status CheckProbabilities(std::span<const double> p, size_t horizon) {
+  for (size_t k = 0; k < p.size(); ++k) {
+    if (!(p[k] >= 0 && p[k] <= 1)) {
+      return InternalError("collision scorer returned p = " + std::to_string(p[k]) +
+                           " for candidate " + std::to_string(k / horizon) + " step " +
+                           std::to_string(k % horizon) + " (must be in [0, 1])");
+    }
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+SamplingOptions WithLearntScorerRules(SamplingOptions options) {
+  options.risk_neighbours = 8;
+  options.memory_p = 0.1;
+  options.memory.hits_to_block = 3;
+  return options;
+}
 
 SamplingPlanner::SamplingPlanner(const SamplingOptions& options)
     : options_(options), rng_(options.seed) {
@@ -33,8 +56,7 @@ ControlSequence SamplingPlanner::Sampled(const ControlSequence& mean, const Cont
   return out;
 }
 
-std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start,
-                                                         const Control& current,
+std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start, const Control& current,
                                                          const Eigen::Vector2d& goal_m) {
   const int n = options_.horizon_steps;
   std::vector<ControlSequence> out = ArcCandidates(n, options_.limits, options_.arc_fractions);
@@ -61,14 +83,16 @@ std::vector<ControlSequence> SamplingPlanner::Candidates(const State& start,
 void SamplingPlanner::Remember(const std::vector<std::vector<State>>& rollouts,
                                std::span<const double> p) {
   const size_t h = static_cast<size_t>(options_.horizon_steps);
+  std::vector<Eigen::Vector2d> points;
   for (size_t i = 0; i < rollouts.size(); ++i) {
     for (size_t t = 0; t < h; ++t) {
       if (p[i * h + t] >= options_.memory_p) {
-        memory_->MarkBlocked(rollouts[i][t].x_m, rollouts[i][t].y_m);
+        points.emplace_back(rollouts[i][t].x_m, rollouts[i][t].y_m);
         break;
       }
     }
   }
+  memory_->Observe(points);
 }
 
 double SamplingPlanner::Score(const ControlSequence& u, const std::vector<State>& states,
@@ -99,23 +123,6 @@ double SamplingPlanner::Score(const ControlSequence& u, const std::vector<State>
          options_.heading_weight * heading + options_.smoothness_weight * smooth;
 }
 
-void SamplingPlanner::UpdateMean(const std::vector<ControlSequence>& candidates,
-                                 const std::vector<double>& j) {
-  const double j_min = *std::min_element(j.begin(), j.end());
-  ControlSequence mean(static_cast<size_t>(options_.horizon_steps), Control{0, 0});
-  double total = 0;
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    const double w = std::exp(-(j[i] - j_min) / options_.temperature);
-    total += w;
-    for (size_t t = 0; t < mean.size(); ++t) {
-      mean[t].v_m_per_s += w * candidates[i][t].v_m_per_s;
-      mean[t].omega_rad_per_s += w * candidates[i][t].omega_rad_per_s;
-    }
-  }
-  for (Control& c : mean) c = {c.v_m_per_s / total, c.omega_rad_per_s / total};
-  mean_ = std::move(mean);
-}
-
 StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& current,
                                              const Eigen::Vector2d& goal_m,
                                              const CollisionScorer& scorer) {
@@ -129,13 +136,7 @@ StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& 
   if (!s.ok())
     return s.WithContext("scoring " + std::to_string(candidates.size()) +
                          " candidate action sequences");
-  for (size_t k = 0; k < p.size(); ++k) {
-    if (!(p[k] >= 0 && p[k] <= 1)) {
-      return InternalError("collision scorer returned p = " + std::to_string(p[k]) +
-                           " for candidate " + std::to_string(k / h) + " step " +
-                           std::to_string(k % h) + " (must be in [0, 1])");
-    }
-  }
+  RETURN_IF_ERROR(CheckProbabilities(p, h));
   std::vector<std::vector<State>> rollouts;
   rollouts.reserve(candidates.size());
   for (const ControlSequence& c : candidates) {
@@ -145,22 +146,49 @@ StatusOr<SamplingPlan> SamplingPlanner::Plan(const State& start, const Control& 
     Remember(rollouts, p);
     memory_->Clear(start.x_m, start.y_m);
   }
+  std::vector<double> p_last(candidates.size());
+  for (size_t i = 0; i < candidates.size(); ++i) p_last[i] = p[i * h + h - 1];
+  const std::vector<double> risk =
+      NeighbourhoodRisk(candidates, p_last, options_.limits, options_.risk_neighbours);
   std::vector<double> j(candidates.size());
   size_t best = 0;
   for (size_t i = 0; i < candidates.size(); ++i) {
-    j[i] = Score(candidates[i], rollouts[i], p[i * h + h - 1], current, goal_m);
+    j[i] = Score(candidates[i], rollouts[i], risk[i], current, goal_m);
     if (j[i] < j[best]) best = i;
   }
-  UpdateMean(candidates, j);
+  std::vector<double> weights;
+  mean_ = MppiMean(candidates, j, options_.temperature, &weights);
+  SamplingPlan plan =
+      Chosen(start, candidates, std::move(rollouts[best]), best, j, p_last, weights);
+  best_ = plan.controls;
+  return plan;
+}
+
+SamplingPlan SamplingPlanner::Chosen(const State& start,
+                                     const std::vector<ControlSequence>& candidates,
+                                     std::vector<State> best_rollout, size_t best,
+                                     const std::vector<double>& j,
+                                     const std::vector<double>& p_last,
+                                     const std::vector<double>& weights) const {
   SamplingPlan plan;
   plan.candidates = static_cast<int>(candidates.size());
-  plan.score = j[best];
-  plan.p_collision = p[best * h + h - 1];
-  plan.controls = candidates[best];
-  plan.trajectory = std::move(rollouts[best]);
-  plan.first = plan.controls.front();
   plan.blocked_cells = memory_ ? memory_->blocked_cells() : 0;
-  best_ = plan.controls;
+  if (options_.drive == SamplingDrive::kMppiMean) {
+    plan.controls = *mean_;
+    plan.trajectory = Rollout(start, plan.controls, options_.traction, options_.dt_s);
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      plan.score += weights[i] * j[i];
+      plan.p_collision += weights[i] * p_last[i];
+    }
+    plan.chosen = -1;
+  } else {
+    plan.score = j[best];
+    plan.p_collision = p_last[best];
+    plan.controls = candidates[best];
+    plan.trajectory = std::move(best_rollout);
+    plan.chosen = static_cast<int>(best);
+  }
+  plan.first = plan.controls.front();
   return plan;
 }
 
