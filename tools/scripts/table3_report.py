@@ -43,6 +43,11 @@ def reached(cell):
     return f"{cell['successes']}/{cell['trials']}" if cell else "-"
 
 
+def number(value, digits=2):
+    """A figure, or "-" where the JSON has none (e.g. a precision with no positive call)."""
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
 def audit_text(cell):
     """The model's error against the oracle on what the trials saw, when the JSON has it."""
     wayfast = cell.get("prediction_vs_oracle")
@@ -52,8 +57,9 @@ def audit_text(cell):
                 f"({100 * wayfast['obstacle_share_below_obstacle_mu']:.0f} % < 0.15)")
     badgr = cell.get("collision_prediction_vs_oracle")
     if badgr:
-        return (f"in-loop AUC {badgr['auc']:.2f}, precision {badgr['precision_at_0_5']:.2f}, "
-                f"recall {badgr['recall_at_0_5']:.2f}")
+        return (f"in-loop AUC {number(badgr.get('auc'))}, precision "
+                f"{number(badgr.get('precision_at_0_5'))}, recall "
+                f"{number(badgr.get('recall_at_0_5'))}")
     return "-"
 
 
@@ -72,14 +78,13 @@ def render(cells):
                 lines.append(f"| {world} | {label} | {reached(row[0])} | {reached(row[1])} |")
     lines += ["", "Oracle rows: WayFAST's is the MPC over the world's true traversability, "
               "BADGR's the sampling planner with a perfect collision predictor.", "",
-              "| cell | reached | collisions | timeouts | the model against the oracle "
-              "| plan ms median / p95 | cell wall s |", "|---|---|---|---|---|---|---|"]
+              "| cell | reached | collisions | timeouts | stall recoveries | the model against the "
+              "oracle | plan ms median / p95 | cell wall s |", "|---|---|---|---|---|---|---|---|"]
     for (kind, world, mode), cell in sorted(cells.items()):
         lines.append(f"| {kind} {world} {mode} | {reached(cell)} | {cell['collisions']} | "
-                     f"{cell['timeouts']} | {audit_text(cell)} | "
-                     f"{cell.get('plan_ms_median', float('nan')):.1f} / "
-                     f"{cell.get('plan_ms_p95', float('nan')):.1f} | "
-                     f"{cell.get('wall_s', float('nan')):.0f} |")
+                     f"{cell['timeouts']} | {cell.get('recoveries', '-')} | {audit_text(cell)} | "
+                     f"{number(cell.get('plan_ms_median'), 1)} / "
+                     f"{number(cell.get('plan_ms_p95'), 1)} | {number(cell.get('wall_s'), 0)} |")
     return "\n".join(lines) + "\n"
 
 
