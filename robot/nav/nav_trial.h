@@ -59,9 +59,9 @@ struct NavTrialOptions {
   double window_half_m = 6.0;  // Of the map window the planner reads around the robot.
   double inflate_m = 0.3;      // The robot's radius.
   double blur_m = 0.3;
-  CostToGoOptions cost_to_go;   // The global guidance, over everything seen so far.
-  int guide_every_steps = 5;    // Recomputed this often (0.5 s).
-  int predict_every_steps = 1;  // Render and predict this often.
+  CostToGoOptions cost_to_go;     // The global guidance, over everything seen so far.
+  int guide_every_steps = 5;      // Recomputed this often (0.5 s).
+  int predict_every_steps = 1;    // Render and predict this often.
   StallRecoveryOptions recovery;  // RunTrial only: what it does when the MPC stands still.
 };
 
@@ -87,7 +87,7 @@ struct TrialResult {
                                    // includes the render and the model's scoring).
   std::vector<double> predict_ms;  // Wall time of each render + prediction (MPC loop).
   std::vector<int> plan_iterations;
-  int recoveries = 0;  // RunTrial's stall recoveries (stall_recovery.h).
+  int recoveries = 0;              // RunTrial's stall recoveries (stall_recovery.h).
   std::vector<DrivenPlan> driven;  // Every plan of the sampling loop (empty for the MPC).
 };
 

@@ -21,8 +21,8 @@ Eigen::Vector2d Along(const State& s, double heading_rad, double d_m) {
 bool Clear(const TraversabilityMap& clearance, const Eigen::Vector2d& p, double clear_mu) {
   int col = 0, row = 0;
   if (!clearance.CellOf(p.x(), p.y(), &col, &row)) return false;
-  const double mu = clearance.observed(col, row) ? clearance.cell(col, row)
-                                                 : clearance.unknown_mu();
+  const double mu =
+      clearance.observed(col, row) ? clearance.cell(col, row) : clearance.unknown_mu();
   return mu >= clear_mu;
 }
 
@@ -139,13 +139,14 @@ std::optional<Control> StallRecovery::Next(const State& s, const TraversabilityM
           ? WrapAngle(std::atan2(path_[target].y() - at.y(), path_[target].x() - at.x()) -
                       s.heading_rad)
           : 0.0;
-  const bool blocked = !Clear(clearance, Along(s, s.heading_rad, options_.look_ahead_m),
-                              options_.clear_mu);
-  const bool past_the_stall =
-      driven_m_ >= options_.min_drive_m &&
-      guide.Sample(at.x(), at.y()).value < guide.Sample(from_.x(), from_.y()).value - options_.min_gain;
+  const bool blocked =
+      !Clear(clearance, Along(s, s.heading_rad, options_.look_ahead_m), options_.clear_mu);
+  const bool past_the_stall = driven_m_ >= options_.min_drive_m &&
+                              guide.Sample(at.x(), at.y()).value <
+                                  guide.Sample(from_.x(), from_.y()).value - options_.min_gain;
   const bool done = ++steps_ * dt_s_ > options_.max_recovery_s + 1e-9 ||
-                    driven_m_ >= options_.drive_m || next_point_ >= path_.size() || past_the_stall ||
+                    driven_m_ >= options_.drive_m || next_point_ >= path_.size() ||
+                    past_the_stall ||
                     (blocked && std::abs(error) < 0.1);  // Facing the path, blocked anyway.
   if (done) {
     active_ = false;
