@@ -33,16 +33,10 @@
 #include "common/sim/rng.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
-#include "robot/nav/badgr_scorer.h"
-#include "robot/nav/collision_oracle.h"
-#include "robot/nav/collision_quality.h"
-#include "robot/nav/nav_model.h"
 #include "robot/nav/nav_trial.h"
-#include "robot/nav/oracle_traversability.h"
-#include "robot/nav/prediction_audit.h"
 #include "robot/nav/travel_time_bound.h"
+#include "robot/nav/trial_driver.h"
 #include "robot/nav/trial_png.h"
-#include "robot/nav/wayfast_predictor.h"
 #include "tools/fedec/commands.h"
 
 namespace fedec::tools {
@@ -115,143 +109,26 @@ StatusOr<nav::TrialSpec> MakeTrial(const sim::World& world, const nav::NavTrialO
                                  world.environment());
 }
 
-// What drives a trial: the oracle, a WayFAST model through the MPC, or a BADGR model
-// through the sampling planner.
-class Driver {
- public:
-  static StatusOr<std::unique_ptr<Driver>> Create(const NavFlags& flags,
-                                                  const nav::NavTrialOptions& options) {
-    auto d = std::unique_ptr<Driver>(new Driver());
-    // What the trial's ground projection uses (nav_trial.cc).
-    d->audit_ = nav::PredictionAudit(options.camera.max_range_m, options.robot.height_m + 0.05);
-    if (flags.oracle && !flags.oracle_sampling) return d;
-    if (flags.oracle_sampling) {
-      d->collision_oracle_ = true;
-      d->SetSampling(flags, options);
-      return d;
-    }
-    ASSIGN_OR_RETURN(nav::NavModel model, nav::LoadNavModel(flags.model, flags.preset));
-    d->model_ = std::make_unique<nav::NavModel>(std::move(model));
-    if (d->model_->preset.kind == models::ModelKind::kWayfast) {
-      d->wayfast_ = std::make_unique<nav::WayfastPredictor>(d->model_.get());
-    } else {
-      d->SetSampling(flags, options);
-      nav::BadgrScorerOptions scorer;
-      scorer.match_distance = flags.badgr_speed_rule == "distance";
-      scorer.training_positive_rate = flags.badgr_prior;
-      d->badgr_ = std::make_unique<nav::BadgrScorer>(d->model_.get(), d->sampling_.dt_s, scorer);
-    }
-    return d;
-  }
-
-  std::string preset() const {
-    return model_ ? model_->preset.name : collision_oracle_ ? "collision-oracle" : "oracle";
-  }
-
-  StatusOr<nav::TrialResult> Run(const sim::World& world, const nav::TrialSpec& spec,
-                                 const nav::NavTrialOptions& options, uint64_t seed) {
-    if (collision_oracle_) {
-      sampling_.seed = seed;
-      const nav::FrameCollisionScorer score = [&](const sim::Frame&, const nav::State& start,
-                                                  std::span<const nav::ControlSequence> c,
-                                                  std::span<double> p) {
-        const size_t h = static_cast<size_t>(sampling_.horizon_steps);
-        for (size_t i = 0; i < c.size(); ++i) {
-          nav::CollisionSteps(world, options.robot, sampling_.dt_s, start, c[i],
-                              p.subspan(i * h, h));
-        }
-        return OkStatus();
-      };
-      return nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
-    }
-    if (badgr_) {
-      sampling_.seed = seed;
-      // The model's scores, and what the collision oracle says of the same candidates.
-      const nav::FrameCollisionScorer score = [&](const sim::Frame& f, const nav::State& start,
-                                                  std::span<const nav::ControlSequence> c,
-                                                  std::span<double> p) {
-        RETURN_IF_ERROR(badgr_->Score(f, c, p));
-        const size_t h = static_cast<size_t>(sampling_.horizon_steps);
-        std::vector<double> truth(h);
-        for (size_t i = 0; i < c.size(); ++i) {
-          nav::CollisionSteps(world, options.robot, sampling_.dt_s, start, c[i], truth);
-          in_loop_.Add(p[i * h + h - 1], truth.back() > 0.5);
-        }
-        return OkStatus();
-      };
-      StatusOr<nav::TrialResult> r =
-          nav::RunSamplingTrial(world, spec, options, sampling_, score, seed);
-      if (r.ok()) JudgeDriven(world, options, r->driven);
-      return r;
-    }
-    const nav::TraversabilityPredictor predict = [&](const sim::Frame& f) {
-      std::vector<float> oracle = nav::OracleTraversability(world, f);
-      if (!wayfast_) return StatusOr<std::vector<float>>(std::move(oracle));
-      StatusOr<std::vector<float>> mu = wayfast_->Predict(f);
-      if (mu.ok()) audit_.Add(f, *mu, oracle);
-      return mu;
-    };
-    return nav::RunTrial(world, spec, options, predict, seed);
-  }
-
-  // The BADGR model's collision probabilities (at the last step) of the candidates it
-  // scored against the collision oracle's verdict on them (null without a BADGR model).
-  nlohmann::json InLoopCollisionQuality() const {
-    return badgr_ ? in_loop_.ToJson() : nlohmann::json(nullptr);
-  }
-
-  // The planner's p of each sequence it drove against the collision oracle's verdict on
-  // it from where it was planned (null without a BADGR model).
-  nlohmann::json DrivenCollisionQuality() const {
-    return badgr_ ? driven_.ToJson() : nlohmann::json(nullptr);
-  }
-
-  // The WayFAST model's errors against the oracle over every frame so far (empty without).
-  nlohmann::json Audit() const {
-    if (!wayfast_) return nullptr;
-    return {{"ground_pixels", audit_.ground_pixels()},
-            {"ground_mean_abs_error", audit_.ground_mean_abs_error()},
-            {"ground_mean_signed_error", audit_.ground_mean_signed_error()},
-            {"obstacle_pixels", audit_.obstacle_pixels()},
-            {"obstacle_mean_prediction", audit_.obstacle_mean_prediction()},
-            {"obstacle_share_below_obstacle_mu", audit_.obstacle_share_below_obstacle_mu()}};
-  }
-
- private:
-  Driver() = default;
-
-  void JudgeDriven(const sim::World& world, const nav::NavTrialOptions& options,
-                   const std::vector<nav::DrivenPlan>& driven) {
-    std::vector<double> truth(static_cast<size_t>(sampling_.horizon_steps));
-    for (const nav::DrivenPlan& d : driven) {
-      nav::CollisionSteps(world, options.robot, sampling_.dt_s, d.start, d.controls, truth);
-      driven_.Add(d.p_collision, truth.back() > 0.5);
-    }
-  }
-
-  void SetSampling(const NavFlags& flags, const nav::NavTrialOptions& options) {
-    // Horizon and step stay BADGR's (sampling_planner.h), not the MPC's.
-    sampling_.limits = options.mpc.limits;
-    sampling_.random_samples = flags.badgr_random_samples;
-    sampling_.use_memory = !flags.sampling_no_memory;
-    sampling_.drive =
-        flags.badgr_drive == "mean" ? nav::SamplingDrive::kMppiMean : nav::SamplingDrive::kCheapest;
-    sampling_.temperature = flags.badgr_temperature;
-    sampling_.collision_weight = flags.badgr_collision_weight;
-    if (!collision_oracle_) sampling_ = nav::WithLearntScorerRules(sampling_);
-    if (flags.badgr_risk_neighbours >= 0) sampling_.risk_neighbours = flags.badgr_risk_neighbours;
-    if (flags.badgr_memory_p >= 0) sampling_.memory_p = flags.badgr_memory_p;
-    if (flags.badgr_memory_hits >= 0) sampling_.memory.hits_to_block = flags.badgr_memory_hits;
-  }
-
-  bool collision_oracle_ = false;
-  std::unique_ptr<nav::NavModel> model_;
-  std::unique_ptr<nav::WayfastPredictor> wayfast_;
-  std::unique_ptr<nav::BadgrScorer> badgr_;
-  nav::SamplingOptions sampling_;
-  nav::CollisionQuality in_loop_, driven_;
-  nav::PredictionAudit audit_{0, 0};  // Set by Create.
-};
+// The driver's settings from the flags (robot/nav/trial_driver.h).
+nav::TrialDriverOptions DriverOptions(const NavFlags& flags) {
+  nav::TrialDriverOptions d;
+  d.oracle = flags.oracle;
+  d.oracle_sampling = flags.oracle_sampling;
+  d.model_path = flags.model;
+  d.preset = flags.preset;
+  d.sampling.random_samples = flags.badgr_random_samples;
+  d.sampling.use_memory = !flags.sampling_no_memory;
+  d.sampling.drive =
+      flags.badgr_drive == "mean" ? nav::SamplingDrive::kMppiMean : nav::SamplingDrive::kCheapest;
+  d.sampling.temperature = flags.badgr_temperature;
+  d.sampling.collision_weight = flags.badgr_collision_weight;
+  d.risk_neighbours = flags.badgr_risk_neighbours;
+  d.memory_p = flags.badgr_memory_p;
+  d.memory_hits = flags.badgr_memory_hits;
+  d.scorer.match_distance = flags.badgr_speed_rule == "distance";
+  d.scorer.training_positive_rate = flags.badgr_prior;
+  return d;
+}
 
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -272,7 +149,8 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   if (flags.blocked_mu >= 0) options.cost_to_go.blocked_mu = flags.blocked_mu;
   options.cost_to_go.metric = flags.guide_metric == "time" ? nav::GuideMetric::kTravelTime
                                                            : nav::GuideMetric::kWeightedLength;
-  ASSIGN_OR_RETURN(std::unique_ptr<Driver> driver, Driver::Create(flags, options));
+  ASSIGN_OR_RETURN(std::unique_ptr<nav::TrialDriver> driver,
+                   nav::TrialDriver::Create(DriverOptions(flags), options));
   const std::string model = flags.oracle_sampling ? "collision-oracle"
                             : flags.oracle        ? "oracle"
                                                   : flags.model;

@@ -4,6 +4,6 @@ fedec_add_test(NAME nav_test
           collision_quality_test.cc control_sequence_test.cc cost_to_go_test.cc geodesy_test.cc
           ground_projection_test.cc kinodynamics_test.cc model_trial_test.cc mpc_test.cc
           nav_model_test.cc nav_trial_test.cc obstacle_prediction_test.cc prediction_audit_test.cc sampling_planner_test.cc
-          sparse_ldlt_test.cc stall_recovery_test.cc travel_time_bound_test.cc
+          sparse_ldlt_test.cc stall_recovery_test.cc travel_time_bound_test.cc trial_driver_test.cc
           trajectory_cost_test.cc traversability_map_test.cc wayfast_predictor_test.cc
   DEPS fedec::nav)
