@@ -6,26 +6,14 @@
 #include "common/sim/terrain.h"
 #include "gtest/gtest.h"
 #include "robot/nav/oracle_traversability.h"
+#include "tests/robot/nav/test_worlds.h"
 
 namespace fedec::robot::nav {
 namespace {
 
 constexpr GeodeticPoint kDatum{40.1106, -88.2073, 220};
 
-// A 24 x 24 m lawn with one tree trunk on the line from the start to the goal.
-std::unique_ptr<sim::World> LawnWithATree() {
-  auto world = std::make_unique<sim::World>("test", 12.0f, 0.1f, 7);
-  sim::Obstacle tree;
-  tree.kind = sim::ObstacleKind::kTreeTrunk;
-  tree.shape = sim::Shape::kCylinder;
-  tree.x = 0;
-  tree.y = 0.2f;
-  tree.radius = 0.4f;
-  tree.z_min = 0;
-  tree.z_max = 4;
-  world->obstacles().push_back(tree);
-  return world;
-}
+using testing::LawnWithATree;
 
 TEST(OracleTraversability, ObstaclePixelsAreZeroGroundIsTheTerrainsMuSkyIsNan) {
   const auto world = LawnWithATree();

@@ -4,37 +4,13 @@
 #include <fstream>
 
 #include "gtest/gtest.h"
+#include "tests/robot/nav/test_worlds.h"
 
 namespace fedec::robot::nav {
 namespace {
 
-constexpr GeodeticPoint kDatum{40.1106, -88.2073, 220};
-
-// A 24 x 24 m lawn with one tree trunk on the line from the start to the goal.
-std::unique_ptr<sim::World> LawnWithATree() {
-  auto world = std::make_unique<sim::World>("test", 12.0f, 0.1f, 7);
-  sim::Obstacle tree;
-  tree.kind = sim::ObstacleKind::kTreeTrunk;
-  tree.shape = sim::Shape::kCylinder;
-  tree.x = 0;
-  tree.y = 0.2f;
-  tree.radius = 0.4f;
-  tree.z_min = 0;
-  tree.z_max = 4;
-  world->obstacles().push_back(tree);
-  return world;
-}
-
-TrialSpec AcrossTheLawn() {
-  StatusOr<LocalFrame> frame = LocalFrame::Create(kDatum);
-  CHECK(frame.ok());
-  TrialSpec spec;
-  spec.start = {-6, 0, 0};
-  spec.goal = frame->ToGeodetic({6, 0, 0});
-  spec.datum = kDatum;
-  spec.timeout_s = 40;
-  return spec;
-}
+using testing::AcrossTheLawn;
+using testing::LawnWithATree;
 
 TEST(TrialDriver, TheMpcOracleDrivesRoundTheTreeAndHasNoModelFigures) {
   const auto world = LawnWithATree();
@@ -44,7 +20,7 @@ TEST(TrialDriver, TheMpcOracleDrivesRoundTheTreeAndHasNoModelFigures) {
   StatusOr<std::unique_ptr<TrialDriver>> driver = TrialDriver::Create(o, trial);
   ASSERT_TRUE(driver.ok()) << driver.status();
   EXPECT_EQ((*driver)->preset(), "oracle");
-  StatusOr<TrialResult> r = (*driver)->Run(*world, AcrossTheLawn(), trial, 3);
+  StatusOr<TrialResult> r = (*driver)->Run(*world, AcrossTheLawn(40), trial, 3);
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->outcome, TrialOutcome::kReached) << TrialOutcomeName(r->outcome);
   EXPECT_TRUE((*driver)->Audit().is_null());
@@ -61,7 +37,7 @@ TEST(TrialDriver, TheCollisionOracleDrivesTheSamplingPlannerWithoutColliding) {
   StatusOr<std::unique_ptr<TrialDriver>> driver = TrialDriver::Create(o, trial);
   ASSERT_TRUE(driver.ok()) << driver.status();
   EXPECT_EQ((*driver)->preset(), "collision-oracle");
-  StatusOr<TrialResult> r = (*driver)->Run(*world, AcrossTheLawn(), trial, 3);
+  StatusOr<TrialResult> r = (*driver)->Run(*world, AcrossTheLawn(40), trial, 3);
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_NE(r->outcome, TrialOutcome::kCollision) << TrialOutcomeName(r->outcome);
   EXPECT_FALSE(r->driven.empty());
