@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
-#include <queue>
 #include <utility>
 
 #include "common/base/check.h"
+#include "robot/nav/grid_dijkstra.h"
 
 namespace fedec::robot::nav {
 namespace {
@@ -56,36 +55,22 @@ CostToGo::CostToGo(const TraversabilityMap& map, const Eigen::Vector2d& goal_m,
                             0, spec_.cols - 1);
   const int gr = std::clamp(static_cast<int>((goal_m.y() - spec_.origin_y_m) / spec_.resolution_m),
                             0, spec_.rows - 1);
-  using Entry = std::pair<double, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   const int goal_cell = gr * spec_.cols + gc;
-  value_[goal_cell] = 0;
-  open.push({0.0, goal_cell});
-  while (!open.empty()) {
-    const auto [v, i] = open.top();
-    open.pop();
-    if (v > value_[i]) continue;
+  const auto through = [&](int i, double v, int j, bool diagonal) {
+    if (mu[j] < options.blocked_mu) return kInf;
+    const double length = spec_.resolution_m * (diagonal ? std::sqrt(2.0) : 1.0);
+    const double mean_mu = 0.5 * (mu[i] + mu[j]);  // >= blocked_mu / 2 > 0.
+    const double edge = options.metric == GuideMetric::kTravelTime
+                            ? length / std::max(mean_mu, 1e-3)
+                            : length * (1 + options.traversability_per_m * (1 - mean_mu));
+    return v + edge;
+  };
+  const auto settled = [&](int, double v) {
     max_reachable_ = std::max(max_reachable_, v);
-    const int c = i % spec_.cols, r = i / spec_.cols;
-    for (int dr = -1; dr <= 1; ++dr) {
-      for (int dc = -1; dc <= 1; ++dc) {
-        const int nc = c + dc, nr = r + dr;
-        if ((dc == 0 && dr == 0) || nc < 0 || nr < 0 || nc >= spec_.cols || nr >= spec_.rows)
-          continue;
-        const int j = nr * spec_.cols + nc;
-        if (mu[j] < options.blocked_mu) continue;
-        const double length = spec_.resolution_m * ((dc != 0 && dr != 0) ? std::sqrt(2.0) : 1.0);
-        const double mean_mu = 0.5 * (mu[i] + mu[j]);  // >= blocked_mu / 2 > 0.
-        const double edge = options.metric == GuideMetric::kTravelTime
-                                ? length / std::max(mean_mu, 1e-3)
-                                : length * (1 + options.traversability_per_m * (1 - mean_mu));
-        if (v + edge < value_[j]) {
-          value_[j] = v + edge;
-          open.push({value_[j], j});
-        }
-      }
-    }
-  }
+    return false;
+  };
+  GridDijkstra(spec_.cols, spec_.rows, std::span<const int>(&goal_cell, 1), through, settled,
+               &value_);
 }
 
 double CostToGo::CellValue(int col, int row, const Eigen::Vector2d& at) const {

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <queue>
 #include <utility>
 
 #include "common/base/check.h"
+#include "robot/nav/grid_dijkstra.h"
 
 namespace fedec::robot::nav {
 namespace {
@@ -41,10 +41,7 @@ std::optional<EscapePath> PlanEscape(const State& s, const Eigen::Vector2d& goal
                        0.0, 1.0);
   }
   // Dijkstra from every clear cell of the goal circle out to the robot's cell.
-  using Entry = std::pair<double, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  std::vector<double> value(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
-  std::vector<int> parent(static_cast<size_t>(n), -1);
+  std::vector<int> sources;
   int goal_col = 0, goal_row = 0;
   clearance.CellOf(goal_m.x(), goal_m.y(), &goal_col, &goal_row);  // Clamped when off.
   const int reach = static_cast<int>(std::ceil(reached_m / g.resolution_m));
@@ -53,33 +50,20 @@ std::optional<EscapePath> PlanEscape(const State& s, const Eigen::Vector2d& goal
       const int i = r * g.cols + c;
       if (mu[i] < options.clear_mu || (clearance.CellCenter(c, r) - goal_m).norm() >= reached_m)
         continue;
-      value[i] = 0;
-      open.push({0.0, i});
+      sources.push_back(i);
     }
   }
-  while (!open.empty()) {
-    const auto [v, i] = open.top();
-    open.pop();
-    if (v > value[i]) continue;
-    if (i == robot) break;
-    const int c = i % g.cols, r = i / g.cols;
-    for (int dr = -1; dr <= 1; ++dr) {
-      for (int dc = -1; dc <= 1; ++dc) {
-        const int nc = c + dc, nr = r + dr;
-        if ((dc == 0 && dr == 0) || nc < 0 || nr < 0 || nc >= g.cols || nr >= g.rows) continue;
-        const int j = nr * g.cols + nc;
-        if (mu[j] < options.clear_mu && j != robot) continue;  // Its own cell may be tight.
-        const double length = g.resolution_m * ((dc != 0 && dr != 0) ? std::sqrt(2.0) : 1.0);
-        const double edge =
-            length * (1 + options.traversability_per_m * (1 - 0.5 * (mu[i] + mu[j])));
-        if (v + edge < value[j]) {
-          value[j] = v + edge;
-          parent[j] = i;
-          open.push({value[j], j});
-        }
-      }
-    }
-  }
+  const auto through = [&](int i, double v, int j, bool diagonal) {
+    // The robot's own cell may be tight.
+    if (mu[j] < options.clear_mu && j != robot) return std::numeric_limits<double>::infinity();
+    const double length = g.resolution_m * (diagonal ? std::sqrt(2.0) : 1.0);
+    const double edge = length * (1 + options.traversability_per_m * (1 - 0.5 * (mu[i] + mu[j])));
+    return v + edge;
+  };
+  std::vector<double> value(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  std::vector<int> parent(static_cast<size_t>(n), -1);
+  GridDijkstra(
+      g.cols, g.rows, sources, through, [&](int i, double) { return i == robot; }, &value, &parent);
   if (!std::isfinite(value[robot])) return std::nullopt;
   EscapePath e;
   e.value = value[robot];

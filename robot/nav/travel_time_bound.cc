@@ -2,14 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
-#include <queue>
 #include <utility>
 #include <vector>
 
 #include "common/base/check.h"
 #include "common/sim/terrain.h"
+#include "robot/nav/grid_dijkstra.h"
 
 namespace fedec::robot::nav {
 namespace {
@@ -62,32 +61,20 @@ double TravelTimeBound(const sim::World& world, const sim::RobotSpec& robot,
   std::vector<double> time(mu.size(), kInf);
   const int start = g.Index(start_m);
   if (mu[start] <= 0) return kInf;
-  using Entry = std::pair<double, int>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  time[start] = 0;
-  open.push({0.0, start});
-  while (!open.empty()) {
-    const auto [t, i] = open.top();
-    open.pop();
-    if (t > time[i]) continue;
-    const int c = i % g.cols, r = i / g.cols;
-    if ((g.Centre(c, r) - goal_m).norm() < options.reached_m) return t;
-    for (int dr = -1; dr <= 1; ++dr) {
-      for (int dc = -1; dc <= 1; ++dc) {
-        const int nc = c + dc, nr = r + dr;
-        if ((dc == 0 && dr == 0) || nc < 0 || nr < 0 || nc >= g.cols || nr >= g.rows) continue;
-        const int j = nr * g.cols + nc;
-        if (mu[j] <= 0) continue;
-        const double length = g.res * ((dc != 0 && dr != 0) ? std::sqrt(2.0) : 1.0);
-        const double edge = length / (options.v_max_m_per_s * 0.5 * (mu[i] + mu[j]));
-        if (t + edge < time[j]) {
-          time[j] = t + edge;
-          open.push({time[j], j});
-        }
-      }
-    }
-  }
-  return kInf;
+  const auto through = [&](int i, double t, int j, bool diagonal) {
+    if (mu[j] <= 0) return kInf;
+    const double length = g.res * (diagonal ? std::sqrt(2.0) : 1.0);
+    const double edge = length / (options.v_max_m_per_s * 0.5 * (mu[i] + mu[j]));
+    return t + edge;
+  };
+  double reached_s = kInf;
+  const auto settled = [&](int i, double t) {
+    if ((g.Centre(i % g.cols, i / g.cols) - goal_m).norm() >= options.reached_m) return false;
+    reached_s = t;
+    return true;
+  };
+  GridDijkstra(g.cols, g.rows, std::span<const int>(&start, 1), through, settled, &time);
+  return reached_s;
 }
 
 }  // namespace fedec::robot::nav
