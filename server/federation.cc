@@ -55,7 +55,7 @@ StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
     return InvalidArgumentError(fmt::format("upload from {}: num_samples {} outside [1, {}]",
                                             robot, begin.num_samples, cap));
   }
-  std::lock_guard<std::mutex> lock(mu_);
+  std::unique_lock<std::mutex> lock(mu_);
   const int64_t round = static_cast<int64_t>(begin.round);
   UploadVerdict verdict = coordinator_->Classify(robot, round);
   if (verdict == UploadVerdict::kStaleRound || verdict == UploadVerdict::kFutureRound) {
@@ -66,13 +66,12 @@ StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
   UploadManifest manifest{round, robot, begin.embedding,
                           static_cast<int64_t>(begin.num_samples),
                           static_cast<int64_t>(begin.total_bytes), begin.blob_sha256};
-  int64_t offset = 0;
-  {
-    std::lock_guard<std::mutex> store_lock(store_mu_);
-    ASSIGN_OR_RETURN(offset, store_->BeginUpload(manifest));
-  }
+  lock.unlock();
+  // Durable before the reply, in a batch with the other uploads' steps (group_commit.h).
+  ASSIGN_OR_RETURN(int64_t offset, committer_.Begin(manifest));
+  lock.lock();
   stats_[robot].last_round = std::max(stats_[robot].last_round, round);
-  StartUploadCheck(robot, manifest, offset);
+  if (round == coordinator_->open_round()) StartUploadCheck(robot, manifest, offset);
   log_.With("robot", robot).With("round", round)
       .Info("upload of {} bytes {} at byte {}", begin.total_bytes,
             offset == 0 ? "starts" : "resumes", offset);
@@ -82,24 +81,31 @@ StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
 StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
                                           const proto::UploadChunk& chunk) {
   const int64_t round = static_cast<int64_t>(chunk.round);
-  int64_t durable = 0, total = 0;
+  int64_t total = 0;
   std::shared_ptr<UploadCheck> check;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    std::lock_guard<std::mutex> store_lock(store_mu_);
     if (round != coordinator_->open_round()) {
       Count(UploadRejection::kStaleRound);
       return OutOfRangeError(fmt::format("chunk from {} for round {}, but round {} is open",
                                          robot, round, coordinator_->open_round()));
     }
-    ASSIGN_OR_RETURN(durable, store_->AppendChunk(round, robot, static_cast<int64_t>(chunk.offset),
-                                                  chunk.bytes));
-    stats_[robot].bytes_received += chunk.bytes.size();
+    auto it = upload_checks_.find(robot);
+    if (it != upload_checks_.end() && it->second->round() == round) check = it->second;
+  }
+  // Durable before the reply, in a batch with the other uploads' chunks (group_commit.h).
+  ASSIGN_OR_RETURN(int64_t durable, committer_.Append(round, robot,
+                                                      static_cast<int64_t>(chunk.offset),
+                                                      chunk.bytes));
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
     ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
     if (!found) return InternalError(fmt::format("upload of {} vanished", robot));
     total = found->manifest.total_bytes;
-    auto it = upload_checks_.find(robot);
-    if (it != upload_checks_.end() && it->second->round() == round) check = it->second;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stats_[robot].bytes_received += chunk.bytes.size();
   }
   // The bytes are durable: check them while the next chunks are on the wire, outside the
   // locks (other robots' chunks go on meanwhile).
@@ -115,7 +121,6 @@ StatusOr<int64_t> Federation::CommitAndCount(const std::string& robot, int64_t r
   std::optional<GenerationInfo> latest;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    std::lock_guard<std::mutex> store_lock(store_mu_);
     auto it = upload_checks_.find(robot);
     if (it != upload_checks_.end() && it->second == check) upload_checks_.erase(it);
     if (round != coordinator_->open_round()) {
@@ -123,10 +128,21 @@ StatusOr<int64_t> Federation::CommitAndCount(const std::string& robot, int64_t r
       return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
                                          robot, round));
     }
-    if (Status commit = store_->CommitUpload(round, robot); !commit.ok()) {
-      if (commit.code() == StatusCode::kInvalidArgument) Count(UploadRejection::kChecksum);
-      return commit;
+    latest = latest_;
+  }
+  // Durable before it counts, in a batch with the other uploads' commits. The store
+  // refuses it if the round closed meanwhile (FAILED_PRECONDITION: the round is closed).
+  if (Status commit = committer_.Commit(round, robot); !commit.ok()) {
+    if (commit.code() == StatusCode::kInvalidArgument) Count(UploadRejection::kChecksum);
+    if (commit.code() == StatusCode::kFailedPrecondition && round != open_round()) {
+      Count(UploadRejection::kStaleRound);
+      return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
+                                         robot, round));
     }
+    return commit;
+  }
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
     ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
     if (!found) return InternalError(fmt::format("upload of {} vanished", robot));
     record = *found;
@@ -134,7 +150,6 @@ StatusOr<int64_t> Federation::CommitAndCount(const std::string& robot, int64_t r
     if (!check) {
       ASSIGN_OR_RETURN(blob, store_->ReadUploadBlob(round, robot));
     }
-    latest = latest_;
   }
   Status valid;
   if (check) {

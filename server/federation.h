@@ -49,6 +49,7 @@
 #include "common/tensor/model_state.h"
 #include "proto_bin/message.h"
 #include "server/fed_ec_round.h"
+#include "server/group_commit.h"
 #include "server/metrics.h"
 #include "server/round_coordinator.h"
 #include "server/state_store.h"
@@ -142,6 +143,9 @@ class Federation {
 
   // The `fedec status` JSON (DESIGN.md §3).
   std::string StatusJson() const;
+  // Group commit's figures and the store's syncs so far.
+  GroupCommitStats group_commit_stats() const { return committer_.stats(); }
+  StateStore::SyncCounts store_sync_counts() const { return store_->sync_counts(); }
 
  private:
   Federation(StateStore* store, FederationOptions options, base::Clock* clock);
@@ -194,6 +198,8 @@ class Federation {
   // thread-safe); store_mu_ alone is enough for store reads outside state changes.
   mutable std::mutex mu_;
   mutable std::mutex store_mu_;
+  // Uploads' durable steps, batched (takes store_mu_ itself; call without either lock).
+  GroupCommitter committer_{store_, &store_mu_};
   std::condition_variable changed_;
   std::unique_ptr<RoundCoordinator> coordinator_;
   std::optional<GenerationInfo> latest_;        // The newest aggregated generation.

@@ -58,6 +58,28 @@ void ServerMetrics::RoundClosed(const RoundFigures& figures) {
   last_aggregated_ = figures;
 }
 
+namespace {
+
+void RenderStore(std::string& out, const StoreFigures& f) {
+  Family(out, "fedec_store_batches_total", "counter", "Group-commit batches run by the store.");
+  out += fmt::format("fedec_store_batches_total {}\n", f.batches);
+  Family(out, "fedec_store_batched_operations_total", "counter",
+         "Upload steps (begin, chunk, commit) run in group-commit batches.");
+  out += fmt::format("fedec_store_batched_operations_total {}\n", f.batched_operations);
+  Family(out, "fedec_store_batch_max_operations", "gauge", "The largest group-commit batch.");
+  out += fmt::format("fedec_store_batch_max_operations {}\n", f.max_batch);
+  Family(out, "fedec_store_queued_seconds_total", "counter",
+         "Seconds upload steps waited for their batch to start, summed.");
+  out += fmt::format("fedec_store_queued_seconds_total {}\n", f.queued_s);
+  Family(out, "fedec_store_syncs_total", "counter",
+         "Syncs of the state store, by kind (a SQLite commit is one WAL fsync).");
+  out += fmt::format("fedec_store_syncs_total{{kind=\"file\"}} {}\n", f.file_syncs);
+  out += fmt::format("fedec_store_syncs_total{{kind=\"directory\"}} {}\n", f.directory_syncs);
+  out += fmt::format("fedec_store_syncs_total{{kind=\"sqlite_commit\"}} {}\n", f.sqlite_commits);
+}
+
+}  // namespace
+
 std::string ServerMetrics::Render() const {
   std::string out;
   Family(out, "fedec_open_round", "gauge", "The round open for uploads.");
@@ -103,6 +125,7 @@ std::string ServerMetrics::Render() const {
   out += fmt::format("fedec_last_round_robots {}\n", last_aggregated_.robots);
   Family(out, "fedec_last_round_clusters", "gauge", "Last aggregated round: cluster models.");
   out += fmt::format("fedec_last_round_clusters {}\n", last_aggregated_.clusters);
+  if (store_source_) RenderStore(out, store_source_());
   return out;
 }
 

@@ -11,7 +11,8 @@
 // one family after another, every family in a fixed order, label values from fixed sets
 // (no user input reaches the text, so nothing needs escaping). Counters end in _total.
 // The round-duration histogram has cumulative buckets `le` in seconds, +Inf last, then
-// _sum and _count.
+// _sum and _count. With a store source, the store's group commit (batches, operations,
+// largest batch, queueing seconds) and syncs by kind follow, last.
 //
 // Thread-safety: every method is thread-safe (atomics for the counters, one mutex for the
 // round figures); connection threads, the round thread and the metrics thread share one.
@@ -21,6 +22,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -48,6 +50,17 @@ struct RoundFigures {
   int64_t clusters = 0;
 };
 
+// The state store's group commit and syncs so far (group_commit.h, StateStore).
+struct StoreFigures {
+  uint64_t batches = 0;
+  uint64_t batched_operations = 0;
+  uint64_t max_batch = 0;
+  double queued_s = 0;  // Summed over operations: submit to batch start.
+  uint64_t file_syncs = 0;
+  uint64_t directory_syncs = 0;
+  uint64_t sqlite_commits = 0;
+};
+
 class ServerMetrics {
  public:
   // Upper bounds of the round-duration histogram buckets, in seconds.
@@ -61,6 +74,10 @@ class ServerMetrics {
   void UploadRejected(UploadRejection reason);
   void SetOpenRound(int64_t round) { open_round_.store(round, std::memory_order_relaxed); }
   void RoundClosed(const RoundFigures& figures);
+
+  // When set, Render adds the store's families (fedec_store_*) from it, read at each
+  // Render. Set once, before the metrics endpoint serves.
+  void SetStoreSource(std::function<StoreFigures()> source) { store_source_ = std::move(source); }
 
   // The whole exposition, newline-terminated.
   std::string Render() const;
@@ -80,6 +97,7 @@ class ServerMetrics {
   uint64_t round_count_ = 0;
   double round_sum_s_ = 0;
   RoundFigures last_aggregated_;
+  std::function<StoreFigures()> store_source_;
 };
 
 }  // namespace fedec::server

@@ -69,30 +69,6 @@ StatusOr<RoundStatus> ParseRoundStatus(const std::string& text) {
   return DataLossError(fmt::format("state: unknown round status '{}'", text));
 }
 
-Status CheckRobotId(std::string_view id) {
-  bool ok = !id.empty() && id.size() <= 64 && id[0] != '.';
-  for (char c : id) {
-    ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
-                c == '.');
-  }
-  if (ok) return OkStatus();
-  return InvalidArgumentError(fmt::format(
-      "robot id '{}' must match [A-Za-z0-9_-][A-Za-z0-9._-]{{0,63}}", id));
-}
-
-Status PwriteAll(int fd, std::string_view bytes, int64_t offset, const std::string& path) {
-  while (!bytes.empty()) {
-    ssize_t n = ::pwrite(fd, bytes.data(), bytes.size(), offset);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return ErrnoToStatus(errno, fmt::format("writing {} at offset {}", path, offset));
-    }
-    bytes.remove_prefix(static_cast<size_t>(n));
-    offset += n;
-  }
-  return OkStatus();
-}
-
 UploadRecord ReadUploadRow(const sql::Statement& st) {
   // Columns: round, robot, embedding, num_samples, total_bytes, sha256, durable, committed.
   UploadRecord r;
@@ -183,6 +159,14 @@ StatusOr<std::unique_ptr<StateStore>> StateStore::Open(const std::string& dir,
                       nullptr) != SQLITE_OK) {
     return sql::Error(store->db_, fmt::format("opening {}", db_path));
   }
+  // Every commit is one WAL fsync (synchronous=FULL): counted for sync_counts().
+  sqlite3_commit_hook(
+      store->db_,
+      [](void* counter) {
+        static_cast<std::atomic<uint64_t>*>(counter)->fetch_add(1, std::memory_order_relaxed);
+        return 0;  // 0: let the commit proceed.
+      },
+      &store->sqlite_commits_);
   RETURN_IF_ERROR(store->InitSchema().WithContext(fmt::format("opening state {}", dir)));
   RETURN_IF_ERROR(store->Recover().WithContext(fmt::format("recovering state {}", dir)));
   return store;
@@ -190,6 +174,10 @@ StatusOr<std::unique_ptr<StateStore>> StateStore::Open(const std::string& dir,
 
 StateStore::StateStore(std::string dir, StateStoreOptions options, int lock_fd)
     : dir_(std::move(dir)), options_(std::move(options)), lock_fd_(lock_fd) {}
+
+StateStore::SyncCounts StateStore::sync_counts() const {
+  return {file_syncs_.load(), directory_syncs_.load(), sqlite_commits_.load()};
+}
 
 StateStore::~StateStore() {
   sqlite3_close(db_);
@@ -251,12 +239,14 @@ Status StateStore::SyncFile(int fd, const std::string& path) const {
     return DataLossError(fmt::format("fdatasync of {} failed: {}", path,
                                      ErrnoToStatus(errno, "fdatasync").message()));
   }
+  file_syncs_.fetch_add(1, std::memory_order_relaxed);
   if (options_.sync_observer) options_.sync_observer->FileSynced(path);
   return OkStatus();
 }
 
 Status StateStore::SyncDirectory(const std::string& dir) const {
   RETURN_IF_ERROR(base::FsyncDirectory(dir));
+  directory_syncs_.fetch_add(1, std::memory_order_relaxed);
   if (options_.sync_observer) options_.sync_observer->DirectorySynced(dir);
   return OkStatus();
 }
@@ -266,6 +256,8 @@ Status StateStore::SyncDirectory(const std::string& dir) const {
 // have found the image from before the call, which the observer already has.
 Status StateStore::WriteFileDurably(const std::string& path, std::string_view contents) const {
   RETURN_IF_ERROR(base::WriteFileAtomically(path, contents, 0600));
+  file_syncs_.fetch_add(1, std::memory_order_relaxed);
+  directory_syncs_.fetch_add(1, std::memory_order_relaxed);
   if (options_.sync_observer) {
     options_.sync_observer->FileSynced(path);
     options_.sync_observer->DirectorySynced(base::DirName(path));
@@ -382,100 +374,13 @@ void StateStore::StartRunningSha(const std::string& part) {
 }
 
 StatusOr<int64_t> StateStore::BeginUpload(const UploadManifest& m) {
-  RETURN_IF_ERROR(CheckRobotId(m.robot_id));
-  if (m.total_bytes < 1) {
-    return InvalidArgumentError(fmt::format("upload from {}: total_bytes {} must be >= 1",
-                                            m.robot_id, m.total_bytes));
-  }
-  ASSIGN_OR_RETURN(RoundStatus status, GetRoundStatus(m.round));
-  if (status != RoundStatus::kOpen) {
-    return FailedPreconditionError(fmt::format("upload from {} for round {}: the round is {}",
-                                               m.robot_id, m.round, RoundStatusName(status)));
-  }
-  ASSIGN_OR_RETURN(std::optional<UploadRecord> existing, FindUpload(m.round, m.robot_id));
-  if (existing) {
-    const bool same = existing->manifest.sha256 == m.sha256 &&
-                      existing->manifest.total_bytes == m.total_bytes;
-    if (existing->committed) {
-      if (same) return m.total_bytes;
-      return AlreadyExistsError(fmt::format(
-          "upload from {} for round {} is already committed with sha256 {}", m.robot_id,
-          m.round, Sha256Hex(existing->manifest.sha256)));
-    }
-    if (same) return existing->durable_bytes;
-    RETURN_IF_ERROR(ResetUpload(m));
-    return int64_t{0};
-  }
-  sql::Statement st(db_, "INSERT INTO uploads VALUES(?, ?, ?, ?, ?, ?, 0, 0)");
-  RETURN_IF_ERROR(st.Bind(1, m.round)
-                      .BindText(2, m.robot_id)
-                      .BindBlob(3, m.embedding.data(), m.embedding.size() * sizeof(float))
-                      .Bind(4, m.num_samples)
-                      .Bind(5, m.total_bytes)
-                      .BindBlob(6, m.sha256.data(), m.sha256.size())
-                      .Run());
-  const std::string round_dir = fmt::format("{}/uploads/{}", dir_, m.round);
-  if (!base::PathExists(round_dir)) {
-    RETURN_IF_ERROR(base::MakeDirectories(round_dir, 0700));
-    RETURN_IF_ERROR(SyncDirectory(base::JoinPath(dir_, "uploads")));
-  }
-  const std::string part = UploadPath(m.round, m.robot_id, false);
-  RETURN_IF_ERROR(TruncateDurably(part, 0));
-  RETURN_IF_ERROR(SyncDirectory(round_dir));
-  StartRunningSha(part);
-  return int64_t{0};
+  return std::move(BeginUploads(std::span<const UploadManifest>(&m, 1))[0]);
 }
 
 StatusOr<int64_t> StateStore::AppendChunk(int64_t round, std::string_view robot_id,
                                           int64_t offset, std::string_view bytes) {
-  ASSIGN_OR_RETURN(std::optional<UploadRecord> r, FindUpload(round, robot_id));
-  if (!r) {
-    return NotFoundError(fmt::format("chunk from {} for round {}: no upload was begun",
-                                     robot_id, round));
-  }
-  if (r->committed) {
-    return FailedPreconditionError(fmt::format(
-        "chunk from {} for round {}: the upload is already committed", robot_id, round));
-  }
-  if (offset > r->durable_bytes) {
-    return OutOfRangeError(fmt::format("chunk from {} for round {} at offset {}: expected "
-                                       "the durable offset {}",
-                                       robot_id, round, offset, r->durable_bytes));
-  }
-  const int64_t end = offset + static_cast<int64_t>(bytes.size());
-  if (end > r->manifest.total_bytes) {
-    return InvalidArgumentError(fmt::format(
-        "chunk from {} for round {}: bytes [{}, {}) pass the declared total {}", robot_id,
-        round, offset, end, r->manifest.total_bytes));
-  }
-  // Bytes below the durable offset are a retransmission: a robot that reconnected while
-  // its old connection was still draining chunks from the socket (found by
-  // tests/reliability C1). They are durable already, so they are acknowledged, not
-  // rewritten; the sha256 at commit still covers every byte.
-  if (end <= r->durable_bytes) return end;
-  bytes.remove_prefix(static_cast<size_t>(r->durable_bytes - offset));
-  offset = r->durable_bytes;
-  const std::string path = UploadPath(round, robot_id, false);
-  int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
-  if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
-  Status s = PwriteAll(fd, bytes, offset, path);
-  if (s.ok()) CrashPoint("chunk_written");
-  if (s.ok()) s = SyncFile(fd, path);
-  ::close(fd);
-  RETURN_IF_ERROR(s);
-  CrashPoint("chunk_synced");
-  sql::Statement st(db_,
-                    "UPDATE uploads SET durable_bytes = ? WHERE round = ? AND robot = ?");
-  RETURN_IF_ERROR(st.Bind(1, end).Bind(2, round).BindText(3, robot_id).Run());
-  auto running = running_sha_.find(path);
-  if (running != running_sha_.end() && running->second.bytes == offset) {
-    crypto_hash_sha256_update(&running->second.state,
-                              reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
-    running->second.bytes = end;
-  } else if (running != running_sha_.end()) {
-    running_sha_.erase(running);  // Not contiguous: the commit reads the file back.
-  }
-  return end;
+  const ChunkWrite chunk{round, robot_id, offset, bytes};
+  return std::move(AppendChunks(std::span<const ChunkWrite>(&chunk, 1))[0]);
 }
 
 Status StateStore::DiscardUpload(int64_t round, std::string_view robot_id) {
@@ -498,40 +403,8 @@ Status StateStore::MarkCommitted(int64_t round, std::string_view robot_id) {
 }
 
 Status StateStore::CommitUpload(int64_t round, std::string_view robot_id) {
-  ASSIGN_OR_RETURN(std::optional<UploadRecord> r, FindUpload(round, robot_id));
-  if (!r) {
-    return NotFoundError(fmt::format("commit of {} for round {}: no upload was begun",
-                                     robot_id, round));
-  }
-  if (r->committed) return OkStatus();
-  if (r->durable_bytes != r->manifest.total_bytes) {
-    return FailedPreconditionError(fmt::format(
-        "commit of {} for round {}: {} of {} bytes received", robot_id, round,
-        r->durable_bytes, r->manifest.total_bytes));
-  }
-  const std::string part = UploadPath(round, robot_id, false);
-  Sha256 actual;
-  auto running = running_sha_.find(part);
-  if (running != running_sha_.end() && running->second.bytes == r->manifest.total_bytes) {
-    crypto_hash_sha256_final(&running->second.state, actual.data());
-  } else {
-    ASSIGN_OR_RETURN(actual, Sha256OfFile(part, r->manifest.total_bytes));
-  }
-  if (running != running_sha_.end()) running_sha_.erase(running);
-  if (actual != r->manifest.sha256) {
-    RETURN_IF_ERROR(ResetUpload(r->manifest));
-    return InvalidArgumentError(fmt::format(
-        "commit of {} for round {}: sha256 {} of the received bytes is not the declared {}; "
-        "the upload restarts from 0",
-        robot_id, round, Sha256Hex(actual), Sha256Hex(r->manifest.sha256)));
-  }
-  const std::string blob = UploadPath(round, robot_id, true);
-  if (::rename(part.c_str(), blob.c_str()) != 0) {
-    return ErrnoToStatus(errno, fmt::format("renaming {} to {}", part, blob));
-  }
-  RETURN_IF_ERROR(SyncDirectory(base::DirName(blob)));
-  CrashPoint("upload_renamed");
-  return MarkCommitted(round, robot_id);
+  const UploadKey key{round, robot_id};
+  return std::move(CommitUploads(std::span<const UploadKey>(&key, 1))[0]);
 }
 
 StatusOr<std::string> StateStore::ReadUploadBlob(int64_t round, std::string_view robot_id) {
@@ -540,10 +413,14 @@ StatusOr<std::string> StateStore::ReadUploadBlob(int64_t round, std::string_view
     return NotFoundError(fmt::format("no committed upload of {} for round {}", robot_id,
                                      round));
   }
-  const std::string path = UploadPath(round, robot_id, true);
+  return ReadCommittedBlob(*r);
+}
+
+StatusOr<std::string> StateStore::ReadCommittedBlob(const UploadRecord& r) const {
+  const std::string path = UploadPath(r.manifest.round, r.manifest.robot_id, true);
   ASSIGN_OR_RETURN(std::string bytes,
-                   base::ReadFileCapped(path, static_cast<uint64_t>(r->manifest.total_bytes)));
-  if (ComputeSha256(bytes) != r->manifest.sha256) {
+                   base::ReadFileCapped(path, static_cast<uint64_t>(r.manifest.total_bytes)));
+  if (ComputeSha256(bytes) != r.manifest.sha256) {
     return DataLossError(fmt::format("{}: sha256 does not match the committed upload", path));
   }
   return bytes;

@@ -34,6 +34,13 @@
 //                 generations/<id>/, then ONE transaction inserts the generation, its
 //                 clusters and assignments and marks the round aggregated; until that
 //                 commit the generation does not exist
+// Group commit (state_store_batch.cc): BeginUploads, AppendChunks and CommitUploads run
+// the same steps for many uploads at once, each step for the whole batch before the next
+// step starts, so that the batch shares its syncs: one SQLite commit (one WAL fsync) for
+// all the rows, one fsync per directory for all the names, and the data fdatasyncs issued
+// back to back (ext4 and xfs fold them into one journal commit). Every result of a batch
+// is returned only once the whole batch is durable, so a caller that ACKs a result ACKs
+// bytes on disk, as with the single calls (which are batches of one).
 // Recovery on Open: truncates each .part to its durable_bytes (bytes past the recorded
 // offset were never acknowledged), finishes a commit interrupted after the rename,
 // deletes temporary files, files without a row, and generation directories without a
@@ -50,12 +57,14 @@
 #include <sodium.h>
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -166,9 +175,39 @@ class StateStore {
   StatusOr<int64_t> AppendChunk(int64_t round, std::string_view robot_id, int64_t offset,
                                 std::string_view bytes);
 
+  // Group commit: the batch forms of BeginUpload, AppendChunk and CommitUpload (see the
+  // header comment), one result per input, in order, each what the single call would
+  // have returned. REQUIRES: no upload (round, robot) appears twice in one batch.
+  // A sync failure (DATA_LOSS) is every result's.
+  struct ChunkWrite {
+    int64_t round = 0;
+    std::string_view robot_id;
+    int64_t offset = 0;
+    std::string_view bytes;
+  };
+  struct UploadKey {
+    int64_t round = 0;
+    std::string_view robot_id;
+  };
+  std::vector<StatusOr<int64_t>> BeginUploads(std::span<const UploadManifest> manifests);
+  std::vector<StatusOr<int64_t>> AppendChunks(std::span<const ChunkWrite> chunks);
+  std::vector<Status> CommitUploads(std::span<const UploadKey> uploads);
+
+  // What the store has synced since it opened: fdatasyncs of upload files, fsyncs of
+  // directories (and of files written atomically), and SQLite commits (each one fsync
+  // of the WAL with synchronous=FULL). Readable from any thread.
+  struct SyncCounts {
+    uint64_t file_syncs = 0;
+    uint64_t directory_syncs = 0;
+    uint64_t sqlite_commits = 0;
+    uint64_t total() const { return file_syncs + directory_syncs + sqlite_commits; }
+  };
+  SyncCounts sync_counts() const;
+
   // Commits a complete upload whose sha256 matches the manifest. INVALID_ARGUMENT on a
   // mismatch (the robot sent other bytes than it declared), after which the upload
-  // restarts from 0. FAILED_PRECONDITION while bytes are missing. OK if already committed.
+  // restarts from 0. FAILED_PRECONDITION while bytes are missing or when the round is no
+  // longer open (its committed uploads are the ones that counted). OK if already committed.
   Status CommitUpload(int64_t round, std::string_view robot_id);
 
   // Forgets an upload, committed or not (its row and its file): one that failed
@@ -179,6 +218,11 @@ class StateStore {
   // The committed uploads of a round, by robot id.
   StatusOr<std::vector<UploadRecord>> ListCommittedUploads(int64_t round);
   StatusOr<std::string> ReadUploadBlob(int64_t round, std::string_view robot_id);
+  // The blob of a committed upload found before (FindUpload, ListCommittedUploads),
+  // sha256 verified (DATA_LOSS on a mismatch). Reads only the file: safe to call from
+  // several threads at once, and alongside the other methods (the file of a committed
+  // upload is never written again).
+  StatusOr<std::string> ReadCommittedBlob(const UploadRecord& record) const;
 
   // Records a round's result atomically (see the header comment) and marks the round
   // aggregated. ALREADY_EXISTS if the round already has a generation. Returns its id.
@@ -199,6 +243,20 @@ class StateStore {
   // Uploads matching an SQL WHERE clause (empty or with one '?' bound to `round`).
   StatusOr<std::vector<UploadRecord>> QueryUploads(std::string_view where, int64_t round);
   Status MarkCommitted(int64_t round, std::string_view robot_id);
+  // The checks of BeginUpload before anything is written: the offset to answer with
+  // when nothing needs writing, else nullopt and *reset says whether the row exists.
+  StatusOr<std::optional<int64_t>> CheckBegin(const UploadManifest& m, bool* reset);
+  Status InsertUploadRow(const UploadManifest& m);
+  Status UpdateUploadRow(const UploadManifest& m);
+  // The checks of AppendChunk: the bytes still to write (a suffix of `chunk`, at
+  // *write_offset) and the chunk's end in *end; nothing to write when empty.
+  StatusOr<std::string_view> CheckChunk(const ChunkWrite& chunk, int64_t* write_offset,
+                                        int64_t* end, bool* write);
+  // The checks and the rename of CommitUpload: true when the upload was renamed (its row
+  // still to be marked), false when it was committed already.
+  StatusOr<bool> VerifyAndRename(const UploadKey& key);
+  // Runs `rows` (statements) in one transaction: one commit, one WAL fsync.
+  Status InTransaction(const std::function<Status()>& rows);
   StatusOr<RoundStatus> GetRoundStatus(int64_t round);
   std::string UploadPath(int64_t round, std::string_view robot_id, bool committed) const;
   void CrashPoint(std::string_view point) const;
@@ -222,6 +280,9 @@ class StateStore {
   std::string dir_;
   StateStoreOptions options_;
   std::map<std::string, RunningSha> running_sha_;
+  mutable std::atomic<uint64_t> file_syncs_{0};
+  mutable std::atomic<uint64_t> directory_syncs_{0};
+  std::atomic<uint64_t> sqlite_commits_{0};
   int lock_fd_;
   sqlite3* db_ = nullptr;
 };
