@@ -36,6 +36,8 @@ struct ServerConfig {
   int64_t max_num_samples = 1'000'000;
   int max_connections = 4096;
   int max_model_sends = 32;
+  int worker_threads = 16;      // The event loop's workers (event_loop.h).
+  int aggregation_threads = 2;  // Averaging a round's clusters (fed_ec_round.h).
   std::string metrics_listen = "127.0.0.1:9464";  // Empty: no metrics endpoint.
   double io_timeout_s = 30;
   double handshake_timeout_s = 2;

@@ -16,7 +16,6 @@
 #include "fmt/format.h"
 #include "server/cluster_aggregator.h"
 #include "server/connection_cap.h"
-#include "server/connection_handler.h"
 
 namespace fedec::server {
 namespace {
@@ -46,6 +45,7 @@ StatusOr<FederationOptions> FederationOptionsFor(const ServerConfig& config) {
       std::chrono::duration<double>(config.round_deadline_s));
   if (config.eps != "auto") options.fed_ec.eps = std::stod(config.eps);
   options.fed_ec.min_pts = config.min_pts;
+  options.fed_ec.threads = config.aggregation_threads;
   options.fed_ec.single_cluster = config.clustering == "fedavg";
   options.fed_ec.embedding_limits.dim = config.embedding_dim;
   options.fed_ec.update_limits.max_l2_norm = config.max_model_l2_norm;
@@ -70,7 +70,7 @@ ServerDaemon::~ServerDaemon() {
   stop_ = true;
   if (federation_) federation_->Shutdown();
   if (round_thread_.joinable()) round_thread_.join();
-  ReapConnections(/*all=*/true);
+  if (loop_) loop_->Stop();
 }
 
 StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& config,
@@ -81,11 +81,18 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
   options.metrics = &d->metrics_;
   ASSIGN_OR_RETURN(d->store_, StateStore::Open(config.state_dir));
   ASSIGN_OR_RETURN(d->federation_, Federation::Create(d->store_.get(), options, clock));
+  d->metrics_.SetStoreSource([f = d->federation_.get()] {
+    const GroupCommitStats g = f->group_commit_stats();
+    const StateStore::SyncCounts c = f->store_sync_counts();
+    return StoreFigures{g.batches, g.operations, g.max_batch, g.queued_s,
+                        c.file_syncs, c.directory_syncs, c.sqlite_commits};
+  });
   ASSIGN_OR_RETURN(base::HostPort listen, base::ParseHostPort(config.listen));
-  ASSIGN_OR_RETURN(d->listener_, net::Listener::Bind(listen));
-  d->round_thread_ = std::thread([raw = d.get()] { raw->RoundLoop(); });
+  ASSIGN_OR_RETURN(d->listener_, net::Listener::Bind(listen, /*backlog=*/1024));
   d->StartMetrics();
   d->BudgetDescriptors();
+  RETURN_IF_ERROR(d->StartLoop());
+  d->round_thread_ = std::thread([raw = d.get()] { raw->RoundLoop(); });
   d->log_.Info("listening on {}:{} for {} robots (model {}, clustering {}, {} keys)", listen.host,
                d->listener_.port(), config.expected_robots, config.model, config.clustering,
                d->keys_.entries().size());
@@ -158,8 +165,10 @@ void ServerDaemon::RoundLoop() {
     if (*closed) {
       // The round's uploads, decodes and aggregation are freed: give the arenas' free
       // pages back, so that RSS follows what the server holds (see main.cc).
+      const int64_t closed_round = federation_->open_round() - 1;
+      loop_->NotifyRoundClosed(closed_round);  // Its waiting robots get their models.
       malloc_trim(0);
-      LogMemory(federation_->open_round() - 1);
+      LogMemory(closed_round);
       continue;
     }
     // Uploads notify the federation; polling at the federation's pace (at most 1 s, or
@@ -169,45 +178,21 @@ void ServerDaemon::RoundLoop() {
   }
 }
 
-void ServerDaemon::Serve(net::Socket socket, Connection* connection) {
-  proto::SessionOptions options;
-  options.handshake_timeout = Ms(config_.handshake_timeout_s);
-  options.io_timeout = Ms(config_.io_timeout_s);
-  options.clock = clock_;
-  const std::string peer = socket.peer();
-  proto::KeyLookup lookup = [this](const std::string& robot) { return keys_.Lookup(robot); };
-  StatusOr<proto::ServerSession> session = proto::ServerSession::Accept(std::move(socket), lookup, options);
-  if (!session.ok()) {
-    log_.With("peer", peer).Warning("refused: {}", session.status().message());
-    connection->done = true;
-    return;
-  }
-  HandlerOptions handler_options;
-  handler_options.heartbeat_interval =
-      std::min(std::chrono::milliseconds(5000), options.io_timeout / 3);
-  handler_options.metrics = &metrics_;
-  metrics_.ConnectionOpened();
-  Status ended = ServeConnection(*session, *federation_, handler_options, stop_);
-  metrics_.ConnectionClosed();
-  if (ended.code() == StatusCode::kDataLoss) Fail(ended);
-  if (!ended.ok() && !stop_.load()) {
-    log_.With("robot", session->robot_id()).Info("connection ended: {}", ended.message());
-  }
-  session->Close();
-  connection->done = true;
-}
-
-void ServerDaemon::ReapConnections(bool all) {
-  std::lock_guard<std::mutex> lock(connections_mu_);
-  for (auto it = connections_.begin(); it != connections_.end();) {
-    if (all && !it->done) ::shutdown(it->fd, SHUT_RDWR);  // Unblocks its reads.
-    if (all || it->done) {
-      it->thread.join();
-      it = connections_.erase(it);
-    } else {
-      ++it;
-    }
-  }
+Status ServerDaemon::StartLoop() {
+  key_lookup_ = [this](const std::string& robot) { return keys_.Lookup(robot); };
+  ConnectionLoopOptions options;
+  options.timeouts.handshake = Ms(config_.handshake_timeout_s);
+  options.timeouts.io = Ms(config_.io_timeout_s);
+  options.heartbeat_interval = std::min(std::chrono::milliseconds(5000), Ms(config_.io_timeout_s) / 3);
+  options.worker_threads = config_.worker_threads;
+  options.max_model_sends = config_.max_model_sends;
+  options.max_connections = config_.max_connections;
+  options.descriptors_at_start = descriptors_at_start_;
+  options.latest_closed_round = federation_->open_round() - 1;
+  ProtocolContext context{federation_.get(), &key_lookup_, &metrics_};
+  ASSIGN_OR_RETURN(loop_, ConnectionLoop::Create(&listener_, context, options, clock_,
+                                                 [this](const Status& s) { Fail(s); }));
+  return OkStatus();
 }
 
 Status ServerDaemon::Run(base::ServiceNotifier* notifier) {
@@ -216,38 +201,13 @@ Status ServerDaemon::Run(base::ServiceNotifier* notifier) {
   while (!base::ShutdownRequested()) {
     WedgeWhileTriggered(notifier);
     notifier->MaybePingWatchdog();
-    auto wait = std::min(notifier->max_block(), std::chrono::milliseconds(200));
-    StatusOr<net::Socket> socket = listener_.Accept(wait);
-    ReapConnections(/*all=*/false);
-    if (!socket.ok()) {
-      if (socket.status().code() == StatusCode::kResourceExhausted) {
-        // Out of descriptors: back off instead of spinning on accept.
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-      continue;
-    }
-    std::lock_guard<std::mutex> lock(connections_mu_);
-    // The limit is read again each time: prlimit(1) may change it under a running server.
-    const int cap = ConnectionCap(config_.max_connections, base::CurrentDescriptorLimit().soft,
-                                  descriptors_at_start_);
-    if (static_cast<int>(connections_.size()) >= cap) {
-      log_.With("peer", socket->peer())
-          .Warning("refused: {} connections already, the most served at once "
-                   "(max_connections {}, or fewer under the descriptor limit)",
-                   connections_.size(), config_.max_connections);
-      continue;  // The socket closes as it goes out of scope.
-    }
-    Connection& c = connections_.emplace_back();
-    c.fd = socket->fd();
-    c.thread = std::thread([this, s = std::move(*socket), &c]() mutable {
-      Serve(std::move(s), &c);
-    });
+    loop_->RunOnce(std::min(notifier->max_block(), std::chrono::milliseconds(200)));
   }
   notifier->Stopping("stopping: closing connections");
   stop_ = true;
   federation_->Shutdown();
   if (round_thread_.joinable()) round_thread_.join();
-  ReapConnections(/*all=*/true);
+  loop_->Stop();
   std::lock_guard<std::mutex> lock(fatal_mu_);
   return fatal_;
 }

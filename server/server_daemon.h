@@ -1,26 +1,27 @@
 // ServerDaemon: fedec-server's process: the state store, the key file, the Federation,
-// the listening socket and the threads around them:
-//   - the accept loop (Run, on the caller's thread): accepts connections, starts one
-//     thread per connection (handshake, then ServeConnection), pings the watchdog;
-//   - the round thread: closes and aggregates rounds when they are due;
+// the listening socket and the threads around them, a fixed number whatever the fleet:
+//   - the event loop (Run, on the caller's thread; event_loop.h): every connection on
+//     one epoll loop, with worker_threads workers for handshakes, decoding, validation
+//     and the uploads' group-committed steps; it pings the watchdog;
+//   - the round thread: closes and aggregates rounds when they are due (aggregation on
+//     aggregation_threads threads, fed_ec_round.h), then tells the loop;
 //   - the metrics thread (metrics_listen set): answers GET /metrics (metrics_http.h). An
 //     address that cannot be bound is logged and the daemon serves without metrics: the
 //     observer must not stop the fleet.
-// The watchdog is pinged by the accept loop only (ServiceNotifier::max_block bounds its
+// The watchdog is pinged by the event loop only (ServiceNotifier::max_block bounds its
 // waits), so that a wedged loop stops the pings; the round thread is not watched (an
 // aggregation may legitimately take longer than the watchdog's interval). Test hook:
-// with FEDEC_WEDGE_FILE=<path> in the environment, the accept loop stops (no accepts, no
+// with FEDEC_WEDGE_FILE=<path> in the environment, the event loop stops (no accepts, no
 // pings, a STATUS= line first) while that file exists (tests/reliability, E3); unset, it
 // does nothing.
-// Shutdown (SIGTERM) stops accepting, wakes waiting connections, closes their sockets,
-// joins every thread and returns; everything acknowledged is already on disk.
+// Shutdown (SIGTERM) stops accepting, lets the workers finish what they hold, closes the
+// sockets, joins every thread and returns; everything acknowledged is already on disk.
 //
-// Thread-safety: Start and Run from one thread; connection threads are internal.
+// Thread-safety: Start and Run from one thread; the other threads are internal.
 #ifndef FEDEC_SERVER_SERVER_DAEMON_H_
 #define FEDEC_SERVER_SERVER_DAEMON_H_
 
 #include <atomic>
-#include <list>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -29,6 +30,7 @@
 #include "common/base/service_notifier.h"
 #include "common/net/socket.h"
 #include "proto_bin/key_files.h"
+#include "server/event_loop.h"
 #include "server/federation.h"
 #include "server/metrics.h"
 #include "server/metrics_http.h"
@@ -51,13 +53,8 @@ class ServerDaemon {
   Status Run(base::ServiceNotifier* notifier);
 
  private:
-  struct Connection {
-    std::thread thread;
-    std::atomic<bool> done{false};
-    int fd = -1;  // For shutdown(2) on stop; valid while !done.
-  };
   ServerDaemon(ServerConfig config, base::Clock* clock);
-  void Serve(net::Socket socket, Connection* connection);
+  Status StartLoop();
   // Logs what malloc and SQLite hold after a round (the soak's RSS figure explained).
   // Logs the allocator's and SQLite's account after `closed_round` closed and the arenas
   // were trimmed (tests/reliability's soak samples RSS once this line is out).
@@ -67,7 +64,6 @@ class ServerDaemon {
   // Raises the soft descriptor limit to what max_connections needs (up to the hard
   // limit) and notes the descriptors open before the first connection (connection_cap.h).
   void BudgetDescriptors();
-  void ReapConnections(bool all);
   void Fail(const Status& status);
 
   ServerConfig config_;
@@ -81,8 +77,8 @@ class ServerDaemon {
   std::unique_ptr<MetricsHttpServer> metrics_http_;
   std::thread round_thread_;
   std::atomic<bool> stop_{false};
-  std::mutex connections_mu_;
-  std::list<Connection> connections_;
+  proto::KeyLookup key_lookup_;
+  std::unique_ptr<ConnectionLoop> loop_;  // Before round_thread_ uses it; after the rest.
   int descriptors_at_start_ = 0;
   std::mutex fatal_mu_;
   Status fatal_;

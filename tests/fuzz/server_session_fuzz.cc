@@ -1,17 +1,19 @@
 // libFuzzer target behind a valid key: an authenticated session with the server's real
-// connection code. Each input runs ServerSession::Accept and ServeConnection (the
-// server's dispatcher over a Federation and a StateStore in a temporary directory) on one
-// end of a socketpair; the target is the robot on the other end: it completes the real
+// connection code. Each input runs a server::RobotConnection (the event loop's protocol
+// state machine: handshake, decoder, the dispatcher over a Federation and a StateStore
+// in a temporary directory), driven by a small blocking loop on one end of a socketpair; the target is the robot on the other end: it completes the real
 // handshake with the robot's key, then sends the input's records, each sealed with the
 // session key, so that mutations reach the body decoders and the federation's upload,
 // join and status handling, not only the tag check.
 //
 // Input: a list of [u8 type][u8 flags][u32 raw_len][u16 n][n stored bytes] records (the
 // frame_decoder target's mode-2 format); flags bit 0 = COMPRESSED.
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -25,7 +27,7 @@
 #include "proto_bin/byte_io.h"
 #include "proto_bin/frame.h"
 #include "proto_bin/session.h"
-#include "server/connection_handler.h"
+#include "server/robot_connection.h"
 #include "server/federation.h"
 #include "tests/reliability/raw_wire.h"
 
@@ -73,21 +75,41 @@ World& TheWorld() {
   return *world;
 }
 
+// Writes the connection's replies, waiting up to 200 ms for room each time.
+bool WriteReplies(int fd, server::RobotConnection& c) {
+  while (c.has_output()) {
+    pollfd p{fd, POLLOUT, 0};
+    if (::poll(&p, 1, 200) <= 0) return false;
+    const std::string_view out = c.pending_output();
+    const ssize_t n = ::send(fd, out.data(), out.size(), MSG_NOSIGNAL);
+    if (n < 0 && errno == EAGAIN) continue;
+    if (n <= 0) return false;
+    c.Consumed(static_cast<size_t>(n));
+  }
+  return true;
+}
+
+// What the event loop does for one connection, in one thread: read, handle, write,
+// until the robot hangs up, the connection closes or it waits for a model.
 void Serve(int fd) {
-  proto::SessionOptions options;
-  options.handshake_timeout = milliseconds(2000);
-  options.io_timeout = milliseconds(200);
   proto::KeyLookup lookup = [](const std::string& robot) -> StatusOr<proto::Psk> {
     if (robot == kRobot) return TestPsk();
     return NotFoundError("unknown robot");
   };
-  StatusOr<proto::ServerSession> session =
-      proto::ServerSession::Accept(net::Socket(fd, "fuzz-robot"), lookup, options);
-  if (!session.ok()) return;
-  server::HandlerOptions handler;
-  handler.heartbeat_interval = milliseconds(20);
-  std::atomic<bool> stop{false};
-  (void)server::ServeConnection(*session, *TheWorld().federation, handler, stop);
+  server::ProtocolContext context{TheWorld().federation.get(), &lookup, nullptr};
+  server::RobotConnection c(1, net::Socket(fd, "fuzz-robot"), std::chrono::nanoseconds(0));
+  char buffer[64 * 1024];
+  while (c.phase() != server::RobotConnection::Phase::kClosing &&
+         c.phase() != server::RobotConnection::Phase::kWaitingModel) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 2000) <= 0) break;
+    const ssize_t n = ::read(fd, buffer, sizeof(buffer));
+    if (n < 0 && errno == EAGAIN) continue;
+    if (n <= 0) break;
+    c.input().append(buffer, static_cast<size_t>(n));
+    c.Handle(context);
+    if (!WriteReplies(fd, c)) break;
+  }
 }
 
 }  // namespace
