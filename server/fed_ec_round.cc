@@ -1,5 +1,6 @@
 #include "server/fed_ec_round.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -50,6 +51,20 @@ Status Cluster(const FedEcOptions& options, RoundClustering& c) {
   fl::DbscanOptions dbscan{c.eps, options.min_pts, options.threads};
   ASSIGN_OR_RETURN(c.dbscan, fl::Dbscan(points, dbscan));
   return OkStatus();
+}
+
+// Records a clustered robot's outcome: a member of cluster `label`, or its rejection.
+void Admit(const RobotRoundInput& robot, int label, const Status& s, RobotOutcome& outcome,
+           std::map<int, ClusterResult>& clusters) {
+  if (!s.ok()) {
+    outcome.rejection = s;
+    return;
+  }
+  outcome.cluster = label;
+  ClusterResult& c = clusters[label];
+  c.cluster = label;
+  c.members.push_back(robot.robot_id);
+  c.total_samples += robot.num_samples;
 }
 
 }  // namespace
@@ -112,30 +127,56 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
   const AggregationOptions aggregation{options.aggregation, options.trim_fraction,
                                        options.clip_delta_l2_norm};
   std::map<int, ClusterResult> clusters;
+  std::vector<size_t> members;  // Indices into `valid` of the clustered robots, in order.
   for (size_t v = 0; v < valid.size(); ++v) {
-    const size_t i = valid[v];
-    const int label = clustering.dbscan.labels[v];
-    if (label == fl::kNoise) continue;
-    ASSIGN_OR_RETURN(LoadedModel loaded, load(i));
-    const tensor::ModelState& base = loaded.base ? *loaded.base : loaded.model;
-    Status s = fl::ValidateUpdate(robots[i].robot_id, loaded.model, robots[i].num_samples,
-                                  base, options.update_limits);
-    auto& averager = averagers[label];
-    if (s.ok() && averager == nullptr) {
-      averager = std::make_unique<ClusterAggregator>(base, aggregation);
+    if (clustering.dbscan.labels[v] != fl::kNoise) members.push_back(v);
+  }
+  // Windows of 2 x `threads` uploads: loaded and validated in parallel, then averaged in
+  // parallel over clusters and tensor slices, in the window's order (cluster_aggregator.h),
+  // so that at most a window of decoded uploads is held besides the clusters' sums.
+  const size_t window = 2 * static_cast<size_t>(std::max(1, options.threads));
+  for (size_t w = 0; w < members.size(); w += window) {
+    const size_t n = std::min(window, members.size() - w);
+    std::vector<StatusOr<LoadedModel>> loaded(n, InternalError("not loaded"));
+    std::vector<Status> checks(n);
+    ParallelFor(options.threads, n, [&](size_t k) {
+      const size_t i = valid[members[w + k]];
+      loaded[k] = load(i);
+      if (!loaded[k].ok()) return;
+      const tensor::ModelState& base = loaded[k]->base ? *loaded[k]->base : loaded[k]->model;
+      checks[k] = fl::ValidateUpdate(robots[i].robot_id, loaded[k]->model,
+                                     robots[i].num_samples, base, options.update_limits);
+    });
+    std::vector<MeanInput> means;
+    std::vector<size_t> mean_robots;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t i = valid[members[w + k]];
+      const int label = clustering.dbscan.labels[members[w + k]];
+      if (!loaded[k].ok()) return loaded[k].status();
+      Status s = checks[k];
+      auto& averager = averagers[label];
+      if (s.ok() && averager == nullptr) {
+        const tensor::ModelState& base = loaded[k]->base ? *loaded[k]->base : loaded[k]->model;
+        averager = std::make_unique<ClusterAggregator>(base, aggregation);
+      }
+      if (s.ok() && averager->is_mean()) {
+        means.push_back({averager.get(), &loaded[k]->model,
+                         static_cast<double>(robots[i].num_samples)});
+        mean_robots.push_back(k);
+        continue;
+      }
+      if (s.ok()) {
+        s = averager->Add(std::move(loaded[k]->model), static_cast<double>(robots[i].num_samples));
+      }
+      Admit(robots[i], label, s, result.robots[i], clusters);
     }
-    if (s.ok()) {
-      s = averager->Add(std::move(loaded.model), static_cast<double>(robots[i].num_samples));
+    std::vector<Status> added = AccumulateMeans(means, options.threads);
+    for (size_t m = 0; m < means.size(); ++m) {
+      const size_t k = mean_robots[m];
+      const size_t i = valid[members[w + k]];
+      Admit(robots[i], clustering.dbscan.labels[members[w + k]], added[m], result.robots[i],
+            clusters);
     }
-    if (!s.ok()) {
-      result.robots[i].rejection = s;
-      continue;
-    }
-    result.robots[i].cluster = label;
-    ClusterResult& c = clusters[label];
-    c.cluster = label;
-    c.members.push_back(robots[i].robot_id);
-    c.total_samples += robots[i].num_samples;
   }
   for (auto& [label, c] : clusters) {
     const auto& averager = averagers.at(label);

@@ -147,12 +147,10 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
   for (const auto& r : records) {
     inputs.push_back({r.manifest.robot_id, r.manifest.embedding, r.manifest.num_samples});
   }
+  // Called from the aggregation's threads at once: reading a committed file needs no
+  // lock, and the delta bases come from the cache under store_mu_.
   ModelLoader load = [&](size_t i) -> StatusOr<LoadedModel> {
-    std::string bytes;
-    {
-      std::lock_guard<std::mutex> store_lock(store_mu_);
-      ASSIGN_OR_RETURN(bytes, store_->ReadUploadBlob(round, inputs[i].robot_id));
-    }
+    ASSIGN_OR_RETURN(std::string bytes, store_->ReadCommittedBlob(records[i]));
     return LoadUpload(inputs[i].robot_id, bytes, latest);
   };
   ASSIGN_OR_RETURN(FedEcRoundResult result, RunFedEcRound(inputs, load, options_.fed_ec));

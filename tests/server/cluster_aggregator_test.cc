@@ -1,5 +1,8 @@
 #include "server/cluster_aggregator.h"
 
+#include <cmath>
+#include <cstring>
+#include <random>
 #include <vector>
 
 #include "gmock/gmock.h"
@@ -88,6 +91,99 @@ TEST(ClusterAggregator, RefusesAnotherLayoutOrABadWeightAndAddsNothing) {
 TEST(ClusterAggregator, MemoryBoundIsTheAccumulatorOrEveryModel) {
   EXPECT_EQ(AggregationMemoryBytes(AggregationRule::kMean, 9, 1000), 2000);
   EXPECT_EQ(AggregationMemoryBytes(AggregationRule::kMedian, 9, 1000), 10000);
+}
+
+}  // namespace
+}  // namespace fedec::server
+
+namespace fedec::server {
+namespace {
+
+// Three tensors, the first two longer than one slice, of a random model.
+tensor::ModelState RandomModel(uint32_t seed, float spread) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-spread, spread);
+  tensor::ModelState m;
+  for (int64_t n : {3 * kSliceElements + 17, kSliceElements + 5, int64_t{3}}) {
+    tensor::NamedTensor t{"t" + std::to_string(n), {n}, std::vector<float>(n), true};
+    for (float& v : t.values) v = u(rng);
+    m.tensors.push_back(std::move(t));
+  }
+  return m;
+}
+
+// The means of two clusters over a window of 9 models (alternating clusters), added on
+// `threads` threads, with clipping on (the step of every model is scaled).
+std::vector<tensor::ModelState> MeansOn(int threads) {
+  AggregationOptions options;
+  options.clip_delta_l2_norm = 50;
+  const tensor::ModelState base = RandomModel(1, 0.1f);
+  ClusterAggregator a(base, options), b(base, options);
+  std::vector<tensor::ModelState> models;
+  for (uint32_t i = 0; i < 9; ++i) models.push_back(RandomModel(100 + i, 1.0f));
+  std::vector<MeanInput> inputs;
+  for (size_t i = 0; i < models.size(); ++i) {
+    inputs.push_back({i % 2 ? &b : &a, &models[i], 100.0 + 37.0 * static_cast<double>(i)});
+  }
+  for (const Status& s : AccumulateMeans(inputs, threads)) EXPECT_TRUE(s.ok()) << s;
+  EXPECT_EQ(a.count(), 5);
+  EXPECT_EQ(a.clipped_count(), 5);
+  return {*a.Result(), *b.Result()};
+}
+
+bool SameBits(const tensor::ModelState& x, const tensor::ModelState& y) {
+  for (size_t t = 0; t < x.tensors.size(); ++t) {
+    const auto& a = x.tensors[t].values;
+    const auto& b = y.tensors[t].values;
+    if (a.size() != b.size() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) != 0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Exact comparison, and why it holds on every x86-64 CPU and build: both sides run in
+// this process, so on the same CPU with the same instructions; each coordinate's sum is
+// computed by one call of the same loop over the same fixed slice (kSliceElements,
+// independent of the thread count), adding the models in the window's order. Nothing
+// about the sum depends on which thread ran the slice or when.
+TEST(ClusterAggregator, ParallelMeanGivesTheSameBitsForAnyThreadCountAndRun) {
+  const std::vector<tensor::ModelState> one = MeansOn(1);
+  for (int threads : {1, 2, 3, 8}) {
+    const std::vector<tensor::ModelState> other = MeansOn(threads);
+    EXPECT_TRUE(SameBits(one[0], other[0])) << threads << " threads, cluster a";
+    EXPECT_TRUE(SameBits(one[1], other[1])) << threads << " threads, cluster b";
+  }
+}
+
+TEST(ClusterAggregator, ParallelMeanIsTheWeightedMeanOfTheClippedModels) {
+  // Cluster a = models 0, 2, 4, 6, 8; checked against a direct double computation on a
+  // few coordinates. Each side rounds a sum of 5 double products to float: they agree
+  // to float rounding (relative 2^-24) plus the double sums' (5 terms, ~5 * 2^-53).
+  const std::vector<tensor::ModelState> means = MeansOn(2);
+  const tensor::ModelState base = RandomModel(1, 0.1f);
+  std::vector<tensor::ModelState> models;
+  for (uint32_t i = 0; i < 9; ++i) models.push_back(RandomModel(100 + i, 1.0f));
+  for (size_t coord : {size_t{0}, size_t{kSliceElements}, size_t{3 * kSliceElements + 16}}) {
+    double sum = 0, weights = 0;
+    for (size_t i = 0; i < 9; i += 2) {
+      double norm2 = 0;
+      for (size_t t = 0; t < base.tensors.size(); ++t) {
+        for (size_t k = 0; k < base.tensors[t].values.size(); ++k) {
+          const double d = double{models[i].tensors[t].values[k]} - base.tensors[t].values[k];
+          norm2 += d * d;
+        }
+      }
+      const double scale = std::min(1.0, 50 / std::sqrt(norm2));
+      const double w = 100.0 + 37.0 * static_cast<double>(i);
+      const double ref = base.tensors[0].values[coord];
+      sum += w * (ref + scale * (models[i].tensors[0].values[coord] - ref));
+      weights += w;
+    }
+    const float expected = static_cast<float>(sum / weights);
+    EXPECT_NEAR(means[0].tensors[0].values[coord], expected, 4e-7 * std::abs(expected) + 1e-9)
+        << "coordinate " << coord;
+  }
 }
 
 }  // namespace
