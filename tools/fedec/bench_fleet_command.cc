@@ -34,6 +34,8 @@ struct Flags {
   int rounds = 3;
   double round_deadline_s = 300;
   int max_model_sends = 32;
+  int worker_threads = 16;
+  int aggregation_threads = 2;
   std::string server_binary;
   std::string server_log_level = "info";
   std::string work_dir;
@@ -60,6 +62,9 @@ base::ConfigSchema MakeSchema(Flags* f) {
   schema.Double("round_deadline_s", &f->round_deadline_s, 1, 86400,
                 "the server's round deadline (a round normally closes when all are in)");
   schema.Int("max_model_sends", &f->max_model_sends, 1, 100000, "the server's max_model_sends");
+  schema.Int("worker_threads", &f->worker_threads, 1, 256, "the server's worker_threads");
+  schema.Int("aggregation_threads", &f->aggregation_threads, 1, 256,
+             "the server's aggregation_threads");
   schema.String("server_binary", &f->server_binary,
                 "fedec-server to run (default: next to this fedec, or in the build tree)");
   schema.Choice("server_log_level", &f->server_log_level, {"debug", "info", "warning", "error"},
@@ -126,15 +131,61 @@ std::vector<std::string> ServerArgs(const Flags& f, const std::string& dir, uint
           "10",
           "--max-model-sends",
           std::to_string(f.max_model_sends),
+          "--worker-threads",
+          std::to_string(f.worker_threads),
+          "--aggregation-threads",
+          std::to_string(f.aggregation_threads),
           "--metrics-listen",
           fmt::format("127.0.0.1:{}", metrics_port),
           "--log-level",
           f.server_log_level};
 }
 
-nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics,
-                         const base::ProcessSample& before, const base::ProcessSample& after) {
+// The 1-minute load average of the machine (the benchmark shares it).
+double LoadAverage1m() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  double load = -1;
+  if (f != nullptr) {
+    if (std::fscanf(f, "%lf", &load) != 1) load = -1;
+    std::fclose(f);
+  }
+  return load;
+}
+
+// A round's figures from the server's /metrics before and after it.
+struct MetricsDelta {
+  const std::string& before;
+  const std::string& after;
+  double operator()(const char* name) const {
+    return bench::MetricValue(after, name).value_or(0) - bench::MetricValue(before, name).value_or(0);
+  }
+};
+
+nlohmann::json StoreJson(const bench::RoundReport& r, const MetricsDelta& delta,
+                         const std::string& metrics) {
+  const double syncs = delta("fedec_store_syncs_total{kind=\"file\"}") +
+                       delta("fedec_store_syncs_total{kind=\"directory\"}") +
+                       delta("fedec_store_syncs_total{kind=\"sqlite_commit\"}");
+  const double batches = delta("fedec_store_batches_total");
+  const double ops = delta("fedec_store_batched_operations_total");
+  const double uploads = std::max(1, r.uploads_ok);
+  return {{"fsyncs", syncs},
+          {"fsyncs_per_upload", syncs / uploads},
+          {"sqlite_commits_per_upload", delta("fedec_store_syncs_total{kind=\"sqlite_commit\"}") / uploads},
+          {"group_commit_batches", batches},
+          {"group_commit_ops_per_batch", batches > 0 ? ops / batches : 0},
+          {"group_commit_max_ops", bench::MetricValue(metrics, "fedec_store_batch_max_operations").value_or(-1)},
+          {"group_commit_queued_ms_mean",
+           ops > 0 ? 1000 * delta("fedec_store_queued_seconds_total") / ops : 0}};
+}
+
+nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics_before,
+                         const std::string& metrics, const base::ProcessSample& before,
+                         const base::ProcessSample& after, const Flags& f, int64_t params) {
   auto metric = [&](const char* name) { return bench::MetricValue(metrics, name).value_or(-1); };
+  const double aggregation_s = metric("fedec_last_round_aggregation_seconds");
+  // fp32 bytes averaged: every aggregated upload, decoded to fp32, once.
+  const double fp32_gb = 4.0 * static_cast<double>(params) * r.uploads_ok / 1e9;
   return {{"round", r.round},
           {"seconds", r.seconds},
           {"upload_phase_s", r.upload_phase_s},
@@ -147,12 +198,16 @@ nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics
           {"clusters", r.clusters},
           {"upload_bytes", r.upload_bytes},
           {"dbscan_s", metric("fedec_last_round_dbscan_seconds")},
-          {"aggregation_s", metric("fedec_last_round_aggregation_seconds")},
+          {"aggregation_s", aggregation_s},
+          {"aggregation_gb_per_s_per_core",
+           aggregation_s > 0 ? fp32_gb / aggregation_s / f.aggregation_threads : 0},
+          {"store", StoreJson(r, MetricsDelta{metrics_before, metrics}, metrics)},
           {"server_cpu_s", after.cpu_s - before.cpu_s},
           {"server_rss_mb", after.rss_mb},
           {"server_peak_rss_mb", after.peak_rss_mb},
           {"server_fds", after.open_fds},
-          {"server_threads", after.threads}};
+          {"server_threads", after.threads},
+          {"load_avg_1m", LoadAverage1m()}};
 }
 
 // Runs the rounds (and the join after round 1); fills `out`.
@@ -161,13 +216,19 @@ Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, bench::ServerProc
   auto progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
   ASSIGN_OR_RETURN(base::ProcessSample first, server.Sample());
   base::ProcessSample before = first, after = first;
-  std::vector<double> seconds;
+  ASSIGN_OR_RETURN(std::string metrics_before, server.Scrape());
+  std::vector<double> seconds, upload_s, models_s;
   int64_t fds_peak = 0, threads_peak = 0;
   for (int round = 1; round <= f.rounds; ++round) {
+    const double load_before = LoadAverage1m();
     ASSIGN_OR_RETURN(bench::RoundReport r, fleet.RunRound(round, address, progress));
     ASSIGN_OR_RETURN(after, server.Sample());
     ASSIGN_OR_RETURN(std::string metrics, server.Scrape());
-    nlohmann::json j = RoundJson(r, metrics, before, after);
+    nlohmann::json j = RoundJson(r, metrics_before, metrics, before, after, f, fleet.model_params());
+    j["load_avg_1m_before"] = load_before;
+    metrics_before = metrics;
+    upload_s.push_back(r.upload_phase_s);
+    models_s.push_back(r.models_phase_s);
     progress(
         fmt::format("round {}: {:.2f} s ({} clusters, {} noise, {} failures), server "
                     "cpu {:.2f} s, peak rss {:.0f} MB, {} fds",
@@ -185,10 +246,15 @@ Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, bench::ServerProc
       (*out)["join_cluster"] = join.cluster_id;
       (*out)["join_model_bytes"] = join.model_bytes;
       ASSIGN_OR_RETURN(before, server.Sample());
+      ASSIGN_OR_RETURN(metrics_before, server.Scrape());
     }
   }
   (*out)["round_s"] = seconds;
   (*out)["round_s_median"] = Median(seconds);
+  (*out)["upload_phase_s_median"] = Median(upload_s);
+  (*out)["models_phase_s_median"] = Median(models_s);
+  (*out)["worker_threads"] = f.worker_threads;
+  (*out)["aggregation_threads"] = f.aggregation_threads;
   (*out)["server_peak_rss_mb"] = after.peak_rss_mb;
   (*out)["server_cpu_s"] = after.cpu_s;
   (*out)["server_cpu_s_startup"] = first.cpu_s;
