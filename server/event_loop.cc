@@ -137,7 +137,7 @@ void ConnectionLoop::AcceptAll() {
     }
     // The limit is read again each time: prlimit(1) may change it under a running server.
     const int cap = ConnectionCap(options_.max_connections, base::CurrentDescriptorLimit().soft,
-                                  options_.descriptors_at_start);
+                                  options_.descriptors_at_start, options_.file_slots);
     if (static_cast<int>(connections_.size()) >= cap) {
       log_.With("peer", socket->peer())
           .Warning("refused: {} connections already, the most served at once "

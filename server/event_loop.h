@@ -49,6 +49,7 @@ struct ConnectionLoopOptions {
   int max_model_sends = 32;
   int max_connections = 4096;
   int descriptors_at_start = 0;
+  int file_slots = 0;  // Upload files open at once at most (connection_cap.h).
   int64_t latest_closed_round = 0;  // When the loop starts.
 };
 

@@ -106,14 +106,19 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
   return d;
 }
 
+int ServerDaemon::FileSlots() const {
+  return config_.worker_threads + config_.aggregation_threads;
+}
+
 void ServerDaemon::BudgetDescriptors() {
   StatusOr<int> open = base::OpenDescriptorCount(::getpid());
   descriptors_at_start_ = open.ok() ? *open : 0;
   StatusOr<std::optional<int64_t>> raised =
-      base::RaiseDescriptorLimit(DescriptorsWanted(config_.max_connections, descriptors_at_start_));
+      base::RaiseDescriptorLimit(
+          DescriptorsWanted(config_.max_connections, descriptors_at_start_, FileSlots()));
   if (!raised.ok()) log_.Warning("{}", raised.status().ToString());
   const std::optional<int64_t> limit = base::CurrentDescriptorLimit().soft;
-  const int cap = ConnectionCap(config_.max_connections, limit, descriptors_at_start_);
+  const int cap = ConnectionCap(config_.max_connections, limit, descriptors_at_start_, FileSlots());
   if (cap < config_.max_connections) {
     log_.Warning(
         "descriptor limit {} ({} open): serving at most {} connections at once, not "
@@ -188,6 +193,7 @@ Status ServerDaemon::StartLoop() {
   options.max_model_sends = config_.max_model_sends;
   options.max_connections = config_.max_connections;
   options.descriptors_at_start = descriptors_at_start_;
+  options.file_slots = FileSlots();
   options.latest_closed_round = federation_->open_round() - 1;
   ProtocolContext context{federation_.get(), &key_lookup_, &metrics_};
   ASSIGN_OR_RETURN(loop_, ConnectionLoop::Create(&listener_, context, options, clock_,

@@ -64,6 +64,9 @@ class ServerDaemon {
   // Raises the soft descriptor limit to what max_connections needs (up to the hard
   // limit) and notes the descriptors open before the first connection (connection_cap.h).
   void BudgetDescriptors();
+  // Upload files open at once at most: one per worker (group commit), one per
+  // aggregation thread.
+  int FileSlots() const;
   void Fail(const Status& status);
 
   ServerConfig config_;
