@@ -26,9 +26,22 @@ Status ValidateMetricsListen(std::string_view text) {
   return base::ValidateHostPort(text);
 }
 
+// The server's fixed thread counts (event_loop.h, fed_ec_round.h).
+void RegisterThreadKeys(base::ConfigSchema& schema, ServerConfig* c) {
+  schema
+      .Int("worker_threads", &c->worker_threads, 1, 256,
+           "threads that decode, validate and durably store robots' messages for the one "
+           "event loop that holds every connection; also how many uploads' steps can share "
+           "one group commit; the server's thread count does not grow with the fleet")
+      .Int("aggregation_threads", &c->aggregation_threads, 1, 256,
+           "threads averaging a round's cluster models (over clusters and tensor slices); "
+           "a given count always gives the same bits");
+}
+
 }  // namespace
 
 void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
+  RegisterThreadKeys(schema, c);
   schema
       .String("listen", &c->listen, "address and port to accept robots on (HOST:PORT)",
               base::ValidateHostPort)
@@ -74,13 +87,6 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
       .Int("max_model_sends", &c->max_model_sends, 1, 100000,
            "cluster models being sent at once (each holds about three copies of the model in "
            "memory); other robots wait their turn, heartbeats keeping them connected")
-      .Int("worker_threads", &c->worker_threads, 1, 256,
-           "threads that decode, validate and durably store robots' messages for the one "
-           "event loop that holds every connection; also how many uploads' steps can share "
-           "one group commit; the server's thread count does not grow with the fleet")
-      .Int("aggregation_threads", &c->aggregation_threads, 1, 256,
-           "threads averaging a round's cluster models (over clusters and tensor slices); "
-           "a given count always gives the same bits")
       .String("metrics_listen", &c->metrics_listen,
               "address (HOST:PORT) of the Prometheus /metrics endpoint; keep it on loopback "
               "or a management network; empty disables it",

@@ -276,6 +276,9 @@ class StateStore {
     crypto_hash_sha256_state state;
   };
   void StartRunningSha(const std::string& part);
+  // Hashes `bytes`, written at `offset`, into the running sha256 of `path` when they
+  // continue it; forgets it otherwise.
+  void AdvanceRunningSha(const std::string& path, int64_t offset, std::string_view bytes);
 
   std::string dir_;
   StateStoreOptions options_;

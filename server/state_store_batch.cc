@@ -212,23 +212,14 @@ std::vector<StatusOr<int64_t>> StateStore::AppendChunks(std::span<const ChunkWri
     int64_t end = 0;
     bool w = false;
     StatusOr<std::string_view> rest = CheckChunk(chunks[i], &offsets[i], &end, &w);
-    if (!rest.ok()) {
-      results[i] = rest.status();
-      continue;
-    }
-    results[i] = end;
-    if (!w) continue;
+    results[i] = rest.ok() ? StatusOr<int64_t>(end) : StatusOr<int64_t>(rest.status());
+    if (!rest.ok() || !w) continue;
     paths[i] = UploadPath(chunks[i].round, chunks[i].robot_id, false);
     fds[i] = ::open(paths[i].c_str(), O_WRONLY | O_CLOEXEC);
     Status s = fds[i] < 0 ? ErrnoToStatus(errno, fmt::format("opening {}", paths[i]))
                           : PwriteAll(static_cast<int>(fds[i]), *rest, offsets[i], paths[i]);
-    if (s.ok()) {
-      bytes[i] = *rest;
-      write[i] = true;
-      CrashPoint("chunk_written");
-    } else {
-      results[i] = s;
-    }
+    if (!s.ok()) results[i] = s;
+    if (s.ok()) bytes[i] = *rest, write[i] = true, CrashPoint("chunk_written");
   }
   // The data syncs back to back: the first one's journal commit carries the others'.
   Status synced;
@@ -258,18 +249,22 @@ std::vector<StatusOr<int64_t>> StateStore::AppendChunks(std::span<const ChunkWri
     return results;
   }
   for (size_t i = 0; i < n; ++i) {
-    if (!write[i]) continue;
-    auto running = running_sha_.find(paths[i]);
-    if (running != running_sha_.end() && running->second.bytes == offsets[i]) {
-      crypto_hash_sha256_update(&running->second.state,
-                                reinterpret_cast<const unsigned char*>(bytes[i].data()),
-                                bytes[i].size());
-      running->second.bytes = *results[i];
-    } else if (running != running_sha_.end()) {
-      running_sha_.erase(running);  // Not contiguous: the commit reads the file back.
-    }
+    if (write[i]) AdvanceRunningSha(paths[i], offsets[i], bytes[i]);
   }
   return results;
+}
+
+void StateStore::AdvanceRunningSha(const std::string& path, int64_t offset,
+                                   std::string_view bytes) {
+  auto running = running_sha_.find(path);
+  if (running == running_sha_.end()) return;
+  if (running->second.bytes != offset) {
+    running_sha_.erase(running);  // Not contiguous: the commit reads the file back.
+    return;
+  }
+  crypto_hash_sha256_update(&running->second.state,
+                            reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+  running->second.bytes = offset + static_cast<int64_t>(bytes.size());
 }
 
 StatusOr<bool> StateStore::VerifyAndRename(const UploadKey& key) {
