@@ -105,7 +105,10 @@ tensor::ModelState RandomModel(uint32_t seed, float spread) {
   std::uniform_real_distribution<float> u(-spread, spread);
   tensor::ModelState m;
   for (int64_t n : {3 * kSliceElements + 17, kSliceElements + 5, int64_t{3}}) {
-    tensor::NamedTensor t{"t" + std::to_string(n), {n}, std::vector<float>(n), true};
+    // The name built with += : GCC 12 warns falsely (-Wrestrict) on "t" + std::to_string.
+    std::string name = "t";
+    name += std::to_string(n);
+    tensor::NamedTensor t{name, {n}, std::vector<float>(n), true};
     for (float& v : t.values) v = u(rng);
     m.tensors.push_back(std::move(t));
   }
