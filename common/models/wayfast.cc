@@ -6,7 +6,10 @@
 #include "common/nn/losses.h"
 
 namespace fedec::models {
-namespace {
+// A named namespace, not an anonymous one: WayFast::Encoder (declared in the header) has
+// fields of these types, which GCC rejects (-Wsubobject-linkage) when this file is
+// compiled inside a unity batch and so is not the main file.
+namespace wayfast_internal {
 
 int Ch(int c, float w) { return std::max(1, static_cast<int>(std::lround(c * w))); }
 
@@ -36,7 +39,11 @@ struct DepthLevel {
   ConvBn a, b;
 };
 
-}  // namespace
+}  // namespace wayfast_internal
+
+using wayfast_internal::Ch;
+using wayfast_internal::DepthLevel;
+using wayfast_internal::RgbLevel;
 
 struct WayFast::Encoder {
   Encoder(float w)

@@ -3,15 +3,12 @@
 #include <chrono>
 #include <memory>
 
+#include "common/base/stats.h"
 #include "fmt/format.h"
 #include "tools/experiment/union_source.h"
 
 namespace fedec::experiment {
 namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 }  // namespace
 
@@ -40,7 +37,7 @@ StatusOr<BaselineResult> RunLocal(const std::vector<const RobotData*>& robots,
                                    result.val_loss.back()[i]));
     }
   }
-  result.seconds = SecondsSince(start);
+  result.seconds = base::SecondsSince(start);
   return result;
 }
 
@@ -74,7 +71,7 @@ StatusOr<BaselineResult> RunCentral(const std::vector<const RobotData*>& robots,
     }
   }
   result.models.push_back(model->ToModelState());
-  result.seconds = SecondsSince(start);
+  result.seconds = base::SecondsSince(start);
   return result;
 }
 

@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 
+#include "common/base/stats.h"
 #include "fmt/format.h"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/update_codec.h"
@@ -15,7 +16,7 @@ namespace fedec::experiment {
 namespace {
 
 // What a robot keeps between rounds (robot_state.h's base and residual).
-struct SimRobot {
+struct ClusteredSimRobot {
   std::optional<tensor::ModelState> base;  // The model it trained from last (nullopt: none).
   int64_t base_round = 0;
   std::optional<tensor::ModelState> residual;
@@ -27,12 +28,6 @@ proto::BlobEncodeOptions DownloadEncoding() {
   options.codec = proto::TensorCodec::kFp32;
   options.zlib_level = 1;
   return options;
-}
-
-double Mean(const std::vector<double>& v) {
-  double sum = 0;
-  for (double x : v) sum += x;
-  return v.empty() ? 0 : sum / static_cast<double>(v.size());
 }
 
 class ClusteredRun {
@@ -97,7 +92,7 @@ class ClusteredRun {
     if (fo_.progress) {
       fo_.progress(fmt::format("round {}/{}: average validation loss {:.5f}, {} cluster models "
                                "({:.1f} s)",
-                               round, fo_.rounds, Mean(losses), models_.size(),
+                               round, fo_.rounds, base::Mean(losses), models_.size(),
                                std::chrono::duration<double>(std::chrono::steady_clock::now() -
                                                              start).count()));
     }
@@ -129,7 +124,7 @@ class ClusteredRun {
   // rebuilds from the upload.
   StatusOr<tensor::ModelState> TrainAndUpload(size_t i, int64_t round, FederatedResult* result) {
     const RobotData& r = *robots_[i];
-    SimRobot& sim = sims_[i];
+    ClusteredSimRobot& sim = sims_[i];
     const tensor::ModelState& from = models_[choice_[i]];
     if (round > 1) sim.base = from, sim.base_round = round - 1;
     RETURN_IF_ERROR(model_->LoadModelState(from));
@@ -225,7 +220,7 @@ class ClusteredRun {
   std::vector<tensor::ModelState> models_;  // The cluster models.
   std::vector<std::vector<size_t>> groups_;  // CFL: the robots of each cluster.
   std::vector<int> choice_;                  // Per robot: its cluster this round.
-  std::vector<SimRobot> sims_;
+  std::vector<ClusteredSimRobot> sims_;
 };
 
 }  // namespace

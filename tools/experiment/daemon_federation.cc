@@ -8,6 +8,7 @@
 #include <thread>
 #include <variant>
 
+#include "common/base/stats.h"
 #include "common/base/child_process.h"
 #include "common/base/files.h"
 #include "common/net/socket.h"
@@ -28,10 +29,6 @@ constexpr milliseconds kServerStopGrace(10000);
 
 // fedec-robot's largest --upload-mbps: what "unthrottled" (0) becomes.
 constexpr double kUnthrottledMbps = 100000;
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 using base::ChildProcess;
 
@@ -174,7 +171,7 @@ class DaemonFederation {
       auto left = std::chrono::duration_cast<milliseconds>(deadline - std::chrono::steady_clock::now());
       RETURN_IF_ERROR(CheckExit(children[i], robots_[i], left, fmt::format("round {}", round)));
     }
-    const double daemons_s = SecondsSince(start);
+    const double daemons_s = base::SecondsSince(start);
     ASSIGN_OR_RETURN(nlohmann::json status, FetchStatus());
     std::vector<double> losses;
     for (size_t i = 0; i < robots_.size(); ++i) {
@@ -190,8 +187,8 @@ class DaemonFederation {
       fl_.progress(fmt::format(
           "round {}/{}: average validation loss {:.5f} ({:.1f} s: {} fedec-robot daemons "
           "{:.1f} s, scoring {:.1f} s)",
-          round, fl_.rounds, mean, SecondsSince(start), robots_.size(), daemons_s,
-          SecondsSince(start) - daemons_s));
+          round, fl_.rounds, mean, base::SecondsSince(start), robots_.size(), daemons_s,
+          base::SecondsSince(start) - daemons_s));
     }
     return OkStatus();
   }
@@ -351,7 +348,7 @@ StatusOr<FederatedResult> RunDaemonFederation(const std::vector<const RobotData*
   }
   RETURN_IF_ERROR(run.JoinAll(&result));
   RETURN_IF_ERROR(run.Finish(&result));
-  result.seconds = SecondsSince(start);
+  result.seconds = base::SecondsSince(start);
   return result;
 }
 

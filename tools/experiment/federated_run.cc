@@ -3,6 +3,7 @@
 #include <chrono>
 #include <memory>
 
+#include "common/base/stats.h"
 #include "fmt/format.h"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/upload.h"
@@ -17,16 +18,6 @@ struct SimRobot {
   int64_t base_round = 0;
   std::optional<tensor::ModelState> residual;
 };
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-double Mean(const std::vector<double>& v) {
-  double sum = 0;
-  for (double x : v) sum += x;
-  return v.empty() ? 0 : sum / static_cast<double>(v.size());
-}
 
 class Federated {
  public:
@@ -68,7 +59,7 @@ class Federated {
       return sent.status().WithContext(
           fmt::format("uploading {}'s update of round {}", r.member.id, round));
     }
-    upload_s_ += SecondsSince(upload_start);
+    upload_s_ += base::SecondsSince(upload_start);
     result->upload_bytes[i] += *sent;
     if (round == 1) result->first_round_bytes[i] = *sent;
     return OkStatus();
@@ -107,11 +98,11 @@ class Federated {
     }
     result->val_loss.push_back(losses);
     if (options_.progress) {
-      const double total = SecondsSince(start);
+      const double total = base::SecondsSince(start);
       options_.progress(
           fmt::format("round {}/{}: average validation loss {:.5f} ({:.1f} s: training {:.1f} s, "
                       "encoding + upload {:.1f} s, aggregation + scoring {:.1f} s)",
-                      round, options_.rounds, Mean(losses), total, train_s_, upload_s_,
+                      round, options_.rounds, base::Mean(losses), total, train_s_, upload_s_,
                       total - train_s_ - upload_s_));
     }
     return OkStatus();
@@ -159,11 +150,11 @@ StatusOr<FederatedResult> RunFederated(const std::vector<const RobotData*>& robo
   RETURN_IF_ERROR(run.Init(&result));
   for (int64_t round = 1; round <= options.rounds; ++round) {
     RETURN_IF_ERROR(run.RunRound(round, &result));
-    if (options.stop_at_loss && Mean(result.val_loss.back()) <= *options.stop_at_loss) break;
+    if (options.stop_at_loss && base::Mean(result.val_loss.back()) <= *options.stop_at_loss) break;
   }
   RETURN_IF_ERROR(run.JoinAll(joiners, &result));
   run.Finish(&result);
-  result.seconds = SecondsSince(start);
+  result.seconds = base::SecondsSince(start);
   return result;
 }
 

@@ -1,6 +1,6 @@
 # The synthetic world: terrain, obstacles, lighting, camera, renderer, robot, labels,
 # environments and the fleet generator behind `fedec synth`.
-fedec_add_library(NAME fedec_sim ALIAS fedec::sim NO_UNITY
+fedec_add_library(NAME fedec_sim ALIAS fedec::sim
   SOURCES camera.cc environment.cc episode.cc fleet.cc labels.cc noise.cc obstacle.cc
           preview.cc renderer.cc robot.cc robot_data.cc terrain.cc world.cc
   DEPS fedec::base fedec::data nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads)

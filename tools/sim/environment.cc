@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "tools/sim/angles.h"
 #include "tools/sim/noise.h"
 #include "fmt/format.h"
 
@@ -11,7 +12,6 @@ namespace {
 
 constexpr float kHalfSizeM = 30.0f;
 constexpr float kCellM = 0.1f;
-constexpr float kPi = static_cast<float>(CV_PI);
 
 float U(Rng& rng, double lo, double hi) { return static_cast<float>(rng.Uniform(lo, hi)); }
 

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tools/sim/angles.h"
+
 namespace fedec::sim {
 namespace {
-
-constexpr float kPi = static_cast<float>(CV_PI);
 
 Pose2D FreePose(const World& world, const RobotSpec& robot, Rng& rng) {
   const float extent = world.half_size_m() - 4.0f;

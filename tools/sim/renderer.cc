@@ -4,12 +4,11 @@
 #include <cmath>
 #include <vector>
 
+#include "tools/sim/angles.h"
 #include "tools/sim/noise.h"
 
 namespace fedec::sim {
 namespace {
-
-constexpr float kPi = static_cast<float>(CV_PI);
 
 float WrapAngle(float a) {
   while (a > kPi) a -= 2 * kPi;
