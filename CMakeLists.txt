@@ -32,10 +32,11 @@ option(FEDEC_NATIVE "Shorthand for FEDEC_ARCH=native (tune for the build machine
 option(FEDEC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FEDEC_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(FEDEC_BUILD_TESTS "Build the unit and integration tests" ON)
-# Unity build: faster clean builds, slower rebuilds after editing one file. Off by
-# default: under -Werror, GCC's -Wsubobject-linkage fails a batch that includes
-# common/models/wayfast.cc (docs/portability.md).
-option(FEDEC_UNITY "Unity build of the libraries (faster clean builds)" OFF)
+# Unity build of the libraries and a precompiled header for the tests: faster clean builds
+# (docs/portability.md measures them); a unity batch recompiles all its files when one
+# changes, so work on one library may want FEDEC_UNITY=OFF.
+option(FEDEC_UNITY "Unity build of the libraries (faster clean builds)" ON)
+option(FEDEC_PCH "Precompiled header of the tests' third-party headers (GCC)" ON)
 set(FEDEC_UNITY_BATCH 8 CACHE STRING "Source files per unity batch (FEDEC_UNITY)")
 option(FEDEC_FP_AUDIT "Record every exact floating-point comparison of the tests (tests/numerics)" OFF)
 
@@ -59,7 +60,11 @@ endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  # ccache caches a compile that uses a precompiled header (FEDEC_PCH) only with these
+  # sloppiness settings; they are safe here because no precompiled header depends on
+  # __DATE__/__TIME__ or on a definition that differs between the tests.
+  set(CMAKE_CXX_COMPILER_LAUNCHER env CCACHE_SLOPPINESS=pch_defines,time_macros
+      "${CCACHE_PROGRAM}")
   set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 

@@ -1,13 +1,13 @@
 # fedec_unity(<target>): compile the target's sources in batches of FEDEC_UNITY_BATCH files
-# (CMake's unity build) when FEDEC_UNITY is on and the target is a product library. Most
-# of a fedec file's compile time goes to parsing and instantiating the same third-party
-# headers (Eigen, OpenCV, nlohmann json, fmt) again; a batch does that once. The files of
-# a batch share one translation unit, so two of them may not define the same name in an
-# anonymous namespace; a library whose files do says NO_UNITY.
+# (CMake's unity build) when FEDEC_UNITY is on. Most of a fedec file's compile time goes to
+# parsing and instantiating the same third-party headers (Eigen, OpenCV, nlohmann json,
+# fmt) again; a batch does that once. The files of a batch share one translation unit, so
+# two of them may not define the same name in an anonymous namespace (share one helper,
+# e.g. common/base/stats.h, instead); a library whose files must says NO_UNITY. Libraries
+# only: each test is its own small binary (their shared headers are precompiled instead,
+# fedec_test_pch).
 function(fedec_unity target)
-  # The product's libraries only: the evaluation wing (tools/) and the tests change often
-  # and define many small file-local helpers of the same names.
-  if(FEDEC_UNITY AND NOT CMAKE_CURRENT_SOURCE_DIR MATCHES "^${PROJECT_SOURCE_DIR}/(tools|tests)(/|$)")
+  if(FEDEC_UNITY)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON
                           UNITY_BUILD_BATCH_SIZE ${FEDEC_UNITY_BATCH})
   endif()
@@ -65,6 +65,13 @@ function(fedec_add_test)
   endif()
   target_compile_definitions(${ARG_NAME} PRIVATE
       FEDEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FEDEC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(TARGET fedec_test_pch)  # tests/CMakeLists.txt
+    # The header was compiled with spdlog's and fmt's definitions, which a test must share
+    # for GCC to accept it (CMake adds -Winvalid-pch, an error under FEDEC_WERROR).
+    target_link_libraries(${ARG_NAME} PRIVATE fmt::fmt spdlog::spdlog Eigen3::Eigen
+                          nlohmann_json::nlohmann_json)
+    target_precompile_headers(${ARG_NAME} REUSE_FROM fedec_test_pch)
+  endif()
   gtest_discover_tests(${ARG_NAME}
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
       PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"

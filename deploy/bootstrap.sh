@@ -53,9 +53,10 @@ fi
 cmake_args+=(${FEDEC_CMAKE_ARGS:-})
 
 if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
-  # FEDEC_UNITY=ON compiles the product libraries in unity batches (faster clean builds);
-  # off by default until the whole tree builds with it under -Werror (see docs/portability.md).
-  cmake -S "$root" -B "$build_dir" -G Ninja -DFEDEC_UNITY="${FEDEC_UNITY:-OFF}" \
+  # FEDEC_UNITY (libraries in unity batches) and FEDEC_PCH (the tests' precompiled header)
+  # are CMake's defaults, ON: faster clean builds (docs/portability.md). FEDEC_UNITY=OFF
+  # suits work that edits one library file after another.
+  cmake -S "$root" -B "$build_dir" -G Ninja -DFEDEC_UNITY="${FEDEC_UNITY:-ON}" \
     "${cmake_args[@]}"
 else
   cmake "$build_dir" "${cmake_args[@]}" > /dev/null
