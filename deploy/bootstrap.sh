@@ -4,6 +4,12 @@
 #
 #   deploy/bootstrap.sh            # Release build in build/
 #   FEDEC_BUILD_DIR=out FEDEC_CMAKE_ARGS="-DFEDEC_SANITIZE=ON" deploy/bootstrap.sh
+#   FEDEC_PACKAGES=build deploy/bootstrap.sh   # what the binaries need, no tests
+#
+# FEDEC_PACKAGES: `all` (default) installs everything the tests need too and builds with
+# tests; `build` (deploy/demo.sh) installs only what building the binaries needs and
+# configures without tests, which on a fresh machine saves a third of the install
+# (docs/build-and-ci.md). A later run with `all` turns the tests back on.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -13,21 +19,30 @@ build_dir="${FEDEC_BUILD_DIR:-$root/build}"
 # that do a job better than code of ours (crypto, CLI, config, logging, JSON, SQLite,
 # systemd notify), Debian's ROS 1 bag library with the message packages (common/recording;
 # the python tools run `rosbag check` in ros1_bag_test) and the test frameworks.
-packages=(
+build_packages=(
   build-essential cmake ninja-build pkg-config ccache git systemd
   libeigen3-dev libopencv-dev libsuitesparse-dev zlib1g-dev
   libsodium-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libsqlite3-dev libsystemd-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
-  iproute2 nftables
   librosbag-storage-dev libroscpp-core-dev libstd-msgs-dev libsensor-msgs-dev
   libnav-msgs-dev libgeometry-msgs-dev
+)
+test_packages=(
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # Network namespaces and their shaping (the reliability suite, the veth tests).
+  iproute2 nftables
   python3-rosbag python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
+  # The fuzz targets' clang build (deploy/fuzz.sh).
   clang libclang-rt-14-dev
   # What tests name as their reference: scikit-learn's DBSCAN (tests/common/fl), and the
   # python3 of deploy/check_skips.py and the table3 report test.
   python3 python3-sklearn
 )
+case "${FEDEC_PACKAGES:-all}" in
+  all) packages=("${build_packages[@]}" "${test_packages[@]}"); with_tests=ON ;;
+  build) packages=("${build_packages[@]}"); with_tests=OFF ;;
+  *) echo "bootstrap: FEDEC_PACKAGES is '${FEDEC_PACKAGES}', not all or build" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
@@ -45,7 +60,7 @@ if ((${#missing[@]})); then
   "${apt[@]}" install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-cmake_args=(-DCMAKE_BUILD_TYPE="${FEDEC_BUILD_TYPE:-Release}")
+cmake_args=(-DCMAKE_BUILD_TYPE="${FEDEC_BUILD_TYPE:-Release}" -DFEDEC_BUILD_TESTS="$with_tests")
 if [[ "${CI:-}" == "true" ]]; then
   cmake_args+=(-DFEDEC_WERROR=ON)
 fi

@@ -39,8 +39,9 @@ exp_codecs="${FEDEC_DEMO_EXP_CODECS:-}"
 # numbers (a test checks they are bit-identical) and more time.
 exp_transport="${FEDEC_DEMO_EXP_TRANSPORT:-inproc}"
 
-# The three binaries only: the tests are deploy/test.sh's to build.
-FEDEC_BUILD_TARGETS="fedec fedec-server fedec-robot" "$root/deploy/bootstrap.sh"
+# The three binaries only, and only the packages they need: the tests are deploy/test.sh's.
+FEDEC_PACKAGES=build FEDEC_BUILD_TARGETS="fedec fedec-server fedec-robot" \
+  "$root/deploy/bootstrap.sh"
 fedec="$build_dir/tools/fedec/fedec"
 start=$(date +%s)
 rm -rf "$out"

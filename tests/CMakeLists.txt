@@ -7,7 +7,9 @@ include(GoogleTest)
 # not match the header's, while Clang refuses; the exact-comparison audit force-includes
 # its own header first, which a precompiled header does not allow.
 if(FEDEC_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT FEDEC_FP_AUDIT)
-  add_library(fedec_test_pch STATIC pch/test_pch.cc)
+  # An executable like the tests, so that it is compiled with their flags (-fPIE), which
+  # GCC requires of a precompiled header's users.
+  add_executable(fedec_test_pch pch/test_pch.cc)
   target_link_libraries(fedec_test_pch PRIVATE GTest::gmock GTest::gtest Eigen3::Eigen
                         nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog)
   target_compile_definitions(fedec_test_pch PRIVATE
