@@ -8,6 +8,7 @@
 #include "tools/sim/fleet.h"
 #include "tools/sim/preview.h"
 #include "nlohmann/json.hpp"
+#include "tools/sim/raw_log.h"
 #include "tools/fedec/commands.h"
 
 namespace fedec::tools {
@@ -21,6 +22,8 @@ struct SynthFlags {
   int preview_frames = 4;
   int threads = 2;
   std::string json_path;
+  bool raw_bags = false;
+  int raw_bag_frames = 0;
 };
 
 int Fail(const Status& s) {
@@ -51,6 +54,13 @@ int ParseSynthFlags(int argc, char** argv, SynthFlags* out) {
                 "and labels) instead of, or besides, the fleet");
   schema.Int("preview_frames", &f.preview_frames, 1, 16, "frames per environment in --preview");
   schema.String("json", &f.json_path, "also write the results as JSON to this file");
+  schema.Bool("raw_bags", &f.raw_bags,
+              "also write each robot's raw log as a ROS 1 bag (odometry with GNSS/INS noise, "
+              "commanded velocities, bumper, colour and depth images) with the simulator's "
+              "labels of the same frames: OUT/raw/<id>/{recording.bag,camera.toml,truth/} and "
+              "OUT/raw/fleet.json (docs/recordings.md)");
+  schema.Int("raw_bag_frames", &f.raw_bag_frames, 0, 1000000,
+             "frames in each raw log (0 = the robot's sample count)");
   StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
   if (!cl.ok()) {
     std::fprintf(stderr, "%s\n", cl.status().ToString().c_str());
@@ -79,6 +89,44 @@ Status WriteJson(const SynthFlags& f, const sim::FleetReport& report, size_t rob
                       {"seed", f.fleet.seed},
                       {"fleet_json", base::JoinPath(f.out, "fleet.json")}};
   return base::WriteFileAtomically(f.json_path, j.dump(2) + "\n");
+}
+
+// OUT/raw/<id>/: each robot's raw log, its camera and its truth; OUT/raw/fleet.json names
+// the truth folders as a fleet.
+Status WriteRawBags(const SynthFlags& f) {
+  const std::string raw = base::JoinPath(f.out, "raw");
+  nlohmann::json fleet = {{"seed", f.fleet.seed},
+                          {"height", f.fleet.height},
+                          {"width", f.fleet.width},
+                          {"environments", nlohmann::json::array()},
+                          {"robots", nlohmann::json::array()}};
+  for (sim::Environment e : sim::AllEnvironments()) {
+    fleet["environments"].push_back(sim::EnvironmentName(e));
+  }
+  for (const sim::FleetRobot& r : sim::PlanFleet(f.fleet)) {
+    sim::RobotDataOptions options;
+    options.environment = r.environment;
+    options.seed = r.seed;
+    options.camera.height = f.fleet.height;
+    options.camera.width = f.fleet.width;
+    const std::string dir = base::JoinPath(raw, r.id);
+    RETURN_IF_ERROR(base::MakeDirectories(dir));
+    const int frames = f.raw_bag_frames > 0 ? f.raw_bag_frames : r.samples;
+    ASSIGN_OR_RETURN(sim::RawLogReport log,
+                     sim::WriteRawLog(options, {}, frames, base::JoinPath(dir, "recording.bag"),
+                                      base::JoinPath(dir, "truth")));
+    RETURN_IF_ERROR(base::WriteFileAtomically(base::JoinPath(dir, "camera.toml"),
+                                              log.camera_toml));
+    std::printf("%s  raw log: %d frames, %d episodes, %.1f s -> %s/recording.bag\n",
+                r.id.c_str(), log.frames, log.episodes, log.duration_s, dir.c_str());
+    fleet["robots"].push_back({{"id", r.id},
+                               {"environment", sim::EnvironmentName(r.environment)},
+                               {"joins_later", r.joins_later},
+                               {"samples", log.frames},
+                               {"dir", r.id + "/truth"},
+                               {"seed", r.seed}});
+  }
+  return base::WriteFileAtomically(base::JoinPath(raw, "fleet.json"), fleet.dump(2) + "\n");
 }
 
 }  // namespace
@@ -112,6 +160,9 @@ int RunSynth(int argc, char** argv) {
   std::printf("wrote %d samples of %d robots to %s in %.1f s (%.0f frames/s, %d threads)\n",
               report->samples, static_cast<int>(robots.size()), f.out.c_str(), report->seconds,
               report->frames_per_s, f.threads);
+  if (f.raw_bags) {
+    if (Status s = WriteRawBags(f); !s.ok()) return Fail(s);
+  }
   if (!f.json_path.empty()) {
     if (Status s = WriteJson(f, *report, robots.size()); !s.ok()) return Fail(s);
   }

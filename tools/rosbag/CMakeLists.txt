@@ -1,3 +1,5 @@
+# Bags for the benches: a dataset's frames as the ROS 1 bag a robot records, written with
+# Debian's rosbag_storage through common/recording's adapter.
 fedec_add_library(NAME fedec_rosbag ALIAS fedec::rosbag
-  SOURCES bag_writer.cc dataset_bag.cc ros_messages.cc
-  DEPS fedec::base fedec::data)
+  SOURCES dataset_bag.cc
+  DEPS fedec::base fedec::data fedec::ros1bag)

@@ -2,11 +2,12 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <memory>
+#include <system_error>
 
 #include "common/base/check.h"
-#include "tools/rosbag/bag_writer.h"
-#include "tools/rosbag/ros_messages.h"
+#include "common/recording/ros1_bag.h"
 #include "fmt/format.h"
 
 namespace fedec::rosbag {
@@ -17,70 +18,68 @@ constexpr char kDepthTopic[] = "/camera/depth/image_rect_raw";
 constexpr char kOdometryTopic[] = "/odom";
 constexpr char kImuTopic[] = "/imu/data";
 
-// The rows of `image` without padding (a cv::Mat may have a stride).
-std::string PixelBytes(const cv::Mat& image) {
-  const size_t row_bytes = image.cols * image.elemSize();
-  std::string bytes(row_bytes * image.rows, '\0');
-  for (int r = 0; r < image.rows; ++r) {
-    std::memcpy(bytes.data() + r * row_bytes, image.ptr(r), row_bytes);
+// The bag's clock starts here: ROS reads time 0 as "no time" and drops such messages.
+constexpr int64_t kStartNs = int64_t{1'700'000'000} * 1'000'000'000;
+
+int64_t StampNs(double t_s) { return kStartNs + std::llround(t_s * 1e9); }
+
+recording::RawImage Image(const cv::Mat& image, const char* encoding, int64_t stamp_ns,
+                          const char* frame_id) {
+  recording::RawImage im;
+  im.stamp_ns = stamp_ns;
+  im.frame_id = frame_id;
+  im.height = static_cast<uint32_t>(image.rows);
+  im.width = static_cast<uint32_t>(image.cols);
+  im.encoding = encoding;
+  im.step = static_cast<uint32_t>(image.cols * image.elemSize());
+  im.data.resize(static_cast<size_t>(im.step) * image.rows);
+  for (int r = 0; r < image.rows; ++r) {  // A cv::Mat may have a stride.
+    std::memcpy(im.data.data() + static_cast<size_t>(r) * im.step, image.ptr(r), im.step);
   }
-  return bytes;
+  return im;
 }
 
-// Writes one camera frame (colour, depth) of sample `index`.
-// Writes one serialised message and counts it in its stream's account.
-Status WriteCounted(BagWriter& bag, const std::string& topic, const MessageType& type,
-                    RosTime stamp, const std::string& bytes, StreamAccount* stream) {
-  RETURN_IF_ERROR(bag.Write(topic, type, stamp, bytes));
+// Writes one message and counts it in its stream's account.
+Status WriteCounted(recording::Ros1BagWriter& bag, const std::string& topic, int64_t stamp_ns,
+                    const recording::BagMessage& message, StreamAccount* stream) {
+  RETURN_IF_ERROR(bag.Write(topic, stamp_ns, message));
   stream->messages += 1;
-  stream->serialized_bytes += bytes.size();
+  stream->serialized_bytes += recording::SerializedBytes(message);
   return OkStatus();
 }
 
-Status WriteFrame(BagWriter& bag, const data::Sample& sample, size_t index, RosTime stamp,
-                  BagAccount* account) {
+// Writes one camera frame (colour, depth) of sample `index`.
+Status WriteFrame(recording::Ros1BagWriter& bag, const data::Sample& sample, size_t index,
+                  int64_t stamp_ns, BagAccount* account) {
   if (sample.color.type() != CV_8UC3 || sample.depth.type() != CV_16UC1) {
     return InvalidArgumentError(
         fmt::format("sample {}: colour type {} / depth type {}, expected 8UC3 / 16UC1", index,
                     sample.color.type(), sample.depth.type()));
   }
-  const uint32_t seq = static_cast<uint32_t>(index);
-  const std::string color_pixels = PixelBytes(sample.color);
-  const std::string depth_pixels = PixelBytes(sample.depth);
-  ImageMsg color{{seq, stamp, "camera_color_optical_frame"},
-                 uint32_t(sample.color.rows),
-                 uint32_t(sample.color.cols),
-                 "bgr8",
-                 0,
-                 uint32_t(sample.color.cols * 3),
-                 color_pixels};
-  ImageMsg depth{{seq, stamp, "camera_depth_optical_frame"},
-                 uint32_t(sample.depth.rows),
-                 uint32_t(sample.depth.cols),
-                 "16UC1",
-                 0,
-                 uint32_t(sample.depth.cols * 2),
-                 depth_pixels};
-  RETURN_IF_ERROR(
-      WriteCounted(bag, kColorTopic, ImageType(), stamp, Serialize(color), &account->color));
-  return WriteCounted(bag, kDepthTopic, ImageType(), stamp, Serialize(depth), &account->depth);
+  RETURN_IF_ERROR(WriteCounted(bag, kColorTopic, stamp_ns,
+                               Image(sample.color, "bgr8", stamp_ns, "camera_color_optical_frame"),
+                               &account->color));
+  return WriteCounted(bag, kDepthTopic, stamp_ns,
+                      Image(sample.depth, "16UC1", stamp_ns, "camera_depth_optical_frame"),
+                      &account->depth);
 }
 
-Status WriteOdometry(BagWriter& bag, uint64_t seq, double t, BagAccount* account) {
-  OdometryMsg m;
-  m.header = {uint32_t(seq), RosTime::FromSeconds(t), "odom"};
+Status WriteOdometry(recording::Ros1BagWriter& bag, double t, BagAccount* account) {
+  recording::PoseSample m;
+  m.stamp_ns = StampNs(t);
+  m.frame_id = "odom";
   m.child_frame_id = "base_link";
-  m.position = {t * 1.0, 0, 0};
-  m.linear_velocity = {1.0, 0, 0};
-  return WriteCounted(bag, kOdometryTopic, OdometryType(), m.header.stamp, Serialize(m),
-                      &account->odometry);
+  m.x_m = t * 1.0;
+  m.vx_m_per_s = 1.0;
+  return WriteCounted(bag, kOdometryTopic, m.stamp_ns, m, &account->odometry);
 }
 
-Status WriteImu(BagWriter& bag, uint64_t seq, double t, BagAccount* account) {
-  ImuMsg m;
-  m.header = {uint32_t(seq), RosTime::FromSeconds(t), "imu_link"};
-  m.linear_acceleration = {0, 0, 9.81};
-  return WriteCounted(bag, kImuTopic, ImuType(), m.header.stamp, Serialize(m), &account->imu);
+Status WriteImu(recording::Ros1BagWriter& bag, double t, BagAccount* account) {
+  recording::ImuSample m;
+  m.stamp_ns = StampNs(t);
+  m.frame_id = "imu_link";
+  m.az = 9.81;
+  return WriteCounted(bag, kImuTopic, m.stamp_ns, m, &account->imu);
 }
 
 }  // namespace
@@ -89,7 +88,8 @@ StatusOr<BagAccount> WriteDatasetBag(const data::SampleSource& samples, const Re
                                      const std::string& path,
                                      const std::function<void(size_t, size_t)>& progress) {
   CHECK(rates.camera_hz > 0 && rates.odometry_hz > 0 && rates.imu_hz > 0);
-  ASSIGN_OR_RETURN(std::unique_ptr<BagWriter> bag, BagWriter::Create(path));
+  ASSIGN_OR_RETURN(std::unique_ptr<recording::Ros1BagWriter> bag,
+                   recording::Ros1BagWriter::Create(path));
   BagAccount account;
   const size_t frames = samples.size();
   account.duration_s = double(frames) / rates.camera_hz;
@@ -107,20 +107,22 @@ StatusOr<BagAccount> WriteDatasetBag(const data::SampleSource& samples, const Re
     const double t_imu = imu < imu_n ? imu / rates.imu_hz : INFINITY;
     if (t_frame <= t_odometry && t_frame <= t_imu) {
       ASSIGN_OR_RETURN(data::Sample sample, samples.Get(frame));
-      RETURN_IF_ERROR(WriteFrame(*bag, sample, frame, RosTime::FromSeconds(t_frame), &account)
+      RETURN_IF_ERROR(WriteFrame(*bag, sample, frame, StampNs(t_frame), &account)
                           .WithContext("writing " + path));
       ++frame;
       if (progress && (frame % 32 == 0 || frame == frames)) progress(frame, frames);
     } else if (t_odometry <= t_imu) {
-      RETURN_IF_ERROR(WriteOdometry(*bag, odometry, t_odometry, &account));
+      RETURN_IF_ERROR(WriteOdometry(*bag, t_odometry, &account));
       ++odometry;
     } else {
-      RETURN_IF_ERROR(WriteImu(*bag, imu, t_imu, &account));
+      RETURN_IF_ERROR(WriteImu(*bag, t_imu, &account));
       ++imu;
     }
   }
   RETURN_IF_ERROR(bag->Close());
-  account.file_bytes = bag->bytes_written();
+  std::error_code ec;
+  account.file_bytes = std::filesystem::file_size(path, ec);
+  if (ec) return UnavailableError(fmt::format("size of bag '{}': {}", path, ec.message()));
   return account;
 }
 

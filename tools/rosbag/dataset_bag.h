@@ -5,7 +5,10 @@
 // (nav_msgs/Odometry) and the IMU (sensor_msgs/Imu) run at their own rates over the same
 // span, duration = frames / camera_hz. Their values are synthetic (a straight drive at
 // 1 m/s; the dataset keeps no trajectory); their sizes are fixed by the message types, and
-// the bag is uncompressed, so the byte count does not depend on them.
+// the bag is uncompressed, so the byte count does not depend on them. The bag is written by
+// Debian's ROS 1 library (common/recording/ros1_bag.h) with the installed message
+// definitions, its clock starting at 1.7e9 s (ROS reads time 0 as "no time"): `rosbag
+// play` and the ROS tools read every message, and `rosbag check` asks for no migration.
 //
 // Byte accounting (BagAccount): file_bytes is the whole .bag file, what an upload sends;
 // per stream, the messages and their serialised bytes (the MSG_DATA record's data); what
