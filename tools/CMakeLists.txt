@@ -3,6 +3,7 @@
 # never uses it.
 add_subdirectory(sim)
 add_subdirectory(rosbag)
+add_subdirectory(recording_check)
 add_subdirectory(nav)
 add_subdirectory(bench_fleet)
 add_subdirectory(bench_upload)

@@ -14,3 +14,4 @@ target_link_libraries(fedec PRIVATE fedec::bench_fleet)  # bench fleet
 target_link_libraries(fedec PRIVATE fedec::bench_upload fedec::rosbag)  # bench upload
 target_link_libraries(fedec PRIVATE fedec::experiment)  # experiment
 target_link_libraries(fedec PRIVATE fedec::recording)  # import
+target_link_libraries(fedec PRIVATE fedec::recording_check fedec::raw_log)  # compare-labels, synth --raw-bags

@@ -11,6 +11,8 @@ std::span<const Command> AllCommands() {
       {"embed", "print and write the mean embedding of a dataset folder", RunEmbed},
       {"import", "a robot's ROS 1 bags into a dataset with WayFAST's self-supervised labels",
        RunImport},
+      {"compare-labels", "imported labels of a synthetic raw log against the simulator's",
+       RunCompareLabels},
       {"bench dbscan", "time DBSCAN on N x D embeddings, against sklearn's labels",
        RunBenchDbscan},
       {"bench aggregate", "time the streaming weighted average of fp32 models (GB/s)",

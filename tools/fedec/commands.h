@@ -20,6 +20,7 @@ int RunVersion(int argc, char** argv);
 int RunSynth(int argc, char** argv);
 int RunEmbed(int argc, char** argv);
 int RunImport(int argc, char** argv);
+int RunCompareLabels(int argc, char** argv);
 int RunBenchDbscan(int argc, char** argv);
 int RunBenchAggregate(int argc, char** argv);
 int RunBenchFleet(int argc, char** argv);
