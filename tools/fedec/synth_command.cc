@@ -5,11 +5,11 @@
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "nlohmann/json.hpp"
+#include "tools/fedec/commands.h"
 #include "tools/sim/fleet.h"
 #include "tools/sim/preview.h"
-#include "nlohmann/json.hpp"
 #include "tools/sim/raw_log.h"
-#include "tools/fedec/commands.h"
 
 namespace fedec::tools {
 namespace {
@@ -115,10 +115,9 @@ Status WriteRawBags(const SynthFlags& f) {
     ASSIGN_OR_RETURN(sim::RawLogReport log,
                      sim::WriteRawLog(options, {}, frames, base::JoinPath(dir, "recording.bag"),
                                       base::JoinPath(dir, "truth")));
-    RETURN_IF_ERROR(base::WriteFileAtomically(base::JoinPath(dir, "camera.toml"),
-                                              log.camera_toml));
-    std::printf("%s  raw log: %d frames, %d episodes, %.1f s -> %s/recording.bag\n",
-                r.id.c_str(), log.frames, log.episodes, log.duration_s, dir.c_str());
+    RETURN_IF_ERROR(base::WriteFileAtomically(base::JoinPath(dir, "camera.toml"), log.camera_toml));
+    std::printf("%s  raw log: %d frames, %d episodes, %.1f s -> %s/recording.bag\n", r.id.c_str(),
+                log.frames, log.episodes, log.duration_s, dir.c_str());
     fleet["robots"].push_back({{"id", r.id},
                                {"environment", sim::EnvironmentName(r.environment)},
                                {"joins_later", r.joins_later},
