@@ -29,11 +29,14 @@ function(fedec_add_library)
   endif()
 endfunction()
 
+set(FEDEC_EMULATOR_TIMEOUT_FACTOR 10 CACHE STRING
+    "Test timeouts are multiplied by this under CMAKE_CROSSCOMPILING_EMULATOR")
+
 # The test binaries whose results depend on floating-point rounding (the NN engine, the
 # models, clustering and aggregation, codecs, the simulator, the planner, the experiment):
 # they carry the ctest label `numerics`, and deploy/numerics.sh runs them under every
 # instruction-set build (tests/numerics/README.md).
-set(FEDEC_NUMERICS_TESTS nn_test models_test fl_test nav_test sim_test embed_test
+set(FEDEC_NUMERICS_TESTS nn_test models_test fl_test nav_test nav_eval_test sim_test embed_test
     experiment_test server_test proto_test data_test tensor_test robot_test)
 
 # fedec_add_test(NAME <test binary> SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s])
@@ -42,6 +45,11 @@ function(fedec_add_test)
   cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
+  endif()
+  # Under an emulator (the aarch64 cross build runs its tests in qemu-user, several times
+  # slower than the host) every test gets FEDEC_EMULATOR_TIMEOUT_FACTOR times its time.
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * ${FEDEC_EMULATOR_TIMEOUT_FACTOR}")
   endif()
   if(ARG_NAME IN_LIST FEDEC_NUMERICS_TESTS)
     list(APPEND ARG_LABELS numerics)
