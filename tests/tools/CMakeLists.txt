@@ -14,7 +14,7 @@ add_test(NAME cli.fedec_server_bad_flag_names_value
          COMMAND $<TARGET_FILE:fedec-server> --min-pts 0)
 set_tests_properties(cli.fedec_server_bad_flag_names_value PROPERTIES
     PASS_REGULAR_EXPRESSION "flag --min-pts: key 'min_pts' = 0 is out of range")
-fedec_add_subdirectories(sim rosbag nav)
+fedec_add_subdirectories(sim rosbag nav recording_check)
 fedec_add_subdirectories(bench_upload)
 fedec_add_subdirectories(experiment)
 fedec_add_subdirectories(bench_fleet)

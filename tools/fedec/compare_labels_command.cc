@@ -70,7 +70,8 @@ int RunCompareLabels(int argc, char** argv) {
                                                   experiment::kRobotSplitSeed, mixed_out));
           out["mixed"] = {{"dir", mixed_out},
                           {"train_rows", mix.train_rows},
-                          {"validation_rows", mix.validation_rows}};
+                          {"validation_rows", mix.validation_rows},
+                          {"validation_row_indices", mix.validation_indices}};
         }
         return out;
       });

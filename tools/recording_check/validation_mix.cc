@@ -35,7 +35,7 @@ StatusOr<MixReport> WriteValidationMix(const data::Dataset& truth, const data::D
     RETURN_IF_ERROR(writer->Append(s));
   }
   RETURN_IF_ERROR(writer->Finish());
-  return MixReport{split.train.size(), split.validation.size()};
+  return MixReport{split.train.size(), split.validation.size(), split.validation};
 }
 
 }  // namespace fedec::recording_check

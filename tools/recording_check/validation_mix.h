@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "common/base/statusor.h"
 #include "common/data/dataset.h"
@@ -19,6 +20,7 @@ namespace fedec::recording_check {
 
 struct MixReport {
   size_t train_rows = 0, validation_rows = 0;
+  std::vector<size_t> validation_indices;  // The rows carrying the truth's labels, ascending.
 };
 
 // Writes the mixed dataset to `out_dir`. REQUIRES: the two folders hold the same frames
