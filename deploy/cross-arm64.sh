@@ -16,9 +16,11 @@
 #               arm64 sysroot: Debian 12's arm64 builds of every package fedec uses,
 #               unpacked into $FEDEC_ARM64_SYSROOT by mmdebstrap (no foreign architecture is
 #               added to the host's dpkg, so nothing of the host's changes).
-#   build       configure $FEDEC_ARM64_BUILD_DIR with cmake/aarch64-linux-gnu.cmake and build
-#               the binaries and the unit-test binaries.
-#   test        ctest of those unit tests, each run under qemu-aarch64-static.
+#   build       configure $FEDEC_ARM64_BUILD_DIR with cmake/aarch64-linux-gnu.cmake (with
+#               -Werror when CI=true, like deploy/bootstrap.sh) and build the binaries and
+#               the unit-test binaries.
+#   test        ctest of those unit tests, each run under qemu-aarch64-static (but the
+#               two that start another aarch64 binary by path: exec_tests below).
 #   federation  fedec-server (host build) and two aarch64 fedec-robot daemons under qemu,
 #               one round of badgr-lite on a small synthetic fleet; fails unless both robots
 #               upload, the round aggregates and both install the cluster model.
@@ -32,7 +34,8 @@
 #
 # Environment: FEDEC_ARM64_BUILD_DIR (build-arm64), FEDEC_ARM64_SYSROOT
 # ($FEDEC_ARM64_BUILD_DIR/sysroot), FEDEC_BUILD_DIR (the host build, build), FEDEC_JOBS
-# (nproc), FEDEC_ARM64_PORT (7490), FEDEC_ARM64_LOSS_RTOL (3e-4).
+# (nproc), FEDEC_ARM64_PORT (7490), FEDEC_ARM64_LOSS_RTOL (3e-4), FEDEC_ARM64_CTEST_ARGS
+# (more ctest arguments for the test step, e.g. "-R ^Dbscan" or "--stop-time 06:00:00").
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -59,8 +62,18 @@ arm64_packages=(
 targets=(
   fedec-robot fedec fedec-server make_cross_arch_golden
   base_test tensor_test nn_test models_test data_test embed_test fl_test net_test
-  rosbag_test dataset_bag_test sim_test proto_test robot_test nav_test server_test
-  state_store_test cross_arch_golden_test
+  recording_test ros1_bag_test proto_test alloc_cap_test robot_test nav_test server_test
+  state_store_test state_store_power_loss_test cross_arch_golden_test
+  sim_test raw_log_test dataset_bag_test nav_eval_test bench_upload_test bench_fleet_test
+  experiment_test
+)
+# Tests that start another aarch64 binary of the build by path (fedec, fedec-server,
+# fedec-robot): qemu-user runs one process and the host kernel cannot exec an aarch64
+# child without a binfmt_misc handler, which a shared or container host often lacks.
+# They run on the host; the federation step runs the daemons under qemu instead.
+exec_tests=(
+  'BenchFleet.TinyFleetCompletesRoundsWithDeltasAndReportsTheServer'
+  'TinyFleet.TcpThroughTheDaemonsGivesTheSameModelsAsInproc'
 )
 
 log() { echo "cross-arm64: $*"; }
@@ -134,7 +147,8 @@ step_build() {
   if [[ ! -f "$build/CMakeCache.txt" ]]; then
     cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_TOOLCHAIN_FILE="$root/cmake/aarch64-linux-gnu.cmake" \
-      -DFEDEC_ARM64_SYSROOT="$sysroot" -DFEDEC_NATIVE=OFF
+      -DFEDEC_ARM64_SYSROOT="$sysroot" -DFEDEC_NATIVE=OFF \
+      -DFEDEC_WERROR="$([[ ${CI:-} == true ]] && echo ON || echo OFF)"
   fi
   log "building ${#targets[@]} targets in $build with $jobs jobs"
   local start=$SECONDS
@@ -146,9 +160,11 @@ step_test() {
   # Only the tests of the binaries built above (others are *_NOT_BUILT placeholders);
   # the tests that start other binaries by path (cli., deploy., fuzz., reliability.,
   # tools.) are the host's.
-  local start=$SECONDS
-  ctest --test-dir "$build" -j "$jobs" --output-on-failure \
-    -E '(_NOT_BUILT$|^cli\.|^deploy\.|^fuzz\.|^reliability\.|^tools\.)'
+  local start=$SECONDS exclude
+  exclude="_NOT_BUILT\$|^(cli|deploy|fuzz|reliability|tools)\\.$(printf '|^%s$' "${exec_tests[@]}")"
+  # shellcheck disable=SC2086 # FEDEC_ARM64_CTEST_ARGS is a list of ctest arguments.
+  ctest --test-dir "$build" -j "$jobs" --output-on-failure -E "$exclude" \
+    ${FEDEC_ARM64_CTEST_ARGS:-}
   log "tests took $((SECONDS - start)) s under qemu"
 }
 
@@ -280,5 +296,7 @@ for s in "${steps[@]}"; do
 done
 for s in "${steps[@]}"; do
   log "== $s =="
+  step_start=$SECONDS
   "step_$s"
+  log "step $s took $((SECONDS - step_start)) s"
 done
