@@ -56,8 +56,13 @@ TEST(WeightedAverager, StreamingMeanMatchesTheBatchMeanOfManyRobots) {
   }
   StatusOr<ModelState> g = avg.Result();
   ASSERT_TRUE(g.ok());
+  // Both sums run in double over 300 terms near 600: whether a build contracts w * v + s
+  // into an FMA changes them by at most about 300 * 2^-53 relative, far below a float's
+  // spacing, so after the rounding to float they differ by at most one float ulp (when
+  // the double straddles a rounding boundary): the tolerance is that ulp near 1.
+  const float ulp = std::nextafter(1.0f, 2.0f) - 1.0f;
   for (int i = 0; i < n; ++i) {
-    EXPECT_EQ(g->tensors[0].values[i], static_cast<float>(expected[i] / total)) << i;
+    EXPECT_NEAR(g->tensors[0].values[i], static_cast<float>(expected[i] / total), ulp) << i;
   }
 }
 

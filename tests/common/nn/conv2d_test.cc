@@ -100,6 +100,8 @@ TEST(Conv2d, TwoThreadsGiveTheSameOutputAsOne) {
   g1.CopyFrom(conv.weight.grad);
   SetNumThreads(2);
   const Tensor& y2 = conv.Forward(x);
+  // Exact on every CPU: the forward pass splits the batch between threads, and each
+  // sample runs the same object code on the same data in the same order either way.
   for (int64_t i = 0; i < y1.size(); ++i) ASSERT_EQ(y1[i], y2[i]);
   conv.weight.grad.SetZero();
   conv.Backward(y1);

@@ -45,6 +45,9 @@ TEST(TrajectoryCost, StateGradientMatchesFiniteDifferencesAndGaussNewtonIsPsd) {
     EXPECT_NEAR(t.gradient.x(), fx, 1e-5) << s.x_m << " " << s.y_m;
     EXPECT_NEAR(t.gradient.y(), fy, 1e-5) << s.x_m << " " << s.y_m;
     // A symmetric 2 x 2 matrix is PSD iff its diagonal and determinant are non-negative.
+    // Exact on every CPU and build: entry (i, j) is (w df_i)(w df_j) / (4 r2) summed over
+    // the same terms in the same order, and IEEE multiplication commutes; a division ends
+    // each term, so no FMA can be contracted into one entry and not the other.
     EXPECT_EQ(t.gauss_newton(0, 1), t.gauss_newton(1, 0));
     EXPECT_GE(t.gauss_newton(0, 0), 0.0);
     const Eigen::Matrix2d& m = t.gauss_newton;
