@@ -137,4 +137,18 @@ StatusOr<cv::Mat> DecodeDepth(const CompressedImage& image) {
   return MetresToMillimetres(m);
 }
 
+RawImage ToRawImage(const cv::Mat& image, const char* encoding, int64_t stamp_ns,
+                    const char* frame_id) {
+  RawImage im;
+  im.stamp_ns = stamp_ns;
+  im.frame_id = frame_id;
+  im.height = static_cast<uint32_t>(image.rows);
+  im.width = static_cast<uint32_t>(image.cols);
+  im.encoding = encoding;
+  im.step = static_cast<uint32_t>(image.cols * image.elemSize());
+  const cv::Mat packed = image.isContinuous() ? image : image.clone();
+  im.data.assign(packed.data, packed.data + packed.total() * packed.elemSize());
+  return im;
+}
+
 }  // namespace fedec::recording

@@ -29,6 +29,11 @@ StatusOr<cv::Mat> DecodeDepth(const CompressedImage& image);
 // Metres (CV_32FC1) to millimetres (CV_16UC1) with the rules above.
 cv::Mat MetresToMillimetres(const cv::Mat& metres);
 
+// The inverse of DecodeColor/DecodeDepth for writers: `image`'s rows, packed without
+// padding, as a sensor_msgs/Image with `encoding` (e.g. "bgr8", "16UC1").
+RawImage ToRawImage(const cv::Mat& image, const char* encoding, int64_t stamp_ns,
+                    const char* frame_id);
+
 }  // namespace fedec::recording
 
 #endif  // FEDEC_COMMON_RECORDING_IMAGE_DECODE_H_

@@ -2,4 +2,4 @@
 # Debian's rosbag_storage through common/recording's adapter.
 fedec_add_library(NAME fedec_rosbag ALIAS fedec::rosbag
   SOURCES dataset_bag.cc
-  DEPS fedec::base fedec::data fedec::ros1bag)
+  DEPS fedec::base fedec::data fedec::recording)

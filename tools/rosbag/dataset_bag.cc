@@ -1,12 +1,12 @@
 #include "tools/rosbag/dataset_bag.h"
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <system_error>
 
 #include "common/base/check.h"
+#include "common/recording/image_decode.h"
 #include "common/recording/ros1_bag.h"
 #include "fmt/format.h"
 
@@ -22,22 +22,6 @@ constexpr char kImuTopic[] = "/imu/data";
 constexpr int64_t kStartNs = int64_t{1'700'000'000} * 1'000'000'000;
 
 int64_t StampNs(double t_s) { return kStartNs + std::llround(t_s * 1e9); }
-
-recording::RawImage Image(const cv::Mat& image, const char* encoding, int64_t stamp_ns,
-                          const char* frame_id) {
-  recording::RawImage im;
-  im.stamp_ns = stamp_ns;
-  im.frame_id = frame_id;
-  im.height = static_cast<uint32_t>(image.rows);
-  im.width = static_cast<uint32_t>(image.cols);
-  im.encoding = encoding;
-  im.step = static_cast<uint32_t>(image.cols * image.elemSize());
-  im.data.resize(static_cast<size_t>(im.step) * image.rows);
-  for (int r = 0; r < image.rows; ++r) {  // A cv::Mat may have a stride.
-    std::memcpy(im.data.data() + static_cast<size_t>(r) * im.step, image.ptr(r), im.step);
-  }
-  return im;
-}
 
 // Writes one message and counts it in its stream's account.
 Status WriteCounted(recording::Ros1BagWriter& bag, const std::string& topic, int64_t stamp_ns,
@@ -57,10 +41,10 @@ Status WriteFrame(recording::Ros1BagWriter& bag, const data::Sample& sample, siz
                     sample.color.type(), sample.depth.type()));
   }
   RETURN_IF_ERROR(WriteCounted(bag, kColorTopic, stamp_ns,
-                               Image(sample.color, "bgr8", stamp_ns, "camera_color_optical_frame"),
+                               recording::ToRawImage(sample.color, "bgr8", stamp_ns, "camera_color_optical_frame"),
                                &account->color));
   return WriteCounted(bag, kDepthTopic, stamp_ns,
-                      Image(sample.depth, "16UC1", stamp_ns, "camera_depth_optical_frame"),
+                      recording::ToRawImage(sample.depth, "16UC1", stamp_ns, "camera_depth_optical_frame"),
                       &account->depth);
 }
 

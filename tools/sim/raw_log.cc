@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "common/data/dataset_writer.h"
+#include "common/recording/image_decode.h"
 #include "common/recording/ros1_bag.h"
 #include "fmt/format.h"
 #include "tools/sim/environment.h"
@@ -15,20 +16,6 @@ namespace {
 
 constexpr const char* kColor = "/camera/color/image_raw";
 constexpr const char* kDepth = "/camera/depth/image_rect_raw";
-
-recording::RawImage ImageMessage(const cv::Mat& m, const char* encoding, int64_t stamp_ns,
-                                 const char* frame_id) {
-  recording::RawImage im;
-  im.stamp_ns = stamp_ns;
-  im.frame_id = frame_id;
-  im.height = static_cast<uint32_t>(m.rows);
-  im.width = static_cast<uint32_t>(m.cols);
-  im.encoding = encoding;
-  im.step = static_cast<uint32_t>(m.cols * m.elemSize());
-  const cv::Mat c = m.isContinuous() ? m : m.clone();
-  im.data.assign(c.data, c.data + c.total() * c.elemSize());
-  return im;
-}
 
 struct Logger {
   const World& world;
@@ -74,8 +61,8 @@ struct Logger {
                                          e.states.begin() + static_cast<long>(last));
     const Frame frame = Render(world, camera, e.states[first].pose, rng);
     const int64_t t = t0_ns + std::llround(step * robot.robot.step_s * 1e9);
-    RETURN_IF_ERROR(bag.Write(kColor, t, ImageMessage(frame.color, "bgr8", t, "camera_color")));
-    RETURN_IF_ERROR(bag.Write(kDepth, t, ImageMessage(frame.depth, "16UC1", t, "camera_color")));
+    RETURN_IF_ERROR(bag.Write(kColor, t, recording::ToRawImage(frame.color, "bgr8", t, "camera_color")));
+    RETURN_IF_ERROR(bag.Write(kDepth, t, recording::ToRawImage(frame.depth, "16UC1", t, "camera_color")));
     const WayfastLabels w = PaintWayfastLabels(world, robot.robot, frame, future);
     BadgrLabels b = MakeBadgrLabels(e, step, robot.action_steps);
     data::Sample s{frame.color,
