@@ -2,7 +2,6 @@
 # Debian packages; deploy/bootstrap.sh installs them.
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(ZLIB REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(fmt REQUIRED)
@@ -24,6 +23,27 @@ target_include_directories(fedec_suitesparse SYSTEM INTERFACE ${SUITESPARSE_INCL
 target_link_libraries(fedec_suitesparse INTERFACE ${CHOLMOD_LIBRARY} ${UMFPACK_LIBRARY}
                                                   ${SUITESPARSECONFIG_LIBRARY})
 add_library(SuiteSparse::fedec ALIAS fedec_suitesparse)
+
+# OpenCV 4: only the four modules fedec uses, found by hand like SuiteSparse. Debian's
+# OpenCVConfig.cmake comes with libopencv-dev, which depends on every OpenCV module (VTK,
+# GDAL, Qt, ...: about 200 packages and 130 MB more to download, docs/build-and-ci.md);
+# deploy/bootstrap.sh installs only libopencv-{core,imgproc,imgcodecs,dnn}-dev, which ship
+# the headers and libraries but no CMake config. Works the same when libopencv-dev is there.
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+file(STRINGS "${OPENCV_INCLUDE_DIR}/opencv2/core/version.hpp" _fedec_cv_major
+     REGEX "^#define CV_VERSION_MAJOR +[0-9]+")
+string(REGEX MATCH "[0-9]+$" _fedec_cv_major "${_fedec_cv_major}")
+if(NOT _fedec_cv_major EQUAL 4)
+  message(FATAL_ERROR "fedec needs OpenCV 4; ${OPENCV_INCLUDE_DIR}/opencv2/core/version.hpp "
+                      "says major version '${_fedec_cv_major}'")
+endif()
+add_library(fedec_opencv INTERFACE)
+target_include_directories(fedec_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+foreach(module core imgproc imgcodecs dnn)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+  target_link_libraries(fedec_opencv INTERFACE ${OPENCV_${module}_LIBRARY})
+endforeach()
+add_library(OpenCV::fedec ALIAS fedec_opencv)
 
 if(FEDEC_BUILD_TESTS)
   find_package(GTest REQUIRED)

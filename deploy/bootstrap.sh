@@ -21,7 +21,10 @@ build_dir="${FEDEC_BUILD_DIR:-$root/build}"
 # the python tools run `rosbag check` in ros1_bag_test) and the test frameworks.
 build_packages=(
   build-essential cmake ninja-build pkg-config ccache git systemd
-  libeigen3-dev libopencv-dev libsuitesparse-dev zlib1g-dev
+  libeigen3-dev libsuitesparse-dev zlib1g-dev
+  # The four OpenCV modules fedec uses: libopencv-dev would pull in every module (VTK,
+  # GDAL, Qt), 200 packages more (cmake/FedecDependencies.cmake).
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-dnn-dev
   libsodium-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libsqlite3-dev libsystemd-dev
   librosbag-storage-dev libroscpp-core-dev libstd-msgs-dev libsensor-msgs-dev

@@ -9,6 +9,6 @@ fedec_add_library(NAME fedec_models ALIAS fedec::models
     presets.cc
     batch_builder.cc
     trainer.cc
-  DEPS fedec::nn fedec::base fedec::tensor fedec::data ${OpenCV_LIBS})
+  DEPS fedec::nn fedec::base fedec::tensor fedec::data OpenCV::fedec)
 # GCC 12: false -Wmaybe-uninitialized in Eigen AVX-512 and -Wrestrict in std::string +.
 target_compile_options(fedec_models PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized -Wno-restrict>)

@@ -10,4 +10,4 @@ set_target_properties(fedec_ros1bag PROPERTIES CXX_STANDARD 17)
 fedec_add_library(NAME fedec_recording ALIAS fedec::recording
   SOURCES image_decode.cc trajectory.cc traction_mhe.cc camera_model.cc path_labels.cc
           badgr_columns.cc motion_log.cc traction_track.cc bag_import.cc import_manifest.cc
-  DEPS fedec::ros1bag fedec::base fedec::data Eigen3::Eigen ${OpenCV_LIBS})
+  DEPS fedec::ros1bag fedec::base fedec::data Eigen3::Eigen OpenCV::fedec)

@@ -8,4 +8,4 @@ fedec_add_library(NAME fedec_nav ALIAS fedec::nav
           sampling_planner.cc sparse_ldlt.cc stall_recovery.cc trajectory_cost.cc
           traversability_map.cc wayfast_predictor.cc
   DEPS fedec::base fedec::tensor fedec::models fedec::proto Eigen3::Eigen
-       SuiteSparse::fedec ${OpenCV_LIBS})
+       SuiteSparse::fedec OpenCV::fedec)

@@ -6,7 +6,7 @@ add_executable(fedec main.cc commands.cc synthetic_batch.cc ${FEDEC_COMMAND_SOUR
 target_link_libraries(fedec PRIVATE fedec::cpu_check fedec::server fedec::robot fedec::common fedec::sim
                                     fedec::proto
                                     nlohmann_json::nlohmann_json Eigen3::Eigen
-                                    ${OpenCV_LIBS} ZLIB::ZLIB SQLite::SQLite3
+                                    OpenCV::fedec ZLIB::ZLIB SQLite::SQLite3
                                     PkgConfig::SODIUM)
 target_compile_definitions(fedec PRIVATE FEDEC_VERSION="${PROJECT_VERSION}")
 install(TARGETS fedec RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,4 +6,4 @@ fedec_add_library(NAME fedec_nav_eval ALIAS fedec::nav_eval
           nav_trial.cc obstacle_prediction.cc oracle_traversability.cc prediction_audit.cc
           run_samples.cc travel_time_bound.cc trial_driver.cc trial_png.cc
   DEPS fedec::nav fedec::sim fedec::common fedec::proto fedec::server fedec::robot
-       Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+       Eigen3::Eigen nlohmann_json::nlohmann_json OpenCV::fedec)
