@@ -3,6 +3,7 @@
 #include <chrono>
 #include <memory>
 
+#include "common/base/stats.h"
 #include "fmt/format.h"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/upload.h"
@@ -18,16 +19,6 @@ struct SimRobot {
   std::optional<tensor::ModelState> residual;
 };
 
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-double Mean(const std::vector<double>& v) {
-  double sum = 0;
-  for (double x : v) sum += x;
-  return v.empty() ? 0 : sum / static_cast<double>(v.size());
-}
-
 class Federated {
  public:
   Federated(const std::vector<const RobotData*>& robots, const models::PresetInfo& preset,
@@ -39,6 +30,7 @@ class Federated {
     initial_ = model_->ToModelState();
     sims_.assign(robots_.size(), SimRobot{initial_, std::nullopt, 0, std::nullopt});
     result->upload_bytes.assign(robots_.size(), 0);
+    result->download_bytes.assign(robots_.size(), 0);
     result->first_round_bytes.assign(robots_.size(), 0);
     result->clusters.assign(robots_.size(), proto::kNoiseCluster);
     return OkStatus();
@@ -67,7 +59,7 @@ class Federated {
       return sent.status().WithContext(
           fmt::format("uploading {}'s update of round {}", r.member.id, round));
     }
-    upload_s_ += SecondsSince(upload_start);
+    upload_s_ += base::SecondsSince(upload_start);
     result->upload_bytes[i] += *sent;
     if (round == 1) result->first_round_bytes[i] = *sent;
     return OkStatus();
@@ -84,6 +76,7 @@ class Federated {
           fmt::format("{} asked for round {} and got round {}", r.member.id, round, msg.round));
     }
     result->clusters[i] = msg.cluster_id;
+    result->download_bytes[i] += msg.blob.size();
     if (msg.cluster_id != proto::kNoiseCluster && !msg.blob.empty()) {
       ASSIGN_OR_RETURN(proto::Blob blob, proto::DecodeBlob(msg.blob));
       sim.model = blob.state;
@@ -105,11 +98,11 @@ class Federated {
     }
     result->val_loss.push_back(losses);
     if (options_.progress) {
-      const double total = SecondsSince(start);
+      const double total = base::SecondsSince(start);
       options_.progress(
           fmt::format("round {}/{}: average validation loss {:.5f} ({:.1f} s: training {:.1f} s, "
                       "encoding + upload {:.1f} s, aggregation + scoring {:.1f} s)",
-                      round, options_.rounds, Mean(losses), total, train_s_, upload_s_,
+                      round, options_.rounds, base::Mean(losses), total, train_s_, upload_s_,
                       total - train_s_ - upload_s_));
     }
     return OkStatus();
@@ -157,11 +150,11 @@ StatusOr<FederatedResult> RunFederated(const std::vector<const RobotData*>& robo
   RETURN_IF_ERROR(run.Init(&result));
   for (int64_t round = 1; round <= options.rounds; ++round) {
     RETURN_IF_ERROR(run.RunRound(round, &result));
-    if (options.stop_at_loss && Mean(result.val_loss.back()) <= *options.stop_at_loss) break;
+    if (options.stop_at_loss && base::Mean(result.val_loss.back()) <= *options.stop_at_loss) break;
   }
   RETURN_IF_ERROR(run.JoinAll(joiners, &result));
   run.Finish(&result);
-  result.seconds = SecondsSince(start);
+  result.seconds = base::SecondsSince(start);
   return result;
 }
 

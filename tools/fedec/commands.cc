@@ -2,6 +2,11 @@
 
 namespace fedec::tools {
 
+// experiment_summary_command.cc. Declared here rather than in commands.h, which every
+// *_command.cc includes, so that adding it rebuilt one file instead of all of them on a
+// loaded 2-core machine (move it to commands.h with the next change there).
+int RunExperimentSummary(int argc, char** argv);
+
 std::span<const Command> AllCommands() {
   static const Command kCommands[] = {
       {"version", "print the versions of fedec and the libraries it was built with",
@@ -11,6 +16,8 @@ std::span<const Command> AllCommands() {
       {"embed", "print and write the mean embedding of a dataset folder", RunEmbed},
       {"import", "a robot's ROS 1 bags into a dataset with WayFAST's self-supervised labels",
        RunImport},
+      {"compare-labels", "imported labels of a synthetic raw log against the simulator's",
+       RunCompareLabels},
       {"bench dbscan", "time DBSCAN on N x D embeddings, against sklearn's labels",
        RunBenchDbscan},
       {"bench aggregate", "time the streaming weighted average of fp32 models (GB/s)",
@@ -38,6 +45,8 @@ std::span<const Command> AllCommands() {
        RunNavCollisions},
       {"experiment", "Local / Central / FedAvg / Fed-EC side by side on a fleet, and the report",
        RunExperiment},
+      {"experiment summary", "Table I over several experiment runs (seeds): mean +- std, band",
+       RunExperimentSummary},
   };
   return kCommands;
 }
