@@ -2,13 +2,18 @@
 
 #include <fcntl.h>
 #include <sched.h>
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <regex>
+#include <sstream>
 #include <vector>
 
 #include "fmt/format.h"
@@ -32,7 +37,40 @@ std::string Output(const std::string& command) {
   return out;
 }
 
+// True when no process has the pid written in `digits` (a namespace's maker that was
+// killed). Digits that are no pid (0, or out of range) are never gone.
+bool ProcessIsGone(const std::string& digits) {
+  const long pid = std::strtol(digits.c_str(), nullptr, 10);
+  if (pid <= 0 || pid > (1L << 22)) return false;
+  return kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
 }  // namespace
+
+int VethNamespace::ReapOrphans() {
+  int reaped = 0;
+  // `ip netns list`: "fedec-ns-<pid>-<serial> (id: N)", one a line. Deleting the namespace
+  // destroys its veth end and with it the host end.
+  static const std::regex kNamespace(R"(^(fedec-ns-(\d+)-\d+)\b)");
+  static const std::regex kInterface(R"(^\d+: (fd(\d+)x\d+[ab])[@:])");
+  std::istringstream namespaces(Output("ip netns list"));
+  for (std::string line; std::getline(namespaces, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, kNamespace) && ProcessIsGone(m[2].str())) {
+      reaped += Succeeds("ip netns del " + m[1].str());
+    }
+  }
+  // A maker killed between `ip link add` and moving one end into its namespace leaves both
+  // ends on the host.
+  std::istringstream links(Output("ip -o link show"));
+  for (std::string line; std::getline(links, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, kInterface) && ProcessIsGone(m[2].str())) {
+      reaped += Succeeds("ip link del " + m[1].str());
+    }
+  }
+  return reaped;
+}
 
 std::string VethNamespace::WhyUnavailable(bool need_nft) {
   if (geteuid() != 0) return "not root";
@@ -53,12 +91,23 @@ bool VethNamespace::RunAll(const std::string* commands, size_t count) {
 
 VethNamespace::VethNamespace(const VethNamespaceOptions& options) : subnet_(options.subnet) {
   static std::atomic<int> next{0};
-  const int id = static_cast<int>(getpid() % 100000);
+  // The whole pid in every name, so that ReapOrphans can tell whose it is. Interface
+  // names are at most 15 bytes: "fd" + at most 7 digits (pid_max is at most 4194304) +
+  // "x" + 2 + "a".
+  const long pid = getpid();
   const int serial = next.fetch_add(1);
-  ns_ = fmt::format("fedec-ns-{}-{}", id, serial);
-  // Interface names are at most 15 bytes.
-  host_if_ = fmt::format("fd{}x{}a", id, serial % 100);
-  ns_if_ = fmt::format("fd{}x{}b", id, serial % 100);
+  ns_ = fmt::format("fedec-ns-{}-{}", pid, serial);
+  host_if_ = fmt::format("fd{}x{}a", pid, serial % 100);
+  ns_if_ = fmt::format("fd{}x{}b", pid, serial % 100);
+  ReapOrphans();
+  // A second address in the /30 (a namespace another live process made, or one a
+  // different tool left) would take the route, and this link would answer nothing.
+  const std::string in_use = Output(fmt::format("ip -o -4 addr show to {}.0/30", subnet_));
+  if (!in_use.empty()) {
+    error_ = fmt::format("subnet {}.0/30 is already on this host: {}", subnet_,
+                         in_use.substr(0, in_use.find('\n')));
+    return;
+  }
   const std::string in_ns = "ip netns exec " + ns_ + " ";
   std::vector<std::string> cmds = {
       "ip netns add " + ns_,

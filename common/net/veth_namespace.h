@@ -13,6 +13,11 @@
 // containers often lack CAP_SYS_ADMIN or nft). Destruction removes the veth pair, the
 // namespace and with it the nft table.
 //
+// A process killed before its destructor ran leaves its namespace and veth pair behind,
+// and their address would take the route of the next namespace given the same subnet:
+// every new VethNamespace first deletes those of processes that are gone (ReapOrphans),
+// and refuses a subnet that is still on the host (error() names the address).
+//
 // Thread-safety: not thread-safe; names derive from the pid and a per-process counter.
 #ifndef FEDEC_COMMON_NET_VETH_NAMESPACE_H_
 #define FEDEC_COMMON_NET_VETH_NAMESPACE_H_
@@ -38,6 +43,10 @@ class VethNamespace {
   // Why such a namespace cannot be made here (empty when it can): not root, iproute2 or
   // (with `need_nft`) nft not installed.
   static std::string WhyUnavailable(bool need_nft = false);
+  // Deletes the namespaces and veth interfaces this class made in processes that no
+  // longer exist (their names carry the maker's pid); returns how many. A pid reused
+  // since keeps its leftovers until that process is gone too.
+  static int ReapOrphans();
   // Empty when the namespace is ready; else the command that failed.
   const std::string& error() const { return error_; }
   // An O_RDONLY descriptor of the namespace for setns(fd, CLONE_NEWNET).
