@@ -25,7 +25,7 @@ build_packages=(
   # The four OpenCV modules fedec uses: libopencv-dev would pull in every module (VTK,
   # GDAL, Qt), 200 packages more (cmake/FedecDependencies.cmake).
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-dnn-dev
-  libsodium-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
+  libsodium-dev libssl-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libsqlite3-dev libsystemd-dev
   librosbag-storage-dev libroscpp-core-dev libstd-msgs-dev libsensor-msgs-dev
   libnav-msgs-dev libgeometry-msgs-dev

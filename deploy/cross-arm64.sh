@@ -52,7 +52,7 @@ host_packages=(g++-aarch64-linux-gnu qemu-user-static mmdebstrap)
 arm64_packages=(
   libc6-dev libstdc++-12-dev
   libeigen3-dev libopencv-dev libsuitesparse-dev zlib1g-dev
-  libsodium-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
+  libsodium-dev libssl-dev libcli11-dev libtomlplusplus-dev libspdlog-dev libfmt-dev
   nlohmann-json3-dev libsqlite3-dev libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librosbag-storage-dev libroscpp-core-dev libstd-msgs-dev libsensor-msgs-dev

@@ -3,8 +3,8 @@ fedec_add_library(NAME fedec_proto ALIAS fedec::proto
   SOURCES byte_io.cc frame.cc frame_cipher.cc frame_decoder.cc handshake.cc key_files.cc
           message.cc message_codec.cc session.cc zlib_codec.cc
           blob_file.cc blob_format.cc blob_stream.cc byte_shuffle.cc half_float.cc tensor_codec.cc
-          update_codec.cc upload.cc
-  DEPS fedec::base fedec::tensor fedec::net ZLIB::ZLIB PkgConfig::SODIUM
+          sha256.cc update_codec.cc upload.cc
+  DEPS fedec::base fedec::tensor fedec::net ZLIB::ZLIB PkgConfig::SODIUM OpenSSL::Crypto
        tomlplusplus::tomlplusplus)
 # The formats' arithmetic (int8 decode min + q * scale, the top-k residual u - q * scale)
 # must give the same bits on every CPU: a robot keeps as error feedback what the server

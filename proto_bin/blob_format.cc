@@ -1,13 +1,10 @@
 #include "proto_bin/blob_format.h"
 
-#include <sodium.h>
-
 #include <cstring>
 
 #include "common/base/check.h"
 #include "fmt/format.h"
 #include "proto_bin/byte_io.h"
-#include "proto_bin/frame_cipher.h"
 #include "proto_bin/zlib_codec.h"
 
 namespace fedec::proto {
@@ -130,13 +127,6 @@ Status DecodeBody(std::string_view body, uint8_t version, const BlobDecodeOption
 
 }  // namespace
 
-std::array<uint8_t, 32> Sha256Of(std::string_view bytes) {
-  EnsureSodium();
-  std::array<uint8_t, 32> out{};
-  crypto_hash_sha256(out.data(), reinterpret_cast<const unsigned char*>(bytes.data()),
-                     bytes.size());
-  return out;
-}
 
 StatusOr<BlobHeader> ParseBlobHeader(std::string_view header, uint64_t blob_bytes,
                                      const BlobDecodeOptions& options) {

@@ -46,6 +46,7 @@
 
 #include "common/base/statusor.h"
 #include "common/tensor/model_state.h"
+#include "proto_bin/sha256.h"
 #include "proto_bin/tensor_codec.h"
 
 namespace fedec::proto {
@@ -121,9 +122,6 @@ std::optional<uint64_t> BlobRecordLength(std::string_view bytes);
 Status DecodeBlobRecord(std::string_view record, uint8_t version, size_t index,
                         const BlobDecodeOptions& options, uint64_t* elements,
                         BlobTensorInfo* info, tensor::NamedTensor* tensor);
-
-// SHA-256 of arbitrary bytes (libsodium), for blob digests in UPLOAD_BEGIN.
-std::array<uint8_t, 32> Sha256Of(std::string_view bytes);
 
 }  // namespace fedec::proto
 

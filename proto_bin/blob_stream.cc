@@ -9,7 +9,6 @@
 #include "common/base/check.h"
 #include "fmt/format.h"
 #include "proto_bin/byte_io.h"
-#include "proto_bin/frame_cipher.h"
 
 namespace fedec::proto {
 
@@ -25,8 +24,6 @@ struct BlobStreamDecoder::Zlib {
 BlobStreamDecoder::BlobStreamDecoder(uint64_t blob_bytes, TensorSink sink,
                                      BlobDecodeOptions options)
     : blob_bytes_(blob_bytes), sink_(std::move(sink)), options_(options) {
-  EnsureSodium();
-  crypto_hash_sha256_init(&sha_);
 }
 
 BlobStreamDecoder::~BlobStreamDecoder() = default;
@@ -93,8 +90,7 @@ Status BlobStreamDecoder::TakeBody(std::string_view body) {
                                             header_->raw_body_bytes));
   }
   body_bytes_ += body.size();
-  crypto_hash_sha256_update(&sha_, reinterpret_cast<const unsigned char*>(body.data()),
-                            body.size());
+  sha_.Update(body);
   pending_.append(body);
   return ParseRecords();
 }
@@ -153,9 +149,7 @@ Status BlobStreamDecoder::Finish() {
     return Fail(InvalidArgumentError(fmt::format("blob body: {} bytes, raw_body_len says {}",
                                                  body_bytes_, header_->raw_body_bytes)));
   }
-  std::array<uint8_t, 32> actual{};
-  crypto_hash_sha256_final(&sha_, actual.data());
-  if (actual != header_->body_sha256) {
+  if (sha_.Finish() != header_->body_sha256) {
     return Fail(InvalidArgumentError("blob: body SHA-256 does not match the header (corrupt blob)"));
   }
   if (!tensor_count_) return Fail(InvalidArgumentError("blob body: no tensor count"));

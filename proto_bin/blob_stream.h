@@ -19,8 +19,6 @@
 #ifndef FEDEC_PROTO_BIN_BLOB_STREAM_H_
 #define FEDEC_PROTO_BIN_BLOB_STREAM_H_
 
-#include <sodium.h>
-
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -31,6 +29,7 @@
 
 #include "common/base/status.h"
 #include "proto_bin/blob_format.h"
+#include "proto_bin/sha256.h"
 
 namespace fedec::proto {
 
@@ -73,7 +72,7 @@ class BlobStreamDecoder {
   struct Zlib;
   std::unique_ptr<Zlib> zlib_;  // For a compressed body.
   bool zlib_done_ = false;
-  crypto_hash_sha256_state sha_{};
+  Sha256Hasher sha_;  // Of the raw body.
   uint64_t body_bytes_ = 0;  // Produced so far.
   std::string pending_;      // Body bytes not parsed yet, from pending_at_.
   size_t pending_at_ = 0;

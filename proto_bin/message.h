@@ -17,12 +17,12 @@
 
 #include "common/base/statusor.h"
 #include "proto_bin/frame.h"
+#include "proto_bin/sha256.h"
 
 namespace fedec::proto {
 
 using Nonce = std::array<uint8_t, 32>;
 using Proof = std::array<uint8_t, 32>;
-using Sha256 = std::array<uint8_t, 32>;
 
 inline constexpr size_t kMaxRobotIdBytes = 64;
 inline constexpr size_t kMaxEmbeddingFloats = 512;

@@ -1,7 +1,6 @@
 #include "server/state_store.h"
 
 #include <fcntl.h>
-#include <sodium.h>
 #include <sqlite3.h>
 #include <signal.h>
 #include <sys/file.h>
@@ -96,12 +95,7 @@ std::string_view RoundStatusName(RoundStatus status) {
   return kRoundStatusNames[static_cast<int>(status)];
 }
 
-Sha256 ComputeSha256(std::string_view bytes) {
-  Sha256 out;
-  crypto_hash_sha256(out.data(), reinterpret_cast<const unsigned char*>(bytes.data()),
-                     bytes.size());
-  return out;
-}
+Sha256 ComputeSha256(std::string_view bytes) { return proto::Sha256Of(bytes); }
 
 std::string Sha256Hex(const Sha256& digest) {
   std::string hex;
@@ -112,8 +106,7 @@ std::string Sha256Hex(const Sha256& digest) {
 StatusOr<Sha256> Sha256OfFile(const std::string& path, int64_t bytes) {
   int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return ErrnoToStatus(errno, fmt::format("opening {}", path));
-  crypto_hash_sha256_state state;
-  crypto_hash_sha256_init(&state);
+  proto::Sha256Hasher hasher;
   std::vector<unsigned char> buffer(1 << 20);
   int64_t done = 0;
   Status status;
@@ -125,20 +118,17 @@ StatusOr<Sha256> Sha256OfFile(const std::string& path, int64_t bytes) {
     else if (n == 0) status = DataLossError(fmt::format("{} ends at {} bytes, expected {}",
                                                         path, done, bytes));
     else {
-      crypto_hash_sha256_update(&state, buffer.data(), static_cast<size_t>(n));
+      hasher.Update(buffer.data(), static_cast<size_t>(n));
       done += n;
     }
   }
   ::close(fd);
   RETURN_IF_ERROR(status);
-  Sha256 out;
-  crypto_hash_sha256_final(&state, out.data());
-  return out;
+  return hasher.Finish();
 }
 
 StatusOr<std::unique_ptr<StateStore>> StateStore::Open(const std::string& dir,
                                                        StateStoreOptions options) {
-  if (sodium_init() < 0) return InternalError("libsodium failed to initialise");
   for (const char* sub : {"", "uploads", "generations"}) {
     RETURN_IF_ERROR(base::MakeDirectories(base::JoinPath(dir, sub), 0700));
   }
@@ -370,7 +360,7 @@ Status StateStore::ResetUpload(const UploadManifest& m) {
 void StateStore::StartRunningSha(const std::string& part) {
   RunningSha& r = running_sha_[part];
   r.bytes = 0;
-  crypto_hash_sha256_init(&r.state);
+  r.hasher = proto::Sha256Hasher();
 }
 
 StatusOr<int64_t> StateStore::BeginUpload(const UploadManifest& m) {

@@ -54,8 +54,6 @@
 #ifndef FEDEC_SERVER_STATE_STORE_H_
 #define FEDEC_SERVER_STATE_STORE_H_
 
-#include <sodium.h>
-
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -71,6 +69,7 @@
 #include "common/base/status.h"
 #include "common/base/statusor.h"
 #include "common/base/sync_observer.h"
+#include "proto_bin/sha256.h"
 
 struct sqlite3;
 
@@ -81,7 +80,7 @@ inline constexpr int kStateSchemaVersion = 1;
 enum class RoundStatus { kOpen, kClosed, kAggregated, kSkipped };
 std::string_view RoundStatusName(RoundStatus status);
 
-using Sha256 = std::array<uint8_t, 32>;
+using Sha256 = proto::Sha256;
 Sha256 ComputeSha256(std::string_view bytes);
 std::string Sha256Hex(const Sha256& digest);
 // The sha256 of a file's first `bytes` bytes (read in 1 MiB chunks); DATA_LOSS if the
@@ -273,7 +272,7 @@ class StateStore {
   // by path; CommitUpload uses it instead of reading the file back.
   struct RunningSha {
     int64_t bytes = 0;
-    crypto_hash_sha256_state state;
+    proto::Sha256Hasher hasher;
   };
   void StartRunningSha(const std::string& part);
   // Hashes `bytes`, written at `offset`, into the running sha256 of `path` when they

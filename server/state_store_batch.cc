@@ -10,7 +10,6 @@
 // A result is final only when the whole function returns: nothing of a batch is
 // acknowledged before all of it is durable.
 #include <fcntl.h>
-#include <sodium.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -262,8 +261,7 @@ void StateStore::AdvanceRunningSha(const std::string& path, int64_t offset,
     running_sha_.erase(running);  // Not contiguous: the commit reads the file back.
     return;
   }
-  crypto_hash_sha256_update(&running->second.state,
-                            reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+  running->second.hasher.Update(bytes);
   running->second.bytes = offset + static_cast<int64_t>(bytes.size());
 }
 
@@ -288,7 +286,7 @@ StatusOr<bool> StateStore::VerifyAndRename(const UploadKey& key) {
   Sha256 actual;
   auto running = running_sha_.find(part);
   if (running != running_sha_.end() && running->second.bytes == r->manifest.total_bytes) {
-    crypto_hash_sha256_final(&running->second.state, actual.data());
+    actual = running->second.hasher.Finish();
   } else {
     ASSIGN_OR_RETURN(actual, Sha256OfFile(part, r->manifest.total_bytes));
   }

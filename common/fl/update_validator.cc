@@ -46,6 +46,50 @@ std::string UpdateValidator::LayoutMismatch(const tensor::NamedTensor& tensor) c
   return "";
 }
 
+namespace {
+
+// The sums of squares run in kLanes interleaved partial sums, added together at the end of
+// each tensor: independent chains that the compiler keeps in vector registers, where one
+// running sum is a chain of dependent additions (the server validates every upload, and
+// that chain was its costliest loop). The order of the additions is fixed by this code,
+// not by the CPU. Squares of floats summed in double cannot overflow (at most 2^31 values
+// of at most 2^256 each), so a sum that is not finite means a value that is not.
+constexpr size_t kLanes = 8;
+
+struct SumsOfSquares {
+  double model = 0;  // Of the values (the model the update makes).
+  double delta = 0;  // Of value - base, when there is a base.
+};
+
+// `values`, or base + values for a delta (as proto::ApplyDelta adds them).
+template <bool kIsDelta, bool kHasBase>
+SumsOfSquares SumSquares(std::span<const float> values, std::span<const float> base) {
+  double model[kLanes] = {};
+  double delta[kLanes] = {};
+  auto add = [&](size_t i, size_t lane) {
+    const float value = kIsDelta ? base[i] + values[i] : values[i];
+    model[lane] += static_cast<double>(value) * value;
+    if constexpr (kHasBase) {
+      const double step = static_cast<double>(value) - base[i];
+      delta[lane] += step * step;
+    }
+  };
+  const size_t n = values.size();
+  size_t at = 0;
+  for (; at + kLanes <= n; at += kLanes) {
+    for (size_t lane = 0; lane < kLanes; ++lane) add(at + lane, lane);
+  }
+  for (size_t lane = 0; at + lane < n; ++lane) add(at + lane, lane);
+  SumsOfSquares sums;
+  for (size_t l = 0; l < kLanes; ++l) {
+    sums.model += model[l];
+    sums.delta += delta[l];
+  }
+  return sums;
+}
+
+}  // namespace
+
 Status UpdateValidator::Add(const tensor::NamedTensor& tensor, std::span<const float> base,
                             bool is_delta) {
   RETURN_IF_ERROR(verdict_);
@@ -54,18 +98,22 @@ Status UpdateValidator::Add(const tensor::NamedTensor& tensor, std::span<const f
   CHECK(base.size() == values.size() || (base.empty() && !is_delta))
       << "base tensor '" << tensor.name << "' has " << base.size() << " values, the update "
       << values.size();
-  for (size_t i = 0; i < values.size(); ++i) {
-    const float value = is_delta ? base[i] + values[i] : values[i];  // As proto::ApplyDelta.
-    if (!std::isfinite(value)) {
-      return Reject(
-          fmt::format("tensor '{}' value {} is {}", tensor.name, i, static_cast<double>(value)));
+  const SumsOfSquares sums = is_delta        ? SumSquares<true, true>(values, base)
+                             : base.empty() ? SumSquares<false, false>(values, base)
+                                            : SumSquares<false, true>(values, base);
+  if (!std::isfinite(sums.model)) {
+    for (size_t i = 0; i < values.size(); ++i) {
+      const float value = is_delta ? base[i] + values[i] : values[i];
+      if (!std::isfinite(value)) {
+        return Reject(fmt::format("tensor '{}' value {} is {}", tensor.name, i,
+                                  static_cast<double>(value)));
+      }
     }
-    model_sum_sq_ += static_cast<double>(value) * value;
-    if (!base.empty()) {
-      const double step = static_cast<double>(value) - base[i];
-      delta_sum_sq_ += step * step;
-    }
+    CHECK(false) << "tensor '" << tensor.name << "': sum of squares " << sums.model
+                 << " of finite values";
   }
+  model_sum_sq_ += sums.model;
+  delta_sum_sq_ += sums.delta;
   ++tensors_;
   return OkStatus();
 }

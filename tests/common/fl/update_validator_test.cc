@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "fmt/format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tests/common/fl/update_test_models.h"
@@ -150,6 +151,23 @@ TEST(UpdateValidator, ADeltaIsCheckedAsTheModelItMakesOnItsBase) {
     const Status whole = ValidateUpdate("robot-7", Applied(c.base, delta), 700, c.base, kLimits);
     EXPECT_EQ(streamed.ok(), c.ok) << c.name << ": " << streamed;
     EXPECT_EQ(streamed, whole) << c.name;
+  }
+}
+
+// The sums run in interleaved lanes with a tail: a value that is not finite is named by
+// its index wherever it sits, in a full group of lanes or in the tail.
+TEST(UpdateValidator, NamesTheIndexOfANonFiniteValueAtEveryPosition) {
+  ModelState layout;
+  layout.tensors.push_back({"fc.weight", {37}, std::vector<float>(37, 0.01f), true});
+  for (size_t at = 0; at < 37; ++at) {
+    for (const float bad : {kNan, kInf, -kInf}) {
+      ModelState update = layout;
+      update.tensors[0].values[at] = bad;
+      UpdateValidator validator("robot-7", layout, kLimits);
+      const Status s = validator.AddTensor(update.tensors[0], layout.tensors[0].values);
+      EXPECT_THAT(s.message(), HasSubstr(fmt::format("tensor 'fc.weight' value {} is ", at)))
+          << at << " " << bad;
+    }
   }
 }
 
