@@ -65,6 +65,7 @@ TEST(BlobGolden, HalfFloatConversionMatchesIeeeVectors) {
   EXPECT_EQ(FloatToHalf(0.1f), 0x2e66);
   EXPECT_EQ(FloatToHalf(1.0f + std::ldexp(1.0f, -11)), 0x3c00);  // Tie to even.
   EXPECT_TRUE(std::isnan(HalfToFloat(FloatToHalf(NAN))));
+  // Exact on every CPU: every half is a float, and 0x3555 is exactly 0.333251953125.
   EXPECT_EQ(HalfToFloat(0x3555), 0.333251953125f);
   for (uint32_t h = 0; h < 0x7c00; ++h) {
     ASSERT_EQ(FloatToHalf(HalfToFloat(static_cast<uint16_t>(h))), h) << h;
@@ -91,6 +92,7 @@ TEST(BlobGolden, SparseInt8TensorIsByteExact) {
   StatusOr<std::vector<float>> back =
       DecodeTensor(TensorCodec::kSparseInt8, e.params, e.data, 5, 5, false);
   ASSERT_TRUE(back.ok()) << back.status();
+  // FLOAT_EQ (4 ulp) suffices on every CPU: each value decodes as one product q * scale (both).
   EXPECT_FLOAT_EQ((*back)[1], 64 * (2.0f / 127));
   EXPECT_FLOAT_EQ((*back)[4], -2.0f);
   EXPECT_EQ((*back)[0], 0.0f);

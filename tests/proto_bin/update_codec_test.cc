@@ -53,6 +53,7 @@ TEST(TopK, KeepsExactlyKLargestEntriesPerTensor) {
     const float s = sent.tensors[0].values[i], d = delta.tensors[0].values[i];
     if (s != 0) {
       ++kept;
+      // Exact on every CPU: top-k copies each kept entry from the delta.
       EXPECT_EQ(s, d);
       smallest_kept = std::min(smallest_kept, std::fabs(d));
     } else {
@@ -83,6 +84,7 @@ TEST(TopK, ErrorFeedbackConservesTheUpdate) {
     for (size_t i = 0; i < 10000; ++i) {
       total_delta[i] += delta.tensors[0].values[i];
       total_sent[i] += sent.tensors[0].values[i];
+      // Exact on every CPU: sent values are halves; rounding a half to half is exact.
       EXPECT_EQ(sent.tensors[0].values[i], RoundToHalf(sent.tensors[0].values[i]));
     }
   }
@@ -99,6 +101,7 @@ TEST(TopK, SparseBlobOfTheUpdateIsLosslessAndSmall) {
   std::string sparse = EncodeBlob(sent, BlobKind::kUpdate, 3, o);
   StatusOr<Blob> back = DecodeBlob(sparse);
   ASSERT_TRUE(back.ok()) << back.status();
+  // Exact on every CPU: the sent values are halves, which sparse-fp16 stores losslessly.
   EXPECT_EQ(back->state, sent);
   const size_t fp32 = EncodeBlob(Random(4, 0.01f, 100000), BlobKind::kUpdate, 3, {}).size();
   EXPECT_GT(double(fp32) / double(sparse.size()), 20.0);
@@ -150,6 +153,7 @@ TEST(BlobFile, WriteThenReadGivesTheSameModel) {
   ASSERT_TRUE(WriteBlobFile(path, m).ok());
   StatusOr<ModelState> back = ReadBlobFile(path);
   ASSERT_TRUE(back.ok()) << back.status();
+  // Exact on every CPU: the blob file keeps the fp32 bytes; reading them back is a copy.
   EXPECT_EQ(*back, m);
   EXPECT_FALSE(ReadBlobFile(path + ".missing").ok());
 }

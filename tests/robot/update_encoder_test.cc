@@ -14,10 +14,12 @@ TEST(ParseUpdateCodec, TakesANameOrATopKNameWithItsDensity) {
   StatusOr<UpdateCodecOptions> plain = ParseUpdateCodec("int8", 0.01);
   ASSERT_TRUE(plain.ok());
   EXPECT_EQ(plain->codec, "int8");
+  // Exact on every CPU: without @ the density is the 0.01 passed in, copied.
   EXPECT_DOUBLE_EQ(plain->topk_density, 0.01);
   StatusOr<UpdateCodecOptions> dense = ParseUpdateCodec("topk8@0.3", 0.01);
   ASSERT_TRUE(dense.ok());
   EXPECT_EQ(dense->codec, "topk8");
+  // Exact on every CPU: strtod rounds "0.3" correctly, to the literal's double.
   EXPECT_DOUBLE_EQ(dense->topk_density, 0.3);
   for (const char* bad : {"int4", "int8@0.1", "topk@", "topk@0", "topk@1.5", "topk@x", "topk@0.1x",
                           ""}) {

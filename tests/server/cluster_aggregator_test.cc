@@ -53,6 +53,7 @@ TEST(ClusterAggregator, MedianIgnoresOnePoisonedRobotAndItsSampleCount) {
   StatusOr<tensor::ModelState> m = Aggregate({AggregationRule::kMedian, 0.1, 0}, 1000);
   ASSERT_TRUE(m.ok()) << m.status();
   // Sorted {0.9, 1.0, 1.0, 1.1, 1.2, 1000}: the middle two are 1.0 and 1.1.
+  // FLOAT_EQ (4 ulp) suffices on every CPU: each median is one double sum and halving (both).
   EXPECT_FLOAT_EQ(m->tensors[0].values[0], 1.05f);
   EXPECT_FLOAT_EQ(m->tensors[0].values[1], -1.05f);
 }

@@ -53,6 +53,7 @@ TEST_F(FedEcRoundTest, ClustersByEmbeddingAndAveragesWeightedBySamples) {
   ASSERT_EQ(r->clusters.size(), 3u);
   EXPECT_THAT(r->clusters[0].members, ElementsAre("r0", "r1"));
   EXPECT_THAT(r->clusters[1].members, ElementsAre("r2", "r3"));
+  // FLOAT_EQ (4 ulp) on every CPU: integer values and weights, exact sums, one division (both).
   // Cluster 0: (0 * 100 + 1 * 200) / 300.
   EXPECT_FLOAT_EQ(r->clusters[0].model.tensors[0].values[0], 200.0f / 300.0f);
   // Cluster 2: (4 * 500 + 5 * 600) / 1100.

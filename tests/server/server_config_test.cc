@@ -48,6 +48,7 @@ TEST(ServerConfig, AggregationIsOneOfThreeRulesWithATrimFractionBelowHalf) {
   EXPECT_TRUE(schema.LoadToml("aggregation = \"median\"", "t").ok());
   EXPECT_EQ(config.aggregation, "median");
   EXPECT_TRUE(schema.LoadToml("aggregation = \"trimmed_mean\"\ntrim_fraction = 0.2", "t").ok());
+  // Exact on every CPU: toml++ parses "0.2" to the nearest double, as the compiler does.
   EXPECT_EQ(config.trim_fraction, 0.2);
   EXPECT_FALSE(schema.LoadToml("aggregation = \"krum\"", "t").ok());
   EXPECT_FALSE(schema.LoadToml("trim_fraction = 0.5", "t").ok());

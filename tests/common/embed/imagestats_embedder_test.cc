@@ -23,6 +23,7 @@ TEST(ImageStats, IsUnitLengthAndDeterministic) {
   auto a = e.Embed(s), b = e.Embed(s);
   ASSERT_TRUE(a.ok()) << a.status();
   ASSERT_EQ(a->size(), static_cast<size_t>(ImageStatsEmbedder::kDim));
+  // Exact on every CPU: the same binary embeds the same sample twice.
   EXPECT_EQ(*a, *b);
   double n = 0;
   for (float x : *a) {

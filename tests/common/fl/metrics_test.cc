@@ -45,6 +45,7 @@ TEST(AdjustedRandIndex, RejectsDifferentLengths) {
 TEST(IncentivizedParticipationRate, CountsRobotsWhoseFlModelHasLowerLoss) {
   std::vector<RobotLosses> fleet = {
       {0.10, 0.20}, {0.30, 0.20}, {0.15, 0.15}, {0.05, 0.50}, {std::nan(""), 0.2}};
+  // DOUBLE_EQ holds on every CPU: 2 robots of 5, one division of exact integers.
   EXPECT_DOUBLE_EQ(IncentivizedParticipationRate(fleet).value(), 2.0 / 5.0);
   EXPECT_EQ(IncentivizedParticipationRate({}).status().code(), StatusCode::kInvalidArgument);
 }

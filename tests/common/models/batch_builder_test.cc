@@ -54,6 +54,7 @@ TEST(BatchBuilder, FlipMirrorsColourAndLabelsTogether) {
   for (int r : {0, 60, 95}) {
     for (int c : {0, 10, 127}) {
       const long j = r * 128 + c, m = r * 128 + (127 - c);
+      // Exact on every CPU: the flip only moves pixels; one per-pixel map makes each (all three).
       EXPECT_EQ(flipped.image[j], plain.image[m]);
       EXPECT_EQ(flipped.label[j], plain.label[m]);
       EXPECT_EQ(flipped.mask[j], plain.mask[m]);
@@ -103,6 +104,7 @@ TEST(BatchBuilder, ColorJitterChangesColourWithinItsRangeButNotLabels) {
   }
   EXPECT_GT(max_diff, 1e-3);
   EXPECT_LT(max_diff, 1.5);  // Normalised units: 0.1 jitter moves [0, 1] values by < 0.35.
+  // Exact on every CPU: jitter touches colour only; both labels are the same byte / 255.
   for (int64_t i = 0; i < plain.label.size(); ++i) ASSERT_EQ(plain.label[i], jittered.label[i]);
 }
 

@@ -154,6 +154,7 @@ TEST_P(GoldenTest, SafetensorsExportImportKeepsTheOutputs) {
   Tensor ya;
   ya.CopyFrom((*a)->Forward(batch));
   const Tensor& yb = (*b)->Forward(batch);
+  // Exact on every CPU: the import is lossless, and both models run the same forward on one batch.
   for (int64_t i = 0; i < ya.size(); ++i) ASSERT_EQ(ya[i], yb[i]);
   // Leaves the golden-weight model's file in the build tree, for
   // `make_golden.py --check-export FILE --preset P` (torch load_state_dict strict=True).
@@ -182,6 +183,7 @@ TEST(ModelState, LoadRejectsAnotherPresetsLayoutAndLeavesTheModelUnchanged) {
   Status s = (*a)->LoadModelState((*b)->ToModelState());
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("img.0.weight"), std::string::npos) << s;
+  // Exact on every CPU: the refused load wrote nothing, so the state is a copy of before.
   EXPECT_EQ((*a)->ToModelState(), before);
 }
 

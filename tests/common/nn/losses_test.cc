@@ -34,6 +34,7 @@ TEST(WayfastLoss, WeightsBinsByOneMinusTheirShareOfPathPixels) {
     path[i] = 1.0f;
   }
   const auto w = WayfastBinWeights(mu, path);
+  // FLOAT_EQ holds on every CPU: each weight is 1 - (pixels in its bin) / 4, exact (all three).
   EXPECT_FLOAT_EQ(w[0], 0.5f);
   EXPECT_FLOAT_EQ(w[1], 1.0f);
   EXPECT_FLOAT_EQ(w[4], 0.5f);  // mu = 1.0 falls in the last bin.

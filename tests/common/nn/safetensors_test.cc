@@ -28,6 +28,7 @@ TEST(Safetensors, RoundTripKeepsNamesShapesAndValues) {
   tensor::ModelState loaded = SmallState();
   for (auto& t : loaded.tensors) std::fill(t.values.begin(), t.values.end(), 0.0f);
   ASSERT_TRUE(ImportSafetensors(bytes, &loaded).ok());
+  // Exact on every CPU: safetensors keeps the F32 bytes, and the import copies them back.
   EXPECT_EQ(loaded, state);
   StatusOr<SafetensorsFile> parsed = ParseSafetensors(bytes);
   ASSERT_TRUE(parsed.ok());

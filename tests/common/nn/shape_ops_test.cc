@@ -51,6 +51,7 @@ TEST(ConcatChannels, GradientsMatchNumerical) {
                            [&](const Tensor& dy) { ConcatChannelsBackward(dy, 2, &da, &db); },
                            {{"a", &a, [&] { return da; }}, {"b", &b, [&] { return db; }}}),
             0);
+  // Exact on every CPU: concatenation copies b's values into y.
   EXPECT_EQ(y[9 * 2], b[0]);
 }
 

@@ -32,6 +32,7 @@ TEST(ModelState, CountsElementsAndFindsByName) {
   EXPECT_EQ(m.TotalElements(), 6);
   EXPECT_EQ(m.ParameterElements(), 4);
   ASSERT_NE(m.Find("bn.running_mean"), nullptr);
+  // Exact on every CPU: Find returns the stored value, a copy of the literal -0.5f.
   EXPECT_EQ(m.Find("bn.running_mean")->values[1], -0.5f);
   EXPECT_EQ(m.Find("nope"), nullptr);
   EXPECT_NEAR(m.L2Norm(), std::sqrt(30.5), 1e-12);

@@ -18,6 +18,7 @@ TEST(ResampleActions, ConstantControlsStayTheSame) {
   const auto a = ResampleActions(c, 0.1, 0.25, 8);
   ASSERT_EQ(a.size(), 8u);
   for (const auto& x : a) {
+    // FLOAT_EQ suffices on every CPU: a few double products summed, one rounding to float (both).
     EXPECT_FLOAT_EQ(x[0], 0.8f);
     EXPECT_FLOAT_EQ(x[1], -0.4f);
   }
@@ -93,6 +94,7 @@ TEST(BadgrScorer, ScoresEveryStepOfEveryCandidateMonotonicallyAndAgreesWithItsel
     }
   }
   const size_t last = candidates.size() - 1;
+  // The last candidate repeats the first: equal while Eigen sums every batch row in the same order.
   for (size_t t = 0; t < 8; ++t) EXPECT_DOUBLE_EQ(p[t], p[last * 8 + t]);  // Same sequence.
   EXPECT_NE(p[7], p[15]);  // The actions reach the network.
   CameraFrame blank;

@@ -25,6 +25,7 @@ TEST(NeighbourhoodRisk, RejectsALowPCandidateWhoseNeighboursCollide) {
   const std::vector<double> p = {0.9, 0.8, 0.85, 0.05, 0.9, 0.2, 0.2, 0.2, 0.2};
   const std::vector<double> risk = NeighbourhoodRisk(c, p, ControlLimits{}, 3);
   EXPECT_GE(risk[3], 0.85);  // The misjudged one is no longer the safest...
+  // Exact on every CPU: a risk is the max of copied p values; the turns' neighbours are turns.
   for (size_t i = 5; i < 9; ++i) EXPECT_DOUBLE_EQ(risk[i], 0.2) << i;  // ...the turns are.
 }
 
@@ -34,6 +35,7 @@ TEST(NeighbourhoodRisk, KeepsASafeRegionSafe) {
   for (int k = 0; k < 5; ++k) c.push_back(Constant(1, -1.0 + 0.02 * k)), p.push_back(0.1);
   for (int k = 0; k < 5; ++k) c.push_back(Constant(1, 1.0 - 0.02 * k)), p.push_back(0.9);
   const std::vector<double> risk = NeighbourhoodRisk(c, p, ControlLimits{}, 4);
+  // Exact on every CPU: a risk is the max of copied p values (both loops).
   for (int k = 0; k < 5; ++k) EXPECT_DOUBLE_EQ(risk[static_cast<size_t>(k)], 0.1) << k;
   for (int k = 5; k < 10; ++k) EXPECT_DOUBLE_EQ(risk[static_cast<size_t>(k)], 0.9) << k;
 }
@@ -41,6 +43,7 @@ TEST(NeighbourhoodRisk, KeepsASafeRegionSafe) {
 TEST(NeighbourhoodRisk, ZeroNeighboursIsEachCandidatesOwnP) {
   const std::vector<ControlSequence> c = {Constant(1, 0), Constant(1, 0.01)};
   const std::vector<double> p = {0.7, 0.1};
+  // Exact on every CPU: with no neighbours the risk is a copy of p.
   EXPECT_EQ(NeighbourhoodRisk(c, p, ControlLimits{}, 0), p);
 }
 

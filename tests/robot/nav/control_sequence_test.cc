@@ -18,6 +18,7 @@ TEST(ControlSequence, RolloutReturnsTheStateAfterEachStep) {
 TEST(ControlSequence, ClampRespectsTheBox) {
   const ControlLimits limits{0.8, 0.5};
   const Control c = Clamp({-1.0, 3.0}, limits);
+  // Exact on every CPU: Clamp returns a bound or its negation, copied (all four).
   EXPECT_EQ(c.v_m_per_s, 0.0);
   EXPECT_EQ(c.omega_rad_per_s, 0.5);
   EXPECT_EQ(Clamp({2.0, -3.0}, limits).v_m_per_s, 0.8);

@@ -40,6 +40,7 @@ std::vector<float> HalfAndHalf(const PinholeCamera& cam) {
 TEST(GroundProjection, IntrinsicsFromTheHorizontalFieldOfView) {
   const PinholeCamera cam = Camera();
   EXPECT_NEAR(cam.fx, 32 / std::sqrt(3.0), 1e-12);
+  // Exact on every CPU: fy is a copy of fx, and cx, cy halve small integers (all three).
   EXPECT_EQ(cam.fy, cam.fx);
   EXPECT_EQ(cam.cx, 31.5);
   EXPECT_EQ(cam.cy, 23.5);

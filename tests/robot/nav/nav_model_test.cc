@@ -70,6 +70,7 @@ TEST_F(NavModelFile, LoadsTheWeightsOfABlobAndInfersItsPreset) {
   StatusOr<NavModel> m = LoadNavModel(path);
   ASSERT_TRUE(m.ok()) << m.status();
   EXPECT_EQ(m->preset.name, "badgr-lite");
+  // Exact on every CPU: the fp32 blob is lossless, and loading copies the weights.
   EXPECT_EQ(m->model->ToModelState(), state);
   // Not the weights of a fresh model of the same preset.
   EXPECT_NE(m->model->ToModelState(), StateOf("badgr-lite", 0));

@@ -206,6 +206,7 @@ TEST(SamplingPlanner, SameSeedSamePlan) {
     StatusOr<SamplingPlan> pa = a.Plan({0, 0, 0}, {}, {10, 0}, scorer);
     StatusOr<SamplingPlan> pb = b.Plan({0, 0, 0}, {}, {10, 0}, scorer);
     ASSERT_TRUE(pa.ok() && pb.ok());
+    // Exact on every CPU: two planners with one seed run the same code on the same inputs.
     EXPECT_EQ(pa->first.omega_rad_per_s, pb->first.omega_rad_per_s);
   }
 }

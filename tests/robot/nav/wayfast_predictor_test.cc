@@ -76,6 +76,7 @@ TEST(WayfastPredictor, MatchesTheModelOnTheTrainersPreprocessing) {
   NavModel reference = Untrained("wayfast-lite");
   const models::Tensor& out = reference.model->Forward(batch);
   ASSERT_EQ(out.size(), static_cast<int64_t>(mu->size()));
+  // Exact on every CPU: Predict runs the same builder and forward on this frame and copies out.
   for (int64_t i = 0; i < out.size(); i += 97) EXPECT_FLOAT_EQ(out[i], (*mu)[static_cast<size_t>(i)]);
 }
 

@@ -114,6 +114,7 @@ TEST_F(TinyFleet, LeadingRowsFolderHoldsTheKeptRowsSplitAsTheDaemonSplitsThem) {
   // Its mean embedding, what the daemon uploads, is the one the experiment computed.
   StatusOr<std::vector<float>> embedding = embed::MeanEmbedding(**subset, **embedder);
   ASSERT_TRUE(embedding.ok());
+  // Exact on every CPU: one embedder averages the same leading rows of the same files in order.
   EXPECT_EQ(*embedding, r->embedding);
 }
 
@@ -243,6 +244,7 @@ TEST_F(TinyFleet, TcpThroughTheDaemonsGivesTheSameModelsAsInproc) {
   for (size_t round = 0; round < 2; ++round) {
     for (size_t i = 0; i < a->robots.size(); ++i) {
       SCOPED_TRACE(a->robots[i].id + " round " + std::to_string(round + 1));
+      // Exact on every CPU: the daemons run this build's code on one thread, as inproc (both).
       EXPECT_DOUBLE_EQ(a->fedec.val_loss[round][i], b->fedec.val_loss[round][i]);
       EXPECT_DOUBLE_EQ(a->fedavg.val_loss[round][i], b->fedavg.val_loss[round][i]);
     }
@@ -251,6 +253,7 @@ TEST_F(TinyFleet, TcpThroughTheDaemonsGivesTheSameModelsAsInproc) {
   EXPECT_EQ(a->fedec.upload_bytes, b->fedec.upload_bytes);  // The blobs the server received.
   ASSERT_EQ(b->transfer.size(), 1u);
   EXPECT_EQ(a->transfer[0].cluster, b->transfer[0].cluster);
+  // Exact on every CPU: the same object code on one thread and the same inputs, as above (both).
   EXPECT_DOUBLE_EQ(a->transfer[0].cluster_model_loss, b->transfer[0].cluster_model_loss);
   EXPECT_DOUBLE_EQ(a->transfer[0].fedavg_model_loss, b->transfer[0].fedavg_model_loss);
   EXPECT_DOUBLE_EQ(a->fedec_ipr, b->fedec_ipr);

@@ -122,6 +122,7 @@ TEST(RunAdaptation, ARunThatMissesTheBranchIsNotAnAdaptationCaseAndMakesNoUpdate
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_FALSE(r->before_hit_branch);
   EXPECT_TRUE(r->conditions.empty());
+  // Exact on every CPU: a run that misses the branch makes no update; the weights are untouched.
   EXPECT_EQ(t.model->model->ToModelState(), before);
   // The branch, 5 m ahead, is in view from the start: its pixels are read before.
   EXPECT_EQ(r->branch_before.all.frames(), r->run_samples);
@@ -150,6 +151,7 @@ TEST(RunAdaptation, EachConditionStartsFromTheSameModelAndDrivesAgain) {
   EXPECT_EQ(none.update_samples, 4);
   EXPECT_GT(a.after.steps, 0);
   EXPECT_TRUE(std::isfinite(a.train_loss));
+  // Exact on every CPU: both conditions run the same code on the same inputs (and the mean below).
   EXPECT_EQ(a.train_loss, b.train_loss);
   EXPECT_EQ(a.branch.all.pixels(), r->branch_before.all.pixels());  // The same frames.
   EXPECT_EQ(a.branch.all.mean_mu_hat(), b.branch.all.mean_mu_hat());

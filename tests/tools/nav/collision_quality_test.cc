@@ -25,6 +25,7 @@ TEST(CollisionQuality, AucCountsTiesAsHalfAndMatchesAHandCount) {
   CollisionQuality q;
   q.Add(0.5, true);
   q.Add(0.5, false);
+  // DOUBLE_EQ holds on every CPU: both AUCs are exact half-integer rank sums over one division.
   EXPECT_DOUBLE_EQ(q.Auc(), 0.5);
   // Positives 0.8, 0.4; negatives 0.6, 0.2, 0.4: pairs won 0.8 > all 3, 0.4 > 0.2, 0.4 ties
   // 0.4 -> (3 + 1 + 0.5) / 6.
@@ -40,6 +41,7 @@ TEST(CollisionQuality, PrecisionAndRecallAtAThreshold) {
   q.Add(0.3, true);
   q.Add(0.7, false);
   q.Add(0.1, false);
+  // DOUBLE_EQ suffices on every CPU: each is a two-term sum at most, one division (all five).
   EXPECT_DOUBLE_EQ(q.Precision(0.5), 0.5);  // 0.9 and 0.7 flagged, one collided.
   EXPECT_DOUBLE_EQ(q.Recall(0.5), 0.5);     // 0.9 of 0.9 and 0.3.
   EXPECT_DOUBLE_EQ(q.MeanP(true), 0.6);

@@ -31,6 +31,7 @@ TEST(OracleTraversability, ObstaclePixelsAreZeroGroundIsTheTerrainsMuSkyIsNan) {
           ++obstacle;
           break;
         case sim::Hit::Kind::kGround:
+          // Exact on every CPU: a ground pixel's mu is copied from the terrain table.
           EXPECT_EQ(m, sim::Terrain(sim::TerrainId::kGrass).mu);
           ++ground;
           break;

@@ -36,6 +36,7 @@ TEST(ObstaclePrediction, AveragesTheObstaclesPixelsAndCountsThoseStrictlyBelowTh
   EXPECT_EQ(p.frames_with_pixels(), 1);
   EXPECT_EQ(p.pixels(), 4);  // The ground pixel is not the branch's.
   EXPECT_NEAR(p.mean_mu_hat(), (0.10 + 0.15 + 0.05 + 0.90) / 4, 1e-6);
+  // DOUBLE_EQ holds on every CPU: a share of 2 pixels in 4, one exact division.
   EXPECT_DOUBLE_EQ(p.share_below_obstacle_mu(), 0.5);  // 0.10 and 0.05; 0.15 is not below.
 }
 

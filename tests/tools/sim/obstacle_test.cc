@@ -114,6 +114,7 @@ TEST(World, SortedCastMatchesTheFullCast) {
     Hit b = world.CastRaySorted({0, 0, 0.37f}, dir, 50, candidates);
     EXPECT_EQ(a.kind, b.kind);
     EXPECT_EQ(a.obstacle, b.obstacle);
+    // FLOAT_EQ suffices on every CPU: both casts take t from TestObstacle on one ray and obstacle.
     EXPECT_FLOAT_EQ(a.t, b.t);
   }
 }
