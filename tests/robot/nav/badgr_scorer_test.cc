@@ -94,8 +94,13 @@ TEST(BadgrScorer, ScoresEveryStepOfEveryCandidateMonotonicallyAndAgreesWithItsel
     }
   }
   const size_t last = candidates.size() - 1;
-  // The last candidate repeats the first: equal while Eigen sums every batch row in the same order.
-  for (size_t t = 0; t < 8; ++t) EXPECT_DOUBLE_EQ(p[t], p[last * 8 + t]);  // Same sequence.
+  // The last candidate repeats the first in another batch row, and Eigen's kernels may sum
+  // a row inside a group of rows or alone in another order (its AVX-512 kernel halves a
+  // group's sums), so the copy agrees to rounding only. Each LSTM gate is a float dot
+  // product of 16 + 64 terms of order 1: off by at most 80 x 2^-24 ~ 5e-6 (gamma_80) a
+  // step, at most 8 steps of tanh and sigmoid (slopes <= 1) to the output, whose sigmoid
+  // has slope <= 1/4: |dp| < 1e-5. 1e-4 leaves a factor 10 for the head's products.
+  for (size_t t = 0; t < 8; ++t) EXPECT_NEAR(p[t], p[last * 8 + t], 1e-4);  // Same sequence.
   EXPECT_NE(p[7], p[15]);  // The actions reach the network.
   CameraFrame blank;
   EXPECT_FALSE(scorer.Score(blank, candidates, p).ok());
