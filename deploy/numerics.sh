@@ -4,32 +4,22 @@
 # rounding is caught before it lands (tests/numerics/README.md). Exits non-zero on any
 # failure.
 #
-#   deploy/numerics.sh                    # x86-64 baseline, and native if it has AVX-512
+#   deploy/numerics.sh                    # the x86-64 baseline and -march=native
 #   FEDEC_NUMERICS_ARCHS="x86-64 x86-64-v2" deploy/numerics.sh
 #   FEDEC_FP_AUDIT=1 deploy/numerics.sh   # also list every exact FP comparison
 #
 # The default build (x86-64-v3, in build/) is deploy/test.sh's. The baseline x86-64 build
 # has neither FMA nor vectors wider than 128 bits, so its rounding differs from the
 # default's wherever an operation's order or contraction depends on the CPU; a native
-# build differs again where the host has AVX-512 (Eigen's kernels use its 512-bit
-# packets). Each build lives in build-numerics-<arch>/.
+# build differs again, with AVX-512 (Eigen's kernels use its 512-bit packets) and even
+# without it: GCC's tuning for the host changes which loops are vectorised and how (the
+# SparseLdlt failure of issue 18 came from -march=znver3 on a Zen 3 without AVX-512;
+# docs/portability.md). Each build lives in build-numerics-<arch>/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/deploy/bootstrap.sh" > /dev/null  # packages, and the default build
 
-native_has_avx512() {
-  gcc -march=native -dM -E -x c /dev/null | grep -q '__AVX512F__'
-}
-
-archs="${FEDEC_NUMERICS_ARCHS:-}"
-if [[ -z "$archs" ]]; then
-  archs="x86-64"
-  if native_has_avx512; then
-    archs+=" native"
-  else
-    echo "numerics: -march=native has no AVX-512 here, so it rounds as x86-64-v3: not run"
-  fi
-fi
+archs="${FEDEC_NUMERICS_ARCHS:-x86-64 native}"
 
 audit_args=()
 if [[ "${FEDEC_FP_AUDIT:-0}" == "1" ]]; then audit_args=(-DFEDEC_FP_AUDIT=ON); fi
