@@ -5,36 +5,27 @@
 #include <signal.h>
 #include <unistd.h>
 
-#include <cerrno>
-
-#include <array>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <regex>
 #include <sstream>
 #include <vector>
 
+#include "common/base/shell_command.h"
 #include "fmt/format.h"
 
 namespace fedec::net {
 namespace {
 
 bool Succeeds(const std::string& command) {
-  return std::system((command + " >/dev/null 2>&1").c_str()) == 0;
+  return base::RunShell(command + " >/dev/null 2>&1").ok();
 }
 
 // stdout of `command`, empty on failure.
 std::string Output(const std::string& command) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>/dev/null").c_str(), "r");
-  if (pipe == nullptr) return out;
-  std::array<char, 512> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.append(buffer.data(), n);
-  pclose(pipe);
-  return out;
+  return base::RunShell(command + " 2>/dev/null").output;
 }
 
 // True when no process has the pid written in `digits` (a namespace's maker that was

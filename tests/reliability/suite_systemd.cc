@@ -1,9 +1,9 @@
 // RELIABILITY.md E1-E2 in the runner's table: tests/deploy/systemd_units_test.sh (verify
 // with no output, offline exposure <= 2.0) run on deploy/systemd; E3 (fake NOTIFY_SOCKET,
 // READY after recovery) is every LiveServer start here, and E4 is in the crash suite.
-#include <cstdio>
 #include <regex>
 
+#include "common/base/shell_command.h"
 #include "tests/reliability/suites.h"
 
 namespace fedec::reliability {
@@ -12,15 +12,9 @@ void RunSystemdSuite(const RunOptions&, Report& report) {
   const std::string source = FEDEC_SOURCE_DIR, build = FEDEC_BINARY_DIR;
   const std::string command = "bash " + source + "/tests/deploy/systemd_units_test.sh " + source +
                               "/deploy/systemd " + build + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    report.Skip("E1/E2", "cannot run systemd_units_test.sh");
-    return;
-  }
-  std::string out;
-  char buffer[4096];
-  while (size_t n = std::fread(buffer, 1, sizeof(buffer), pipe)) out.append(buffer, n);
-  const int status = ::pclose(pipe);
+  const base::ShellResult run = base::RunShell(command);
+  const std::string& out = run.output;
+  const int status = run.exit_code;
   if (out.find("systemd-analyze: command not found") != std::string::npos) {
     report.Skip("E1/E2", "systemd-analyze is not installed");
     return;
