@@ -9,7 +9,7 @@
 set(FEDEC_FUZZ_TARGETS frame_decoder blob_decoder blob_stream)
 set(FEDEC_FUZZ_PROTO_SOURCES
     byte_io.cc blob_format.cc blob_stream.cc byte_shuffle.cc frame.cc frame_cipher.cc frame_decoder.cc
-    half_float.cc message.cc message_codec.cc tensor_codec.cc zlib_codec.cc)
+    half_float.cc message.cc message_codec.cc sha256.cc tensor_codec.cc zlib_codec.cc)
 list(TRANSFORM FEDEC_FUZZ_PROTO_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/proto_bin/)
 
 foreach(target ${FEDEC_FUZZ_TARGETS})
@@ -26,7 +26,7 @@ foreach(target ${FEDEC_FUZZ_TARGETS})
                                                   -fno-omit-frame-pointer)
     target_link_options(${target}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${target}_fuzz PRIVATE fedec::base fedec::tensor ZLIB::ZLIB
-                                                 PkgConfig::SODIUM)
+                                                 PkgConfig::SODIUM OpenSSL::Crypto)
   endif()
 endforeach()
 
@@ -56,5 +56,5 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   target_link_options(server_session_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(server_session_fuzz PRIVATE fedec::base fedec::tensor fedec::net
                         fedec::fl fedec::models SQLite::SQLite3 ZLIB::ZLIB PkgConfig::SODIUM
-                        nlohmann_json::nlohmann_json)
+                        OpenSSL::Crypto nlohmann_json::nlohmann_json)
 endif()
