@@ -10,6 +10,14 @@ void Family(std::string& out, std::string_view name, std::string_view type, std:
   out += fmt::format("# HELP {} {}\n# TYPE {} {}\n", name, help, name, type);
 }
 
+// A family of one unlabelled sample.
+template <class T>
+void Scalar(std::string& out, std::string_view name, std::string_view type, std::string_view help,
+            const T& value) {
+  Family(out, name, type, help);
+  out += fmt::format("{} {}\n", name, value);
+}
+
 }  // namespace
 
 std::string_view UploadRejectionName(UploadRejection reason) {
@@ -61,16 +69,15 @@ void ServerMetrics::RoundClosed(const RoundFigures& figures) {
 namespace {
 
 void RenderStore(std::string& out, const StoreFigures& f) {
-  Family(out, "fedec_store_batches_total", "counter", "Group-commit batches run by the store.");
-  out += fmt::format("fedec_store_batches_total {}\n", f.batches);
-  Family(out, "fedec_store_batched_operations_total", "counter",
-         "Upload steps (begin, chunk, commit) run in group-commit batches.");
-  out += fmt::format("fedec_store_batched_operations_total {}\n", f.batched_operations);
-  Family(out, "fedec_store_batch_max_operations", "gauge", "The largest group-commit batch.");
-  out += fmt::format("fedec_store_batch_max_operations {}\n", f.max_batch);
-  Family(out, "fedec_store_queued_seconds_total", "counter",
-         "Seconds upload steps waited for their batch to start, summed.");
-  out += fmt::format("fedec_store_queued_seconds_total {}\n", f.queued_s);
+  Scalar(out, "fedec_store_batches_total", "counter",
+         "Group-commit batches run by the store.", f.batches);
+  Scalar(out, "fedec_store_batched_operations_total", "counter",
+         "Upload steps (begin, chunk, commit) run in group-commit batches.",
+         f.batched_operations);
+  Scalar(out, "fedec_store_batch_max_operations", "gauge",
+         "The largest group-commit batch.", f.max_batch);
+  Scalar(out, "fedec_store_queued_seconds_total", "counter",
+         "Seconds upload steps waited for their batch to start, summed.", f.queued_s);
   Family(out, "fedec_store_syncs_total", "counter",
          "Syncs of the state store, by kind (a SQLite commit is one WAL fsync).");
   out += fmt::format("fedec_store_syncs_total{{kind=\"file\"}} {}\n", f.file_syncs);
@@ -82,19 +89,15 @@ void RenderStore(std::string& out, const StoreFigures& f) {
 
 std::string ServerMetrics::Render() const {
   std::string out;
-  Family(out, "fedec_open_round", "gauge", "The round open for uploads.");
-  out += fmt::format("fedec_open_round {}\n", open_round_.load());
-  Family(out, "fedec_robots_connected", "gauge", "Authenticated robot connections open now.");
-  out += fmt::format("fedec_robots_connected {}\n", connected_.load());
-  Family(out, "fedec_received_bytes_total", "counter",
-         "Bytes received on authenticated connections, frames included.");
-  out += fmt::format("fedec_received_bytes_total {}\n", bytes_received_.load());
-  Family(out, "fedec_sent_bytes_total", "counter",
-         "Bytes sent on authenticated connections, frames included.");
-  out += fmt::format("fedec_sent_bytes_total {}\n", bytes_sent_.load());
-  Family(out, "fedec_uploads_accepted_total", "counter",
-         "Uploads committed durably and counted for their round.");
-  out += fmt::format("fedec_uploads_accepted_total {}\n", accepted_.load());
+  Scalar(out, "fedec_open_round", "gauge", "The round open for uploads.", open_round_.load());
+  Scalar(out, "fedec_robots_connected", "gauge",
+         "Authenticated robot connections open now.", connected_.load());
+  Scalar(out, "fedec_received_bytes_total", "counter",
+         "Bytes received on authenticated connections, frames included.", bytes_received_.load());
+  Scalar(out, "fedec_sent_bytes_total", "counter",
+         "Bytes sent on authenticated connections, frames included.", bytes_sent_.load());
+  Scalar(out, "fedec_uploads_accepted_total", "counter",
+         "Uploads committed durably and counted for their round.", accepted_.load());
   Family(out, "fedec_uploads_rejected_total", "counter", "Uploads refused, by reason.");
   for (int i = 0; i < kNumUploadRejections; ++i) {
     out += fmt::format("fedec_uploads_rejected_total{{reason=\"{}\"}} {}\n",
@@ -115,16 +118,16 @@ std::string ServerMetrics::Render() const {
   out += fmt::format("fedec_round_duration_seconds_bucket{{le=\"+Inf\"}} {}\n", round_count_);
   out += fmt::format("fedec_round_duration_seconds_sum {}\n", round_sum_s_);
   out += fmt::format("fedec_round_duration_seconds_count {}\n", round_count_);
-  Family(out, "fedec_last_round_dbscan_seconds", "gauge",
-         "Last aggregated round: validating and clustering the embeddings.");
-  out += fmt::format("fedec_last_round_dbscan_seconds {}\n", last_aggregated_.dbscan_s);
-  Family(out, "fedec_last_round_aggregation_seconds", "gauge",
-         "Last aggregated round: loading, validating and averaging the models.");
-  out += fmt::format("fedec_last_round_aggregation_seconds {}\n", last_aggregated_.aggregation_s);
-  Family(out, "fedec_last_round_robots", "gauge", "Last aggregated round: uploads it closed with.");
-  out += fmt::format("fedec_last_round_robots {}\n", last_aggregated_.robots);
-  Family(out, "fedec_last_round_clusters", "gauge", "Last aggregated round: cluster models.");
-  out += fmt::format("fedec_last_round_clusters {}\n", last_aggregated_.clusters);
+  Scalar(out, "fedec_last_round_dbscan_seconds", "gauge",
+         "Last aggregated round: validating and clustering the embeddings.",
+         last_aggregated_.dbscan_s);
+  Scalar(out, "fedec_last_round_aggregation_seconds", "gauge",
+         "Last aggregated round: loading, validating and averaging the models.",
+         last_aggregated_.aggregation_s);
+  Scalar(out, "fedec_last_round_robots", "gauge",
+         "Last aggregated round: uploads it closed with.", last_aggregated_.robots);
+  Scalar(out, "fedec_last_round_clusters", "gauge",
+         "Last aggregated round: cluster models.", last_aggregated_.clusters);
   if (store_source_) RenderStore(out, store_source_());
   return out;
 }

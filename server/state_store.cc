@@ -95,7 +95,6 @@ std::string_view RoundStatusName(RoundStatus status) {
   return kRoundStatusNames[static_cast<int>(status)];
 }
 
-Sha256 ComputeSha256(std::string_view bytes) { return proto::Sha256Of(bytes); }
 
 std::string Sha256Hex(const Sha256& digest) {
   std::string hex;
@@ -410,7 +409,7 @@ StatusOr<std::string> StateStore::ReadCommittedBlob(const UploadRecord& r) const
   const std::string path = UploadPath(r.manifest.round, r.manifest.robot_id, true);
   ASSIGN_OR_RETURN(std::string bytes,
                    base::ReadFileCapped(path, static_cast<uint64_t>(r.manifest.total_bytes)));
-  if (ComputeSha256(bytes) != r.manifest.sha256) {
+  if (proto::Sha256Of(bytes) != r.manifest.sha256) {
     return DataLossError(fmt::format("{}: sha256 does not match the committed upload", path));
   }
   return bytes;

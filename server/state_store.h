@@ -81,7 +81,6 @@ enum class RoundStatus { kOpen, kClosed, kAggregated, kSkipped };
 std::string_view RoundStatusName(RoundStatus status);
 
 using Sha256 = proto::Sha256;
-Sha256 ComputeSha256(std::string_view bytes);
 std::string Sha256Hex(const Sha256& digest);
 // The sha256 of a file's first `bytes` bytes (read in 1 MiB chunks); DATA_LOSS if the
 // file is shorter.

@@ -67,7 +67,7 @@ StatusOr<int64_t> StateStore::RecordGeneration(const RoundResult& result) {
                       .Bind(2, result.round)
                       .Run());
   for (const RoundResult::Cluster& c : result.clusters) {
-    const Sha256 sha = ComputeSha256(c.model_blob);
+    const Sha256 sha = proto::Sha256Of(c.model_blob);
     RETURN_IF_ERROR(sql::Statement(db_, "INSERT INTO generation_clusters VALUES(?, ?, ?, ?)")
                         .Bind(1, id)
                         .Bind(2, c.cluster_id)
@@ -130,7 +130,7 @@ StatusOr<std::string> StateStore::ReadClusterModel(int64_t generation, int clust
   const std::string path = ClusterPath(dir_, generation, cluster_id);
   ASSIGN_OR_RETURN(std::string bytes,
                    base::ReadFileCapped(path, static_cast<uint64_t>(st.Int(0))));
-  const Sha256 sha = ComputeSha256(bytes);
+  const Sha256 sha = proto::Sha256Of(bytes);
   if (static_cast<int64_t>(bytes.size()) != st.Int(0) ||
       std::string(sha.begin(), sha.end()) != st.Blob(1)) {
     return DataLossError(fmt::format("{}: contents do not match generation {}", path,

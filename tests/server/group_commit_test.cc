@@ -75,7 +75,7 @@ TEST_F(GroupCommitTest, ChunksThatArriveDuringABatchShareTheNextOne) {
   for (int i = 0; i < kRobots; ++i) {
     blobs.push_back(Blob(i, 4096 + i));
     const UploadManifest m{1, Robot(i), {0.1f}, 500, static_cast<int64_t>(blobs[i].size()),
-                           ComputeSha256(blobs[i])};
+                           proto::Sha256Of(blobs[i])};
     ASSERT_TRUE(store_->BeginUpload(m).ok());
   }
   GroupCommitter committer(store_.get(), &store_mu_);
@@ -120,8 +120,8 @@ TEST_F(GroupCommitTest, TwoStepsOfOneUploadQueuedTogetherRunInSeparateBatchesInO
   Open();
   const std::string blob0 = Blob(0, 3000), blob = Blob(3, 8000);
   const std::string r0 = Robot(0), r3 = Robot(3);
-  ASSERT_TRUE(store_->BeginUpload({1, r0, {0.1f}, 500, 3000, ComputeSha256(blob0)}).ok());
-  ASSERT_TRUE(store_->BeginUpload({1, r3, {0.1f}, 500, 8000, ComputeSha256(blob)}).ok());
+  ASSERT_TRUE(store_->BeginUpload({1, r0, {0.1f}, 500, 3000, proto::Sha256Of(blob0)}).ok());
+  ASSERT_TRUE(store_->BeginUpload({1, r3, {0.1f}, 500, 8000, proto::Sha256Of(blob)}).ok());
   GroupCommitter committer(store_.get(), &store_mu_);
   StatusOr<int64_t> held = int64_t{-1}, first = int64_t{-1}, second = int64_t{-1};
   std::thread t0([&] { held = committer.Append(1, r0, 0, blob0); });

@@ -43,7 +43,7 @@ std::string Robot(int i) { return "robot-" + std::to_string(i); }
 
 UploadManifest Manifest(int robot, const std::string& blob) {
   return {1, Robot(robot), {0.5f, 0.25f}, 600, static_cast<int64_t>(blob.size()),
-          ComputeSha256(blob)};
+          proto::Sha256Of(blob)};
 }
 
 TEST_F(StateStoreBatchTest, BatchOfUploadsSharesOneSqliteCommitPerStep) {

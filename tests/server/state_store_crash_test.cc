@@ -41,7 +41,7 @@ std::string Blob(int robot) {
 UploadManifest Manifest(int robot) {
   const std::string blob = Blob(robot);
   return {1, Robot(robot), std::vector<float>(8, 0.1f * robot), 500 + robot, kBlobBytes,
-          ComputeSha256(blob)};
+          proto::Sha256Of(blob)};
 }
 
 RoundResult Result() {

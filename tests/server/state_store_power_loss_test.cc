@@ -177,7 +177,7 @@ std::string Blob(int64_t round, int robot) {
 
 UploadManifest Manifest(int64_t round, int robot) {
   return {round, Robot(robot), std::vector<float>(8, 0.1f * robot), 100 + robot, kBlobBytes,
-          ComputeSha256(Blob(round, robot))};
+          proto::Sha256Of(Blob(round, robot))};
 }
 
 RoundResult Result(int64_t round) {

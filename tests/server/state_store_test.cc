@@ -55,7 +55,7 @@ std::string Blob(const std::string& robot, int64_t bytes = kBlobBytes) {
 
 UploadManifest Manifest(int64_t round, const std::string& robot, const std::string& blob) {
   return {round, robot, {0.5f, -0.25f, 1.0f}, 700, static_cast<int64_t>(blob.size()),
-          ComputeSha256(blob)};
+          proto::Sha256Of(blob)};
 }
 
 // Sends the blob from `offset` in chunks; returns the final durable offset.
