@@ -133,8 +133,8 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
 // (--eps auto) at the scale of the tightest neighbours; a robot's mean embedding is a
 // noisy sample of its environment, so a new robot of a known environment is typically a
 // little farther from the nearest member than eps although it is many times closer to
-// that cluster than to any other (measured on the default fleet: 0.07-0.13 from the
-// nearest member against eps 0.06-0.08, and > 0.4 from the other environments).
+// that cluster than to any other (the distances on the default fleet are in
+// docs/experiment.md, "What the runs say", point 2).
 struct JoinDecision {
   int label = kNoCluster;  // This round's cluster number, or kNoCluster (noise).
   bool within_eps = false;  // Step 1 placed it; otherwise step 2 did, or nothing.

@@ -15,9 +15,9 @@ namespace {
 // Allocations from this size up get their own mapping, returned to the kernel on free.
 // glibc's default threshold (128 KiB) rises to the size of every large block freed, so
 // after the first round the 64 KiB-4 MiB chunk and frame buffers of each connection
-// thread came from its arena and stayed there: a 200 rounds x 20 robots soak drifted
-// 25-34 MiB with the moment of sampling (+28 % from round 20 to 200); fixed here and
-// with a trim after every round, 16.0-16.5 MiB (README "Reliability", Soak).
+// thread came from its arena and stayed there, so the soak's RSS drifted with the moment
+// of sampling; this and a trim after every round hold it flat (docs/reliability.md, Soak
+// and bug 3).
 constexpr int kMmapThresholdBytes = 256 * 1024;
 // Connection threads share two arenas instead of one each (glibc's default is up to
 // 8 x cores): each arena keeps its own free fragments, which malloc_trim cannot return

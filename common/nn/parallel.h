@@ -7,9 +7,9 @@
 // seed and the thread count).
 //
 // Idle workers spin briefly and then sleep on a futex (std::atomic::wait): on a machine
-// shared with other processes, an OpenMP-style busy wait costs more than it saves
-// (measured: a wayfast-lite training test went from 0.5 s to 12.8 s with libgomp's
-// active waiting on two loaded cores).
+// shared with other processes, an OpenMP-style busy wait costs more than it saves: a
+// spinning worker holds a core another process needs, and the barrier then waits for
+// that process's time slice (docs/nn-engine.md measures PyTorch's active waiting).
 //
 // Thread-safety: SetNumThreads is not thread-safe; call it before training. ParallelFor
 // may be called from one thread at a time; a ParallelFor inside a ParallelFor runs

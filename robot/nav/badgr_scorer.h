@@ -16,8 +16,8 @@
 // slower action reaches the model clamped to 0.75 m/s and a candidate that stands still
 // is scored as one that drives 1.5 m in 2 s: the model cannot tell that stopping is safe,
 // and when it sees an obstacle close ahead every candidate, stopping included, gets the
-// same high p (measured in Table III's parking lot: p 0.98 for all ~290 candidates in the
-// plans before a collision). With `match_distance` (the default) the p of a step is read
+// same high p (seen in Table III's parking lot before collisions: docs/navigation.md,
+// "BADGR models that drive", cause 1). With `match_distance` (the default) the p of a step is read
 // off the model's cumulative curve at the distance the candidate has actually driven, not
 // at the time: obstacles are static, so driving the clamped sequence's path more slowly
 // meets them later. This is exact for standing still (p = 0: the round body cannot hit

@@ -21,10 +21,10 @@
 // candidate was predicted to collide there; a cell is blocked once `hits_to_block` plans
 // have said so (1: the first mark, as MarkBlocked). Clear() forgets a cell's count too.
 //
-// Tried and measured worse (robot/nav/README.md): no diagonal moves between two blocked
-// cells, interpolating only between reachable cells, and marking the way the guide leads
-// when the robot stands still; together 14/20 forest but 3/20 parking, against 13/20 and
-// 13/20 for this.
+// Tried and measured worse (docs/navigation.md, "The sampling planner's goal cost"): no
+// diagonal moves between two blocked cells, interpolating only between reachable cells,
+// and marking the way the guide leads when the robot stands still; together they lost
+// most of the parking lot's goals with a perfect scorer.
 //
 // Thread-safety: not thread-safe; one per planner.
 #ifndef FEDEC_ROBOT_NAV_COLLISION_MEMORY_H_

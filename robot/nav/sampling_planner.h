@@ -27,13 +27,13 @@
 //   1. The sequence driven is the cheapest candidate, not the MPPI mean (`drive`): the
 //      weighted mean of the ways round both sides of a post goes through it. Driving the
 //      mean, as BADGR does, was measured and collided more with the learnt models
-//      (robot/nav/README.md).
+//      (docs/navigation.md, "BADGR models that drive").
 //   2. The goal cost is the cost-to-go V over a CollisionMemory (collision_memory.h):
 //      a candidate whose p_t reaches `memory_p` is evidence that the state at the end of
 //      that step is blocked. With the straight-line distance (or BADGR's heading cost) as
-//      the goal cost, the planner stops in front of anything wider than 2 s can get round:
-//      the first version, with a perfect collision predictor, reached 2 of 20 goals in
-//      each of the forest and the parking lot (Table III). `use_memory = false` gives the
+//      the goal cost, the planner stops in front of anything wider than 2 s can get round,
+//      even with a perfect collision predictor (docs/navigation.md, "The sampling
+//      planner's goal cost"). `use_memory = false` gives the
 //      straight-line distance to the goal instead, for comparison.
 //   3. With `risk_neighbours` > 0 the collision term uses, in place of a candidate's own
 //      p_H, the largest p_H among it and its nearest candidates in action space
@@ -99,7 +99,7 @@ struct SamplingOptions {
   uint64_t seed = 1;
 };
 
-// The rules for a learnt, imperfect scorer (measured in robot/nav/README.md, "BADGR
+// The rules for a learnt, imperfect scorer (measured in docs/navigation.md, "BADGR
 // models that drive"): a collision counts as a candidate's when its neighbours' p says so
 // too (risk_neighbours 8), and the memory blocks a cell once 3 plans predicted a
 // collision there at p >= 0.1 (prior-corrected p, badgr_scorer.h). The defaults above are

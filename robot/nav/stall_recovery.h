@@ -4,7 +4,7 @@
 // Why: next to an obstacle the MPC's cheapest plan can be to stand still. At rest the
 // heading enters no cost term, so nothing pulls the plan toward a turn on the spot, and a
 // turn followed by the way out costs more than standing within the 2.5 s horizon
-// (robot/nav/README.md, "The forest MPC oracle's stops, traced").
+// (docs/navigation.md, "The forest oracle's stops, traced").
 //
 // Stall: the robot has moved less than `stall_m` over the last `window_s` (the loop's
 // caller ends the trial at the goal, so a stall is always short of it).

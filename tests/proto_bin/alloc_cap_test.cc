@@ -3,7 +3,7 @@
 // neither the frame decoder nor a live authenticated server session allocate anything
 // near it; a length within the cap buffers only the bytes that actually arrived; a zip
 // bomb inflates into a buffer of its declared raw_len and no further. The largest
-// request seen is printed for the README's Reliability table.
+// request seen is printed for docs/reliability.md's table.
 #include <sys/socket.h>
 
 #include <atomic>

@@ -1,6 +1,6 @@
 # The reliability runner (RELIABILITY.md A-F): live fedec-server processes attacked,
 # killed and starved; prints the "Figures to report". ctest runs the fast mode; the long
-# mode is `build/tests/reliability/fedec_reliability --long` (README "Reliability").
+# mode is `build/tests/reliability/fedec_reliability --long` (docs/reliability.md).
 add_executable(fedec_reliability
     main.cc report.cc live_server.cc raw_wire.cc workload.cc bad_frames.cc connection_flood.cc
     suite_bad_input.cc

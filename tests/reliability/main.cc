@@ -4,7 +4,7 @@
 //   fedec_reliability [--long] [--only A,B,C,K,D,P,S,F,L,R,E,N,Q,O,M] [--json PATH] [--seed N]
 //
 // The fast mode (default) is what ctest runs; --long raises every count to the
-// RELIABILITY.md figures (see README "Reliability" for the command and its runtime).
+// RELIABILITY.md figures (see docs/reliability.md for the command and its runtime).
 #include <signal.h>
 
 #include <unistd.h>

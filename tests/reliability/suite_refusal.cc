@@ -1,4 +1,4 @@
-// The refusal backoff end to end (robot/retry_policy.h, README "Reliability" bug 4): a
+// The refusal backoff end to end (robot/retry_policy.h, docs/reliability.md, bug 4): a
 // real fedec-robot (a `fedec synth` robot's data) against a real fedec-server whose
 // --max-model-l2-norm refuses every model it could send, so that each upload ends in
 // REJECTED_UPDATE. The robot must wait as its policy says between attempts (first wait

@@ -411,7 +411,7 @@ TEST(StateStorePowerLoss, RecoveryKeepsEveryAcknowledgementAtEveryPowerCut) {
     }
     fs::remove_all(out);
   }
-  // The figure quoted in the README (Reliability, Power loss).
+  // The figure quoted in docs/reliability.md (Power loss).
   std::printf("power loss: %zu cuts (before %d file and %d directory fsyncs, and at the end), "
               "%zu acknowledgements in the workload, %lld acknowledged prefixes and %lld "
               "commits checked over all cuts, %d cuts failed the invariant\n",

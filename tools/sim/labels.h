@@ -8,7 +8,7 @@
 // mu = nu = 0: a robot that pushes against a tree makes no progress, so WayFAST's
 // estimator reads zero traction there.
 //
-// Deviation from WayFAST (documented, measured in robot/nav/README.md): every visible
+// Deviation from WayFAST (documented; measured in docs/navigation.md, "The obstacle labels"): every visible
 // obstacle pixel no higher than the body's height + 0.1 m whose world point lies within
 // `WayfastLabelOptions::obstacle_reach_m` (1.0 m: 0.7 m past the body's 0.3 m radius) of
 // the future centre path is painted path = 255, mu = nu = 0 as well, not only the face

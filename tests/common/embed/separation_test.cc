@@ -113,7 +113,7 @@ TEST(Separation, RandomWeightOnnxResNetFindsEachRobotsEnvironmentAsNearestNeighb
   ASSERT_TRUE(embedder.ok()) << embedder.status();
   // The committed network has random weights (no ImageNet weights can be downloaded
   // here), and OpenCV needs ~0.1 s an image, so this is the weaker check: the environments
-  // still separate, by a smaller margin than imagestats'. See the README for the ratios.
+  // still separate, by a smaller margin than imagestats'. See docs/data-and-embeddings.md for the ratios.
   const Separation s = Measure(**embedder, 10);
   EXPECT_GT(s.ratio, 1.0);
   EXPECT_EQ(s.nn_agree, s.robots);
