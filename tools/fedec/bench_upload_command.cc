@@ -33,6 +33,7 @@
 #include "common/base/config.h"
 #include "common/base/files.h"
 #include "common/base/log.h"
+#include "common/base/stats.h"
 #include "common/data/dataset.h"
 #include "common/embed/embedder.h"
 #include "common/models/presets.h"
@@ -153,10 +154,6 @@ StatusOr<Flags> ParseFlags(int argc, char** argv, bool* exit, int* exit_code) {
   return f;
 }
 
-double Since(SteadyClock::time_point start) {
-  return std::chrono::duration<double>(SteadyClock::now() - start).count();
-}
-
 // The base after `steps` Adam steps on a synthetic batch: the local model of a robot.
 StatusOr<tensor::ModelState> TrainFrom(const std::string& preset, const tensor::ModelState& base,
                                        int steps) {
@@ -217,7 +214,7 @@ StatusOr<ModelBench> SetUpModel(const std::string& preset, const std::vector<std
   ASSIGN_OR_RETURN(b.base, bench_upload::RunSetupRound(*b.server, robots, initial->ToModelState(),
                                                        embedding, num_samples));
   ASSIGN_OR_RETURN(b.local, TrainFrom(preset, b.base, train_steps));
-  b.setup_s = Since(start);
+  b.setup_s = base::SecondsSince(start);
   return b;
 }
 
@@ -288,6 +285,279 @@ void PrintTransfer(const TransferRecord& t, double rate_mbps) {
   std::fflush(stdout);
 }
 
+// A temporary directory removed with everything in it when this goes out of scope.
+class TempDir {
+ public:
+  static StatusOr<std::unique_ptr<TempDir>> Make() {
+    char tmp[] = "/tmp/fedec_bench_upload_data_XXXXXX";
+    if (mkdtemp(tmp) == nullptr) return ErrnoToStatus(errno, "making a temporary directory");
+    return std::unique_ptr<TempDir>(new TempDir(tmp));
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  explicit TempDir(std::string path) : path_(std::move(path)) {}
+  std::string path_;
+};
+
+// The robot's data: the user's folder, or synthetic frames at the paper-scale model's
+// input size, with its mean embedding.
+struct BenchData {
+  std::string dir;
+  std::unique_ptr<data::Dataset> dataset;
+  std::vector<float> embedding;
+  uint64_t num_samples = 0;
+};
+
+StatusOr<BenchData> OpenData(const Flags& f, const std::string& work) {
+  BenchData d;
+  d.dir = f.data_dir;
+  if (d.dir.empty()) {
+    ASSIGN_OR_RETURN(models::PresetInfo info, models::FindPreset(f.model));
+    sim::FleetSpec spec{1, 0, f.frames, f.frames, info.height, info.width, 1};
+    std::fprintf(stderr, "synthesising %d frames of %dx%d ...\n", f.frames, spec.height,
+                 spec.width);
+    RETURN_IF_ERROR(sim::WriteFleet(work + "/fleet", spec, 2).status());
+    d.dir = work + "/fleet/robot-01";
+  }
+  ASSIGN_OR_RETURN(d.dataset, data::Dataset::Open(d.dir));
+  ASSIGN_OR_RETURN(std::unique_ptr<embed::Embedder> embedder, embed::MakeEmbedder("imagestats"));
+  ASSIGN_OR_RETURN(d.embedding, embed::MeanEmbedding(*d.dataset, *embedder, 64));
+  d.num_samples = d.dataset->size();
+  return d;
+}
+
+// The kernel shaper's namespace and the server inside it, or why there is none.
+struct TbfSetup {
+  std::unique_ptr<bench_upload::TbfNamespace> ns;
+  std::unique_ptr<BenchServer> server;
+  std::string skipped;  // Why there is no reference; empty when there is one.
+};
+
+StatusOr<TbfSetup> StartTbf(const Flags& f, const std::vector<float>& embedding) {
+  TbfSetup t;
+  t.skipped = f.tbf ? bench_upload::TbfNamespace::WhyUnavailable() : "--tbf=false";
+  if (!t.skipped.empty()) return t;
+  t.ns = std::make_unique<bench_upload::TbfNamespace>(f.rate_mbps);
+  t.skipped = t.ns->error();
+  if (!t.skipped.empty()) return t;
+  bench_upload::BenchServerOptions options;
+  options.config.model = f.model;
+  options.config.embedding_dim = static_cast<int>(embedding.size());
+  options.listen_host = bench_upload::kTbfNamespaceAddress;
+  options.netns_fd = t.ns->fd();
+  for (int i = 1; i <= kRawRobots; ++i) options.robots.push_back(fmt::format("bench-tbf-{}", i));
+  ASSIGN_OR_RETURN(t.server, BenchServer::Start(options));
+  return t;
+}
+
+StatusOr<std::vector<ModelBench>> SetUpModels(const Flags& f, const BenchData& d) {
+  std::vector<std::string> presets = {f.model};
+  for (const std::string& m : SplitList(f.lite_models)) presets.push_back(m);
+  std::vector<ModelBench> benches;
+  for (const std::string& preset : presets) {
+    std::fprintf(stderr, "%s: round 1 (setup, unthrottled) and %d training steps ...\n",
+                 preset.c_str(), f.train_steps);
+    StatusOr<ModelBench> b =
+        SetUpModel(preset, SplitList(f.codecs), d.embedding, d.num_samples, f.train_steps);
+    if (!b.ok()) return b.status().WithContext("setting up " + preset);
+    std::fprintf(stderr, "%s: set up in %.1f s\n", preset.c_str(), b->setup_s);
+    benches.push_back(std::move(*b));
+  }
+  return benches;
+}
+
+// What the raw payloads' makers record as they run, for the report and the tbf reference.
+struct RawAccount {
+  rosbag::BagAccount bag;
+  bench_upload::Archive archive;
+  std::string bag_prefix;                          // The bag's first --tbf-mbytes MB.
+  std::map<std::string, std::string> paper_blobs;  // The paper-scale update of each codec.
+};
+
+// The payloads, in the order they cross the link. The makers refer to `d`, `benches` and
+// `raw`, which must outlive them.
+std::vector<PayloadMaker> MakePayloads(const Flags& f, const std::string& work,
+                                       const BenchData& d, const std::vector<ModelBench>& benches,
+                                       RawAccount* raw) {
+  std::vector<PayloadMaker> makers;
+  const BenchServer* raw_server = benches[0].server.get();
+  const auto raw_limit = static_cast<uint64_t>(f.raw_upload_mbytes * 1e6);
+  if (f.raw) {
+    makers.push_back([&f, &d, work, raw, raw_server, raw_limit]() -> StatusOr<Payload> {
+      const std::string path = work + "/robot.bag";
+      ASSIGN_OR_RETURN(raw->bag, rosbag::WriteDatasetBag(
+                                     *d.dataset, {f.camera_hz, f.odometry_hz, f.imu_hz}, path));
+      ASSIGN_OR_RETURN(std::string bag, ReadPrefix(path, raw_limit));
+      std::filesystem::remove(path);
+      raw->bag_prefix = bag.substr(0, static_cast<size_t>(f.tbf_mbytes * 1e6));
+      return RawPayload("rosbag", "none", std::move(bag), raw_server, 2, d.embedding,
+                        "bench-raw-", raw->bag.file_bytes);
+    });
+    makers.push_back([&d, raw, raw_server, raw_limit]() -> StatusOr<Payload> {
+      ASSIGN_OR_RETURN(raw->archive, bench_upload::TarGzFolder(d.dir));
+      std::string bytes = std::move(raw->archive.bytes);
+      const uint64_t whole = bytes.size();
+      if (raw_limit > 0 && whole > raw_limit) bytes.resize(raw_limit);
+      return RawPayload("tar.gz", "gzip", std::move(bytes), raw_server, 2, d.embedding,
+                        "bench-tgz-", whole);
+    });
+  }
+  for (const ModelBench& b : benches) {
+    for (const std::string& codec : SplitList(f.codecs)) {
+      makers.push_back(FedecMaker(b, codec, d.embedding, d.num_samples, f.density,
+                                  &b == &benches[0] ? &raw->paper_blobs : nullptr));
+    }
+  }
+  return makers;
+}
+
+// The kernel's shaper as the reference: the bag's first MB and the best payload, each
+// under tbf alone and under tbf with the app bucket on top.
+StatusOr<std::vector<TransferRecord>> RunTbfReference(const Flags& f, const TbfSetup& tbf,
+                                                      const bench_upload::LinkOptions& link,
+                                                      const bench_upload::ReportInputs& report,
+                                                      const std::vector<float>& embedding,
+                                                      RawAccount& raw) {
+  std::vector<TransferRecord> out;
+  const std::optional<TransferRecord> best = bench_upload::BestFedecTransfer(report, f.model);
+  if (!tbf.server || (raw.bag_prefix.empty() && !best)) return out;
+  std::vector<Payload> again;
+  if (!raw.bag_prefix.empty()) {
+    again.push_back(RawPayload("rosbag", "none", raw.bag_prefix, tbf.server.get(), 1, embedding,
+                               "bench-tbf-"));
+  }
+  if (best) {
+    again.push_back(RawPayload(f.model, best->codec, raw.paper_blobs[best->codec],
+                               tbf.server.get(), 1, embedding, "bench-tbf-"));
+    again.back().record.what = "fedec";
+  }
+  int robot = 0;
+  for (Payload& p : again) {
+    for (const char* label : {"veth+tbf", "veth+tbf+app"}) {
+      p.record.link = label;
+      p.robots = {fmt::format("bench-tbf-{}", ++robot)};
+      p.begins.clear();
+      bench_upload::LinkOptions l = link;
+      l.rate_mbps = std::string(label) == "veth+tbf" ? 0 : f.rate_mbps;
+      StatusOr<TransferRecord> t = bench_upload::UploadPayload(p, l);
+      if (!t.ok()) return t.status().WithContext(std::string("under ") + label);
+      PrintTransfer(*t, f.rate_mbps);
+      out.push_back(*t);
+    }
+  }
+  return out;
+}
+
+nlohmann::json BagJson(const Flags& f, const rosbag::BagAccount& bag) {
+  auto part = [](const rosbag::StreamAccount& t) {
+    return nlohmann::json{{"messages", t.messages}, {"bytes", t.serialized_bytes}};
+  };
+  return {{"file_bytes", bag.file_bytes},
+          {"duration_s", bag.duration_s},
+          {"rates_hz", {{"camera", f.camera_hz}, {"odometry", f.odometry_hz}, {"imu", f.imu_hz}}},
+          {"color", part(bag.color)},
+          {"depth", part(bag.depth)},
+          {"odometry", part(bag.odometry)},
+          {"imu", part(bag.imu)},
+          {"container_bytes", f.raw ? bag.container_bytes() : 0}};
+}
+
+// What a run measured: the report's inputs (transfers, tbf reference, costs, the extra
+// JSON fields) and the raw payloads' account.
+struct BenchUploadResult {
+  bench_upload::ReportInputs report;
+  rosbag::BagAccount bag;
+};
+
+// Each codec's validation-loss cost and where it comes from: --val-loss-cost typed in, or
+// the codec sweep of a `fedec experiment` JSON (--val-loss-from).
+StatusOr<bench_upload::CodecCosts> LoadCosts(const Flags& f) {
+  if (f.val_loss_from.empty()) {
+    ASSIGN_OR_RETURN(auto typed, ParseCosts(f.val_loss_cost));
+    return bench_upload::CodecCosts{std::move(typed), f.val_loss_source};
+  }
+  if (!f.val_loss_cost.empty()) {
+    return InvalidArgumentError("give --val-loss-cost or --val-loss-from, not both");
+  }
+  ASSIGN_OR_RETURN(std::string text, base::ReadFile(f.val_loss_from));
+  return bench_upload::CodecCostsFromExperiment(nlohmann::json::parse(text, nullptr, false),
+                                                f.val_loss_from);
+}
+
+StatusOr<BenchUploadResult> Run(const Flags& f) {
+  ASSIGN_OR_RETURN(const bench_upload::CodecCosts costs, LoadCosts(f));
+  base::SetLogLevel(base::LogLevel::kWarning);  // The in-process servers' info lines.
+  ASSIGN_OR_RETURN(std::unique_ptr<TempDir> work, TempDir::Make());
+  ASSIGN_OR_RETURN(BenchData d, OpenData(f, work->path()));
+  // The kernel shaper and its server come first: destroying any BenchServer stops them all.
+  ASSIGN_OR_RETURN(TbfSetup tbf, StartTbf(f, d.embedding));
+  ASSIGN_OR_RETURN(std::vector<ModelBench> benches, SetUpModels(f, d));
+  bench_upload::LinkOptions link;
+  link.rate_mbps = f.rate_mbps;
+  link.chunk_bytes = static_cast<uint32_t>(f.chunk_kib) * 1024;
+  link.window_chunks = f.window_chunks;
+  RawAccount raw;
+  const std::vector<PayloadMaker> makers = MakePayloads(f, work->path(), d, benches, &raw);
+  std::fprintf(stderr, "uploading %zu payloads at %.1f Mbit/s ...\n", makers.size(), f.rate_mbps);
+  ASSIGN_OR_RETURN(bench_upload::PipelineResult run,
+                   bench_upload::RunPipeline(makers, link, [&](const TransferRecord& t) {
+                     PrintTransfer(t, f.rate_mbps);
+                   }));
+  BenchUploadResult r;
+  r.report.rate_mbps = f.rate_mbps;
+  r.report.paper_scale_model = f.model;
+  r.report.transfers = run.transfers;
+  r.report.startup_s = run.startup_s;
+  r.report.val_loss_cost_pct = costs.cost_pct;
+  r.report.val_loss_cost_source = costs.source;
+  ASSIGN_OR_RETURN(r.report.tbf_reference,
+                   RunTbfReference(f, tbf, link, r.report, d.embedding, raw));
+  r.report.tbf_skipped = tbf.skipped;
+  nlohmann::json setup = nlohmann::json::object();
+  for (const ModelBench& b : benches) setup[b.preset] = {{"setup_s", b.setup_s}};
+  r.report.extra = {
+      {"dataset",
+       {{"dir", f.data_dir.empty() ? "synthetic" : f.data_dir},
+        {"frames", d.num_samples},
+        {"archive_files", raw.archive.files},
+        {"archive_tar_bytes", raw.archive.tar_bytes}}},
+      {"rosbag", BagJson(f, raw.bag)},
+      {"update", fmt::format("round-2 delta against the round-1 cluster model after {} Adam "
+                             "steps (lr 1e-4) on a synthetic batch of 2; top-k density {}",
+                             f.train_steps, f.density)},
+      {"setup", setup},
+      {"chunk_bytes", link.chunk_bytes},
+      {"window_chunks", link.window_chunks}};
+  r.bag = raw.bag;
+  return r;
+}
+
+void PrintSummary(const Flags& f, const BenchUploadResult& r, const nlohmann::json& out) {
+  if (!r.report.tbf_skipped.empty()) {
+    std::printf("kernel tbf reference skipped: %s\n", r.report.tbf_skipped.c_str());
+  }
+  std::printf(
+      "startup (first payload prepared before the link starts) %.2f s; prepare CPU %.2f s;"
+      " link idle %.2f s of %.2f s\n",
+      r.report.startup_s, out["cpu"]["prepare_cpu_s"].get<double>(),
+      out["cpu"]["link_idle_s"].get<double>(), out["cpu"]["link_busy_s"].get<double>());
+  if (!out["ratio_raw_over_fedec"].is_null()) {
+    std::printf("raw rosbag (%llu B) / Fed-EC %s (%s): %.0fx (paper: 23x)\n",
+                static_cast<unsigned long long>(r.bag.file_bytes), f.model.c_str(),
+                out["best_codec"].get<std::string>().c_str(),
+                out["ratio_raw_over_fedec"].get<double>());
+  } else {
+    std::printf(
+        "raw / Fed-EC: no codec with a known validation-loss cost within 2 %% "
+        "(--val-loss-cost)\n");
+  }
+}
+
 }  // namespace
 
 int RunBenchUpload(int argc, char** argv) {
@@ -296,219 +566,16 @@ int RunBenchUpload(int argc, char** argv) {
   StatusOr<Flags> parsed = ParseFlags(argc, argv, &exit, &exit_code);
   if (!parsed.ok()) return std::fprintf(stderr, "%s\n", parsed.status().ToString().c_str()), 2;
   if (exit) return exit_code;
-  const Flags& f = *parsed;
   auto fail = [](const Status& s) {
     std::fprintf(stderr, "fedec bench upload: %s\n", s.ToString().c_str());
     return 1;
   };
-  StatusOr<std::map<std::string, double>> costs = ParseCosts(f.val_loss_cost);
-  if (!costs.ok()) return fail(costs.status());
-  std::string cost_source = f.val_loss_source;
-  if (!f.val_loss_from.empty()) {
-    if (!f.val_loss_cost.empty()) {
-      return fail(InvalidArgumentError("give --val-loss-cost or --val-loss-from, not both"));
-    }
-    StatusOr<std::string> text = base::ReadFile(f.val_loss_from);
-    if (!text.ok()) return fail(text.status());
-    StatusOr<bench_upload::CodecCosts> from = bench_upload::CodecCostsFromExperiment(
-        nlohmann::json::parse(*text, nullptr, false), f.val_loss_from);
-    if (!from.ok()) return fail(from.status());
-    *costs = from->cost_pct;
-    cost_source = from->source;
-  }
-  base::SetLogLevel(base::LogLevel::kWarning);  // The in-process servers' info lines.
-  const std::vector<std::string> codecs = SplitList(f.codecs);
-  std::vector<std::string> presets = {f.model};
-  for (const std::string& m : SplitList(f.lite_models)) presets.push_back(m);
-  char tmp[] = "/tmp/fedec_bench_upload_data_XXXXXX";
-  if (mkdtemp(tmp) == nullptr) return fail(ErrnoToStatus(errno, "making a temporary directory"));
-  const std::string work = tmp;
-  struct Cleanup {
-    std::string dir;
-    ~Cleanup() {
-      std::error_code ignored;
-      std::filesystem::remove_all(dir, ignored);
-    }
-  } cleanup{work};
-
-  // The dataset: the user's, or synthetic frames at the paper-scale model's input size.
-  std::string data_dir = f.data_dir;
-  if (data_dir.empty()) {
-    StatusOr<models::PresetInfo> info = models::FindPreset(f.model);
-    if (!info.ok()) return fail(info.status());
-    sim::FleetSpec spec{1, 0, f.frames, f.frames, info->height, info->width, 1};
-    std::fprintf(stderr, "synthesising %d frames of %dx%d ...\n", f.frames, spec.height,
-                 spec.width);
-    StatusOr<sim::FleetReport> fleet = sim::WriteFleet(work + "/fleet", spec, 2);
-    if (!fleet.ok()) return fail(fleet.status());
-    data_dir = work + "/fleet/robot-01";
-  }
-  StatusOr<std::unique_ptr<data::Dataset>> dataset = data::Dataset::Open(data_dir);
-  if (!dataset.ok()) return fail(dataset.status());
-  StatusOr<std::unique_ptr<embed::Embedder>> embedder = embed::MakeEmbedder("imagestats");
-  if (!embedder.ok()) return fail(embedder.status());
-  StatusOr<std::vector<float>> embedding = embed::MeanEmbedding(**dataset, **embedder, 64);
-  if (!embedding.ok()) return fail(embedding.status());
-  const uint64_t num_samples = (*dataset)->size();
-
-  // The kernel shaper and its server come first: destroying any BenchServer stops them all.
-  std::string tbf_skip = f.tbf ? bench_upload::TbfNamespace::WhyUnavailable() : "--tbf=false";
-  std::unique_ptr<bench_upload::TbfNamespace> tbf;
-  std::unique_ptr<BenchServer> tbf_server;
-  if (tbf_skip.empty()) {
-    tbf = std::make_unique<bench_upload::TbfNamespace>(f.rate_mbps);
-    tbf_skip = tbf->error();
-  }
-  if (tbf_skip.empty()) {
-    bench_upload::BenchServerOptions options;
-    options.config.model = f.model;
-    options.config.embedding_dim = static_cast<int>(embedding->size());
-    options.listen_host = bench_upload::kTbfNamespaceAddress;
-    options.netns_fd = tbf->fd();
-    for (int i = 1; i <= kRawRobots; ++i) options.robots.push_back(fmt::format("bench-tbf-{}", i));
-    StatusOr<std::unique_ptr<BenchServer>> s = BenchServer::Start(options);
-    if (!s.ok()) return fail(s.status());
-    tbf_server = std::move(*s);
-  }
-
-  std::vector<ModelBench> benches;
-  for (const std::string& preset : presets) {
-    std::fprintf(stderr, "%s: round 1 (setup, unthrottled) and %d training steps ...\n",
-                 preset.c_str(), f.train_steps);
-    StatusOr<ModelBench> b = SetUpModel(preset, codecs, *embedding, num_samples, f.train_steps);
-    if (!b.ok()) return fail(b.status().WithContext("setting up " + preset));
-    std::fprintf(stderr, "%s: set up in %.1f s\n", preset.c_str(), b->setup_s);
-    benches.push_back(std::move(*b));
-  }
-
-  // The payloads, in the order they cross the link.
-  bench_upload::LinkOptions link;
-  link.rate_mbps = f.rate_mbps;
-  link.chunk_bytes = static_cast<uint32_t>(f.chunk_kib) * 1024;
-  link.window_chunks = f.window_chunks;
-  const BenchServer* raw_server = benches[0].server.get();
-  rosbag::BagAccount bag_account;
-  bench_upload::Archive archive;
-  std::string raw_prefix;                          // For the tbf reference.
-  std::map<std::string, std::string> paper_blobs;  // Ditto.
-  std::vector<PayloadMaker> makers;
-  const auto raw_limit = static_cast<uint64_t>(f.raw_upload_mbytes * 1e6);
-  if (f.raw) {
-    makers.push_back([&]() -> StatusOr<Payload> {
-      const std::string path = work + "/robot.bag";
-      ASSIGN_OR_RETURN(bag_account, rosbag::WriteDatasetBag(
-                                        **dataset, {f.camera_hz, f.odometry_hz, f.imu_hz}, path));
-      ASSIGN_OR_RETURN(std::string bag, ReadPrefix(path, raw_limit));
-      std::filesystem::remove(path);
-      raw_prefix = bag.substr(0, static_cast<size_t>(f.tbf_mbytes * 1e6));
-      return RawPayload("rosbag", "none", std::move(bag), raw_server, 2, *embedding, "bench-raw-",
-                        bag_account.file_bytes);
-    });
-    makers.push_back([&]() -> StatusOr<Payload> {
-      ASSIGN_OR_RETURN(archive, bench_upload::TarGzFolder(data_dir));
-      std::string bytes = std::move(archive.bytes);
-      const uint64_t whole = bytes.size();
-      if (raw_limit > 0 && whole > raw_limit) bytes.resize(raw_limit);
-      return RawPayload("tar.gz", "gzip", std::move(bytes), raw_server, 2, *embedding,
-                        "bench-tgz-", whole);
-    });
-  }
-  for (const ModelBench& b : benches) {
-    for (const std::string& codec : codecs) {
-      makers.push_back(FedecMaker(b, codec, *embedding, num_samples, f.density,
-                                  &b == &benches[0] ? &paper_blobs : nullptr));
-    }
-  }
-  std::fprintf(stderr, "uploading %zu payloads at %.1f Mbit/s ...\n", makers.size(), f.rate_mbps);
-  StatusOr<bench_upload::PipelineResult> run = bench_upload::RunPipeline(
-      makers, link, [&](const TransferRecord& t) { PrintTransfer(t, f.rate_mbps); });
-  if (!run.ok()) return fail(run.status());
-
-  bench_upload::ReportInputs report;
-  report.rate_mbps = f.rate_mbps;
-  report.paper_scale_model = f.model;
-  report.transfers = run->transfers;
-  report.startup_s = run->startup_s;
-  report.val_loss_cost_pct = *costs;
-  report.val_loss_cost_source = cost_source;
-
-  // The kernel's shaper as the reference: the bag's first MB and the best payload.
-  const std::optional<TransferRecord> best = bench_upload::BestFedecTransfer(report, f.model);
-  if (tbf_server && (!raw_prefix.empty() || best)) {
-    std::vector<Payload> again;
-    if (!raw_prefix.empty()) {
-      again.push_back(
-          RawPayload("rosbag", "none", raw_prefix, tbf_server.get(), 1, *embedding, "bench-tbf-"));
-    }
-    if (best) {
-      again.push_back(RawPayload(f.model, best->codec, paper_blobs[best->codec], tbf_server.get(),
-                                 1, *embedding, "bench-tbf-"));
-      again.back().record.what = "fedec";
-    }
-    int robot = 0;
-    for (Payload& p : again) {
-      for (const char* label : {"veth+tbf", "veth+tbf+app"}) {
-        p.record.link = label;
-        p.robots = {fmt::format("bench-tbf-{}", ++robot)};
-        p.begins.clear();
-        bench_upload::LinkOptions l = link;
-        l.rate_mbps = std::string(label) == "veth+tbf" ? 0 : f.rate_mbps;
-        StatusOr<TransferRecord> t = bench_upload::UploadPayload(p, l);
-        if (!t.ok()) return fail(t.status().WithContext(std::string("under ") + label));
-        PrintTransfer(*t, f.rate_mbps);
-        report.tbf_reference.push_back(*t);
-      }
-    }
-  }
-  report.tbf_skipped = tbf_skip;
-  if (!tbf_skip.empty()) std::printf("kernel tbf reference skipped: %s\n", tbf_skip.c_str());
-
-  nlohmann::json setup = nlohmann::json::object();
-  for (const ModelBench& b : benches) setup[b.preset] = {{"setup_s", b.setup_s}};
-  report.extra = {
-      {"dataset",
-       {{"dir", f.data_dir.empty() ? "synthetic" : f.data_dir},
-        {"frames", num_samples},
-        {"archive_files", archive.files},
-        {"archive_tar_bytes", archive.tar_bytes}}},
-      {"rosbag",
-       {{"file_bytes", bag_account.file_bytes},
-        {"duration_s", bag_account.duration_s},
-        {"rates_hz", {{"camera", f.camera_hz}, {"odometry", f.odometry_hz}, {"imu", f.imu_hz}}},
-        {"color",
-         {{"messages", bag_account.color.messages}, {"bytes", bag_account.color.serialized_bytes}}},
-        {"depth",
-         {{"messages", bag_account.depth.messages}, {"bytes", bag_account.depth.serialized_bytes}}},
-        {"odometry",
-         {{"messages", bag_account.odometry.messages},
-          {"bytes", bag_account.odometry.serialized_bytes}}},
-        {"imu",
-         {{"messages", bag_account.imu.messages}, {"bytes", bag_account.imu.serialized_bytes}}},
-        {"container_bytes", f.raw ? bag_account.container_bytes() : 0}}},
-      {"update", fmt::format("round-2 delta against the round-1 cluster model after {} Adam "
-                             "steps (lr 1e-4) on a synthetic batch of 2; top-k density {}",
-                             f.train_steps, f.density)},
-      {"setup", setup},
-      {"chunk_bytes", link.chunk_bytes},
-      {"window_chunks", link.window_chunks}};
-  const nlohmann::json out = bench_upload::UploadReportJson(report);
-  std::printf(
-      "startup (first payload prepared before the link starts) %.2f s; prepare CPU %.2f s;"
-      " link idle %.2f s of %.2f s\n",
-      run->startup_s, out["cpu"]["prepare_cpu_s"].get<double>(),
-      out["cpu"]["link_idle_s"].get<double>(), out["cpu"]["link_busy_s"].get<double>());
-  if (!out["ratio_raw_over_fedec"].is_null()) {
-    std::printf("raw rosbag (%llu B) / Fed-EC %s (%s): %.0fx (paper: 23x)\n",
-                static_cast<unsigned long long>(bag_account.file_bytes), f.model.c_str(),
-                out["best_codec"].get<std::string>().c_str(),
-                out["ratio_raw_over_fedec"].get<double>());
-  } else {
-    std::printf(
-        "raw / Fed-EC: no codec with a known validation-loss cost within 2 %% "
-        "(--val-loss-cost)\n");
-  }
-  if (!f.json_path.empty()) {
-    Status s = base::WriteFileAtomically(f.json_path, out.dump(2) + "\n");
+  StatusOr<BenchUploadResult> result = Run(*parsed);
+  if (!result.ok()) return fail(result.status());
+  const nlohmann::json out = bench_upload::UploadReportJson(result->report);
+  PrintSummary(*parsed, *result, out);
+  if (!parsed->json_path.empty()) {
+    Status s = base::WriteFileAtomically(parsed->json_path, out.dump(2) + "\n");
     if (!s.ok()) return fail(s);
   }
   return 0;
