@@ -286,14 +286,7 @@ StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
                         {"conditions", conditions}};
 }
 
-}  // namespace
-
-int RunNavAdapt(int argc, char** argv) {
-  AdaptFlags flags;
-  base::ConfigSchema schema("fedec nav adapt",
-                            "The adaptation scenario: a run into a low branch, its data added "
-                            "to the robot's dataset, a model update, and the next run.",
-                            /*with_config_file=*/false);
+void RegisterAdaptFlags(base::ConfigSchema& schema, AdaptFlags& flags) {
   schema.String("fleet", &flags.fleet, "the fleet folder (`fedec synth`, holds fleet.json)");
   schema.String("models", &flags.models,
                 "folder of the models the robots hold, one ID.blob each (e.g. an experiment's "
@@ -326,15 +319,23 @@ int RunNavAdapt(int argc, char** argv) {
                 "the round's server state, removed after it (default: --json's folder/adapt_work)");
   schema.String("json", &flags.json_path, "write the results as JSON to this file");
   schema.String("png_dir", &flags.png_dir, "write every run's PNG here (default: --json's folder)");
-  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
-  if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
-  if (cl->exit) return cl->exit_code;
+}
+
+// The flags, checked, with the folders that default to --json's; *exit for --help.
+StatusOr<AdaptFlags> ParseAdaptFlags(int argc, char** argv, bool* exit, int* exit_code) {
+  AdaptFlags flags;
+  base::ConfigSchema schema("fedec nav adapt",
+                            "The adaptation scenario: a run into a low branch, its data added "
+                            "to the robot's dataset, a model update, and the next run.",
+                            /*with_config_file=*/false);
+  RegisterAdaptFlags(schema, flags);
+  ASSIGN_OR_RETURN(base::CommandLine cl, schema.Parse(argc, argv));
+  *exit = cl.exit;
+  *exit_code = cl.exit_code;
+  if (cl.exit) return flags;
   if (flags.fleet.empty() || flags.models.empty() || flags.robot.empty()) {
-    std::fprintf(stderr,
-                 "fedec nav adapt: --fleet DIR, --models DIR and --robot ID are required\n");
-    return 2;
+    return InvalidArgumentError("--fleet DIR, --models DIR and --robot ID are required");
   }
-  nn::SetNumThreads(flags.threads);
   if (flags.png_dir.empty() && !flags.json_path.empty()) {
     std::filesystem::path dir = std::filesystem::path(flags.json_path).parent_path();
     flags.png_dir = dir.empty() ? "." : dir.string();
@@ -343,12 +344,26 @@ int RunNavAdapt(int argc, char** argv) {
     std::filesystem::path dir = std::filesystem::path(flags.json_path).parent_path();
     flags.work_dir = (dir.empty() ? std::filesystem::path(".") : dir).string() + "/adapt_work";
   }
-  StatusOr<nlohmann::json> out = Adapt(flags);
+  return flags;
+}
+
+}  // namespace
+
+int RunNavAdapt(int argc, char** argv) {
+  bool exit = false;
+  int exit_code = 0;
+  StatusOr<AdaptFlags> flags = ParseAdaptFlags(argc, argv, &exit, &exit_code);
+  if (!flags.ok()) {
+    return std::fprintf(stderr, "fedec nav adapt: %s\n", flags.status().ToString().c_str()), 2;
+  }
+  if (exit) return exit_code;
+  nn::SetNumThreads(flags->threads);
+  StatusOr<nlohmann::json> out = Adapt(*flags);
   if (!out.ok()) {
     return std::fprintf(stderr, "fedec nav adapt: %s\n", out.status().ToString().c_str()), 1;
   }
-  if (!flags.json_path.empty()) {
-    Status s = base::WriteFileAtomically(flags.json_path, out->dump(2) + "\n");
+  if (!flags->json_path.empty()) {
+    Status s = base::WriteFileAtomically(flags->json_path, out->dump(2) + "\n");
     if (!s.ok()) return std::fprintf(stderr, "fedec nav adapt: %s\n", s.ToString().c_str()), 1;
   }
   return 0;

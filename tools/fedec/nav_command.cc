@@ -28,6 +28,7 @@
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "common/nn/parallel.h"
 #include "tools/sim/environment.h"
 #include "tools/sim/rng.h"
@@ -130,16 +131,7 @@ nav::TrialDriverOptions DriverOptions(const NavFlags& flags) {
   return d;
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
-
-StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
-  ASSIGN_OR_RETURN(sim::Environment env, sim::ParseEnvironment(flags.world));
-  sim::Rng rng(static_cast<uint64_t>(flags.seed));
-  const std::unique_ptr<sim::World> world = sim::BuildWorld(env, rng);
+nav::NavTrialOptions TrialOptions(const NavFlags& flags) {
   nav::NavTrialOptions options;
   options.camera.height = flags.height;
   options.camera.width = flags.width;
@@ -149,105 +141,199 @@ StatusOr<nlohmann::json> RunTrials(const NavFlags& flags) {
   if (flags.blocked_mu >= 0) options.cost_to_go.blocked_mu = flags.blocked_mu;
   options.cost_to_go.metric = flags.guide_metric == "time" ? nav::GuideMetric::kTravelTime
                                                            : nav::GuideMetric::kWeightedLength;
-  ASSIGN_OR_RETURN(std::unique_ptr<nav::TrialDriver> driver,
-                   nav::TrialDriver::Create(DriverOptions(flags), options));
-  const std::string model = flags.oracle_sampling ? "collision-oracle"
-                            : flags.oracle        ? "oracle"
-                                                  : flags.model;
-  nlohmann::json out = {{"world", flags.world},
-                        {"model", model},
-                        {"preset", driver->preset()},
-                        {"trials", flags.trials},
-                        {"seed", flags.seed},
-                        {"render_height", flags.height},
-                        {"render_width", flags.width},
-                        {"predict_every_steps", flags.predict_every},
-                        {"goal_distance_m", flags.goal_distance_m},
-                        {"obstacle_mu", options.mpc.weights.obstacle_mu},
-                        {"blocked_mu", options.cost_to_go.blocked_mu},
-                        {"guide_metric", flags.guide_metric},
-                        {"successes", 0},
-                        {"collisions", 0},
-                        {"timeouts", 0},
-                        {"recoveries", 0},
-                        {"beyond_any_planner", 0},
-                        {"per_trial", nlohmann::json::array()}};
-  std::vector<double> plan_ms, predict_ms;
-  const auto started = std::chrono::steady_clock::now();
-  for (int i = 0; i < flags.trials; ++i) {
-    ASSIGN_OR_RETURN(nav::TrialSpec spec, MakeTrial(*world, options, rng.Fork(1000 + i),
-                                                    flags.goal_distance_m, flags.max_trial_s));
-    const auto trial_started = std::chrono::steady_clock::now();
-    ASSIGN_OR_RETURN(nav::TrialResult r, driver->Run(*world, spec, options, rng.Next()));
-    nav::TravelTimeOptions bound_options;
-    bound_options.v_max_m_per_s = options.mpc.limits.v_max_m_per_s;
-    bound_options.reached_m = options.reached_m;
-    const double bound_s = nav::TravelTimeBound(*world, options.robot, {spec.start.x, spec.start.y},
-                                                r.goal_m, bound_options);
-    if (!(bound_s <= spec.timeout_s))
-      out["beyond_any_planner"] = out["beyond_any_planner"].get<int>() + 1;
-    const double wall_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - trial_started).count();
-    const char* outcome = nav::TrialOutcomeName(r.outcome);
-    const char* counter = r.outcome == nav::TrialOutcome::kReached     ? "successes"
-                          : r.outcome == nav::TrialOutcome::kCollision ? "collisions"
-                                                                       : "timeouts";
-    out[counter] = out[counter].get<int>() + 1;
-    out["recoveries"] = out["recoveries"].get<int>() + r.recoveries;
-    plan_ms.insert(plan_ms.end(), r.plan_ms.begin(), r.plan_ms.end());
-    predict_ms.insert(predict_ms.end(), r.predict_ms.begin(), r.predict_ms.end());
-    nlohmann::json t = {
-        {"trial", i},
-        {"outcome", outcome},
-        {"start_m", {spec.start.x, spec.start.y}},
-        {"goal_m", {r.goal_m.x(), r.goal_m.y()}},
-        {"goal_lat_deg", spec.goal.latitude_deg},
-        {"goal_lon_deg", spec.goal.longitude_deg},
-        {"time_s", r.time_s},
-        {"time_limit_s", spec.timeout_s},
-        {"time_bound_s", std::isfinite(bound_s) ? nlohmann::json(bound_s) : nullptr},
-        {"path_m", r.path_m},
-        {"steps", r.steps},
-        {"recoveries", r.recoveries},
-        {"wall_s", wall_s},
-        {"plan_ms_median", Quantile(r.plan_ms, 0.5)},
-        {"predict_ms_median", Quantile(r.predict_ms, 0.5)}};
-    if (!flags.png_dir.empty()) {
-      const std::string tag = !flags.tag.empty()      ? flags.tag
-                              : flags.oracle_sampling ? "collision-oracle"
-                              : flags.oracle          ? "oracle"
-                                             : std::filesystem::path(flags.model).stem().string();
-      const std::string png =
-          fmt::format("{}/nav_{}_{}_trial{}.png", flags.png_dir, flags.world, tag, i);
-      RETURN_IF_ERROR(nav::WritePng(png, nav::DrawTrial(*world, spec.start, r, options.reached_m)));
-      t["png"] = png;
-    }
-    std::printf(
-        "trial %d/%d: %-9s after %5.1f s (fastest possible %5.1f s), %5.1f m driven, "
-        "plan ms median %.2f, predict ms median %.1f, wall %.1f s\n",
-        i + 1, flags.trials, outcome, r.time_s, bound_s, r.path_m, Quantile(r.plan_ms, 0.5),
-        Quantile(r.predict_ms, 0.5), wall_s);
-    std::fflush(stdout);
-    out["per_trial"].push_back(std::move(t));
-  }
-  out["plan_ms_median"] = Quantile(plan_ms, 0.5);
-  out["plan_ms_p95"] = Quantile(plan_ms, 0.95);
-  out["predict_ms_median"] = Quantile(predict_ms, 0.5);
-  out["prediction_vs_oracle"] = driver->Audit();
-  out["collision_prediction_vs_oracle"] = driver->InLoopCollisionQuality();
-  out["driven_vs_oracle"] = driver->DrivenCollisionQuality();
-  out["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  return out;
+  return options;
 }
 
-}  // namespace
+// One trial as the report shows it.
+struct TrialRecord {
+  int trial = 0;
+  nav::TrialSpec spec;
+  nav::TrialOutcome outcome = nav::TrialOutcome::kTimeout;
+  Eigen::Vector2d goal_m = Eigen::Vector2d::Zero();
+  double time_s = 0, path_m = 0, wall_s = 0;
+  double bound_s = 0;  // The travel-time bound; infinite when the goal is unreachable.
+  int steps = 0, recoveries = 0;
+  double plan_ms_median = 0, predict_ms_median = 0;
+  std::string png;  // Empty: none written.
+};
 
-int RunNav(int argc, char** argv) {
-  NavFlags flags;
-  base::ConfigSchema schema("fedec nav",
-                            "Closed-loop navigation trials to GPS goals in a synthetic world "
-                            "(the paper's Table III), with a PNG of each path.",
-                            /*with_config_file=*/false);
+// What `fedec nav` measured over its trials.
+struct NavRun {
+  std::string model, preset;
+  nav::NavTrialOptions options;
+  int successes = 0, collisions = 0, timeouts = 0, recoveries = 0;
+  int beyond_any_planner = 0;  // Trials whose travel-time bound exceeds their limit.
+  std::vector<TrialRecord> trials;
+  std::vector<double> plan_ms, predict_ms;  // Over every trial.
+  nlohmann::json audit, in_loop_quality, driven_quality;  // The driver's own reports.
+  double wall_s = 0;
+};
+
+std::string PngTag(const NavFlags& flags) {
+  if (!flags.tag.empty()) return flags.tag;
+  if (flags.oracle_sampling) return "collision-oracle";
+  if (flags.oracle) return "oracle";
+  return std::filesystem::path(flags.model).stem().string();
+}
+
+void CountOutcome(const TrialRecord& t, NavRun* run) {
+  switch (t.outcome) {
+    case nav::TrialOutcome::kReached: ++run->successes; break;
+    case nav::TrialOutcome::kCollision: ++run->collisions; break;
+    default: ++run->timeouts; break;
+  }
+  run->recoveries += t.recoveries;
+  if (!(t.bound_s <= t.spec.timeout_s)) ++run->beyond_any_planner;
+}
+
+void PrintTrial(const NavFlags& flags, const TrialRecord& t) {
+  std::printf(
+      "trial %d/%d: %-9s after %5.1f s (fastest possible %5.1f s), %5.1f m driven, "
+      "plan ms median %.2f, predict ms median %.1f, wall %.1f s\n",
+      t.trial + 1, flags.trials, nav::TrialOutcomeName(t.outcome), t.time_s, t.bound_s, t.path_m,
+      t.plan_ms_median, t.predict_ms_median, t.wall_s);
+  std::fflush(stdout);
+}
+
+// Trial `i`: its start and goal, the drive, the travel-time bound and the PNG.
+StatusOr<TrialRecord> RunOneTrial(const NavFlags& flags, const sim::World& world, int i,
+                                  sim::Rng& rng, nav::TrialDriver& driver, NavRun* run) {
+  const nav::NavTrialOptions& options = run->options;
+  TrialRecord t;
+  t.trial = i;
+  ASSIGN_OR_RETURN(t.spec, MakeTrial(world, options, rng.Fork(1000 + i), flags.goal_distance_m,
+                                     flags.max_trial_s));
+  const auto started = std::chrono::steady_clock::now();
+  ASSIGN_OR_RETURN(nav::TrialResult r, driver.Run(world, t.spec, options, rng.Next()));
+  nav::TravelTimeOptions bound_options;
+  bound_options.v_max_m_per_s = options.mpc.limits.v_max_m_per_s;
+  bound_options.reached_m = options.reached_m;
+  t.bound_s = nav::TravelTimeBound(world, options.robot, {t.spec.start.x, t.spec.start.y},
+                                   r.goal_m, bound_options);
+  t.wall_s = base::SecondsSince(started);
+  t.outcome = r.outcome;
+  t.goal_m = r.goal_m;
+  t.time_s = r.time_s;
+  t.path_m = r.path_m;
+  t.steps = r.steps;
+  t.recoveries = r.recoveries;
+  t.plan_ms_median = base::Median(r.plan_ms);
+  t.predict_ms_median = base::Median(r.predict_ms);
+  run->plan_ms.insert(run->plan_ms.end(), r.plan_ms.begin(), r.plan_ms.end());
+  run->predict_ms.insert(run->predict_ms.end(), r.predict_ms.begin(), r.predict_ms.end());
+  if (!flags.png_dir.empty()) {
+    t.png = fmt::format("{}/nav_{}_{}_trial{}.png", flags.png_dir, flags.world, PngTag(flags), i);
+    RETURN_IF_ERROR(nav::WritePng(t.png, nav::DrawTrial(world, t.spec.start, r, options.reached_m)));
+  }
+  return t;
+}
+
+StatusOr<NavRun> RunTrials(const NavFlags& flags) {
+  ASSIGN_OR_RETURN(sim::Environment env, sim::ParseEnvironment(flags.world));
+  sim::Rng rng(static_cast<uint64_t>(flags.seed));
+  const std::unique_ptr<sim::World> world = sim::BuildWorld(env, rng);
+  NavRun run;
+  run.options = TrialOptions(flags);
+  ASSIGN_OR_RETURN(std::unique_ptr<nav::TrialDriver> driver,
+                   nav::TrialDriver::Create(DriverOptions(flags), run.options));
+  run.model = flags.oracle_sampling ? "collision-oracle" : flags.oracle ? "oracle" : flags.model;
+  run.preset = driver->preset();
+  const auto started = std::chrono::steady_clock::now();
+  for (int i = 0; i < flags.trials; ++i) {
+    ASSIGN_OR_RETURN(TrialRecord t, RunOneTrial(flags, *world, i, rng, *driver, &run));
+    CountOutcome(t, &run);
+    PrintTrial(flags, t);
+    run.trials.push_back(std::move(t));
+  }
+  run.audit = driver->Audit();
+  run.in_loop_quality = driver->InLoopCollisionQuality();
+  run.driven_quality = driver->DrivenCollisionQuality();
+  run.wall_s = base::SecondsSince(started);
+  return run;
+}
+
+nlohmann::json TrialJson(const TrialRecord& t) {
+  nlohmann::json j = {
+      {"trial", t.trial},
+      {"outcome", nav::TrialOutcomeName(t.outcome)},
+      {"start_m", {t.spec.start.x, t.spec.start.y}},
+      {"goal_m", {t.goal_m.x(), t.goal_m.y()}},
+      {"goal_lat_deg", t.spec.goal.latitude_deg},
+      {"goal_lon_deg", t.spec.goal.longitude_deg},
+      {"time_s", t.time_s},
+      {"time_limit_s", t.spec.timeout_s},
+      {"time_bound_s", std::isfinite(t.bound_s) ? nlohmann::json(t.bound_s) : nullptr},
+      {"path_m", t.path_m},
+      {"steps", t.steps},
+      {"recoveries", t.recoveries},
+      {"wall_s", t.wall_s},
+      {"plan_ms_median", t.plan_ms_median},
+      {"predict_ms_median", t.predict_ms_median}};
+  if (!t.png.empty()) j["png"] = t.png;
+  return j;
+}
+
+nlohmann::json NavJson(const NavFlags& flags, const NavRun& run) {
+  nlohmann::json per_trial = nlohmann::json::array();
+  for (const TrialRecord& t : run.trials) per_trial.push_back(TrialJson(t));
+  return {{"world", flags.world},
+          {"model", run.model},
+          {"preset", run.preset},
+          {"trials", flags.trials},
+          {"seed", flags.seed},
+          {"render_height", flags.height},
+          {"render_width", flags.width},
+          {"predict_every_steps", flags.predict_every},
+          {"goal_distance_m", flags.goal_distance_m},
+          {"obstacle_mu", run.options.mpc.weights.obstacle_mu},
+          {"blocked_mu", run.options.cost_to_go.blocked_mu},
+          {"guide_metric", flags.guide_metric},
+          {"successes", run.successes},
+          {"collisions", run.collisions},
+          {"timeouts", run.timeouts},
+          {"recoveries", run.recoveries},
+          {"beyond_any_planner", run.beyond_any_planner},
+          {"per_trial", std::move(per_trial)},
+          {"plan_ms_median", base::Median(run.plan_ms)},
+          {"plan_ms_p95", base::Quantile(run.plan_ms, 0.95)},
+          {"predict_ms_median", base::Median(run.predict_ms)},
+          {"prediction_vs_oracle", run.audit},
+          {"collision_prediction_vs_oracle", run.in_loop_quality},
+          {"driven_vs_oracle", run.driven_quality},
+          {"wall_s", run.wall_s}};
+}
+
+void PrintNavSummary(const NavFlags& flags, const NavRun& run) {
+  std::printf("%s, %s (%s): %d/%d reached, %d collisions, %d timeouts, %.0f s wall\n",
+              flags.world.c_str(), run.model.c_str(), run.preset.c_str(), run.successes,
+              flags.trials, run.collisions, run.timeouts, run.wall_s);
+  if (const nlohmann::json& a = run.audit; !a.is_null()) {
+    std::printf(
+        "prediction vs oracle: ground |error| %.3f (signed %+.3f), obstacles mu_hat %.3f "
+        "(%.0f %% below 0.15)\n",
+        a["ground_mean_abs_error"].get<double>(), a["ground_mean_signed_error"].get<double>(),
+        a["obstacle_mean_prediction"].get<double>(),
+        100 * a["obstacle_share_below_obstacle_mu"].get<double>());
+  }
+  if (const nlohmann::json& q = run.in_loop_quality; !q.is_null()) {
+    auto num = [&q](const char* k) { return q[k].is_null() ? NAN : q[k].get<double>(); };
+    std::printf(
+        "collision predictions vs the oracle on %lld candidates (%.1f %% collide): AUC "
+        "%.3f, precision %.3f, recall %.3f at p >= 0.5\n",
+        static_cast<long long>(q["pairs"].get<int64_t>()), 100 * num("positive_rate"), num("auc"),
+        num("precision_at_0_5"), num("recall_at_0_5"));
+  }
+  if (const nlohmann::json& q = run.driven_quality; !q.is_null()) {
+    std::printf(
+        "driven sequences: %lld plans, %lld collide within 2 s by the oracle, mean p "
+        "of those %.3f\n",
+        static_cast<long long>(q["pairs"].get<int64_t>()),
+        static_cast<long long>(q["positives"].get<int64_t>()),
+        q["mean_p_collided"].is_null() ? NAN : q["mean_p_collided"].get<double>());
+  }
+}
+
+void RegisterTrialFlags(base::ConfigSchema& schema, NavFlags& flags) {
   schema.Choice("world", &flags.world, {"forest", "park", "parking"}, "the synthetic world");
   schema.String("model", &flags.model,
                 "a trained WayFAST or BADGR model: a weight blob (e.g. a robot's model.blob)");
@@ -284,14 +370,17 @@ int RunNav(int argc, char** argv) {
                 "learnt model's obstacles are not predicted at 0");
   schema.Double("blocked_mu", &flags.blocked_mu, -1, 1,
                 "mu_hat below which the cost-to-go treats a cell as blocked (-1 = 0.05)");
+  schema.Bool("no_recovery", &flags.no_recovery,
+              "the MPC loop without its stall recovery (robot/nav/stall_recovery.h)");
+}
+
+void RegisterBadgrFlags(base::ConfigSchema& schema, NavFlags& flags) {
   schema.Int("badgr_random_samples", &flags.badgr_random_samples, 0, 4096,
              "BADGR: MPPI's random candidate sequences per plan, besides the arcs and the warm "
              "start (the reference draws 4096)");
   schema.Bool("sampling_no_memory", &flags.sampling_no_memory,
               "BADGR's planner without its memory of predicted collisions: the goal cost is the "
               "straight-line distance (robot/nav/sampling_planner.h)");
-  schema.Bool("no_recovery", &flags.no_recovery,
-              "the MPC loop without its stall recovery (robot/nav/stall_recovery.h)");
   schema.Choice("badgr_drive", &flags.badgr_drive, {"cheapest", "mean"},
                 "BADGR: drive the cheapest candidate or MPPI's weighted mean (BADGR's)");
   schema.Double("badgr_temperature", &flags.badgr_temperature, 1e-3, 1e3,
@@ -316,56 +405,50 @@ int RunNav(int argc, char** argv) {
       "model's logits are shifted to that prior (0 or 0.5: none; robot/nav/badgr_scorer.h)");
   schema.Double("badgr_collision_weight", &flags.badgr_collision_weight, 0, 1e4,
                 "BADGR: the planner's cost of a certain collision, in metres of cost-to-go");
-  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
-  if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
-  if (cl->exit) return cl->exit_code;
+}
+
+// The flags, checked; *exit is set for --help and the like.
+StatusOr<NavFlags> ParseNavFlags(int argc, char** argv, bool* exit, int* exit_code) {
+  NavFlags flags;
+  base::ConfigSchema schema("fedec nav",
+                            "Closed-loop navigation trials to GPS goals in a synthetic world "
+                            "(the paper's Table III), with a PNG of each path.",
+                            /*with_config_file=*/false);
+  RegisterTrialFlags(schema, flags);
+  RegisterBadgrFlags(schema, flags);
+  ASSIGN_OR_RETURN(base::CommandLine cl, schema.Parse(argc, argv));
+  *exit = cl.exit;
+  *exit_code = cl.exit_code;
+  if (cl.exit) return flags;
   if (flags.oracle_sampling && !flags.oracle) {
-    std::fprintf(stderr, "fedec nav: --oracle-sampling goes with --oracle\n");
-    return 2;
+    return InvalidArgumentError("--oracle-sampling goes with --oracle");
   }
   if (flags.oracle == !flags.model.empty()) {
-    std::fprintf(stderr, "fedec nav: give exactly one of --oracle and --model FILE\n");
-    return 2;
+    return InvalidArgumentError("give exactly one of --oracle and --model FILE");
   }
-  nn::SetNumThreads(flags.threads);
   if (flags.png_dir.empty() && !flags.json_path.empty()) {
     std::filesystem::path dir = std::filesystem::path(flags.json_path).parent_path();
     if (dir.empty()) dir = std::filesystem::path(".");
     flags.png_dir = dir.string();
   }
-  StatusOr<nlohmann::json> out = RunTrials(flags);
-  if (!out.ok()) return std::fprintf(stderr, "fedec nav: %s\n", out.status().ToString().c_str()), 1;
-  std::printf("%s, %s (%s): %d/%d reached, %d collisions, %d timeouts, %.0f s wall\n",
-              flags.world.c_str(), (*out)["model"].get<std::string>().c_str(),
-              (*out)["preset"].get<std::string>().c_str(), (*out)["successes"].get<int>(),
-              flags.trials, (*out)["collisions"].get<int>(), (*out)["timeouts"].get<int>(),
-              (*out)["wall_s"].get<double>());
-  if (const nlohmann::json& a = (*out)["prediction_vs_oracle"]; !a.is_null()) {
-    std::printf(
-        "prediction vs oracle: ground |error| %.3f (signed %+.3f), obstacles mu_hat %.3f "
-        "(%.0f %% below 0.15)\n",
-        a["ground_mean_abs_error"].get<double>(), a["ground_mean_signed_error"].get<double>(),
-        a["obstacle_mean_prediction"].get<double>(),
-        100 * a["obstacle_share_below_obstacle_mu"].get<double>());
-  }
-  if (const nlohmann::json& q = (*out)["collision_prediction_vs_oracle"]; !q.is_null()) {
-    auto num = [&q](const char* k) { return q[k].is_null() ? NAN : q[k].get<double>(); };
-    std::printf(
-        "collision predictions vs the oracle on %lld candidates (%.1f %% collide): AUC "
-        "%.3f, precision %.3f, recall %.3f at p >= 0.5\n",
-        static_cast<long long>(q["pairs"].get<int64_t>()), 100 * num("positive_rate"), num("auc"),
-        num("precision_at_0_5"), num("recall_at_0_5"));
-  }
-  if (const nlohmann::json& q = (*out)["driven_vs_oracle"]; !q.is_null()) {
-    std::printf(
-        "driven sequences: %lld plans, %lld collide within 2 s by the oracle, mean p "
-        "of those %.3f\n",
-        static_cast<long long>(q["pairs"].get<int64_t>()),
-        static_cast<long long>(q["positives"].get<int64_t>()),
-        q["mean_p_collided"].is_null() ? NAN : q["mean_p_collided"].get<double>());
-  }
-  if (!flags.json_path.empty()) {
-    Status s = base::WriteFileAtomically(flags.json_path, out->dump(2) + "\n");
+  return flags;
+}
+
+}  // namespace
+
+int RunNav(int argc, char** argv) {
+  bool exit = false;
+  int exit_code = 0;
+  StatusOr<NavFlags> flags = ParseNavFlags(argc, argv, &exit, &exit_code);
+  if (!flags.ok()) return std::fprintf(stderr, "fedec nav: %s\n", flags.status().ToString().c_str()), 2;
+  if (exit) return exit_code;
+  nn::SetNumThreads(flags->threads);
+  StatusOr<NavRun> run = RunTrials(*flags);
+  if (!run.ok()) return std::fprintf(stderr, "fedec nav: %s\n", run.status().ToString().c_str()), 1;
+  PrintNavSummary(*flags, *run);
+  if (!flags->json_path.empty()) {
+    const nlohmann::json out = NavJson(*flags, *run);
+    Status s = base::WriteFileAtomically(flags->json_path, out.dump(2) + "\n");
     if (!s.ok()) return std::fprintf(stderr, "fedec nav: %s\n", s.ToString().c_str()), 1;
   }
   return 0;
