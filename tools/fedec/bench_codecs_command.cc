@@ -20,6 +20,7 @@
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "common/data/dataset.h"
 #include "common/models/presets.h"
 #include "common/models/trainer.h"
@@ -37,10 +38,6 @@ namespace {
 
 using tensor::ModelState;
 using SteadyClock = std::chrono::steady_clock;
-
-double Seconds(SteadyClock::time_point start) {
-  return std::chrono::duration<double>(SteadyClock::now() - start).count();
-}
 
 ModelState Perturb(const ModelState& base, double scale, uint64_t seed) {
   ModelState local = base;
@@ -109,38 +106,42 @@ uint64_t EntropyBoundBytes(const ModelState& state, proto::TensorCodec codec) {
   return static_cast<uint64_t>(std::ceil(bits / 8));
 }
 
-struct Measured {
-  nlohmann::json row;
+// One codec's row: bytes, speeds and the error it makes.
+struct CodecRow {
+  std::string what;
+  proto::TensorCodec codec = proto::TensorCodec::kFp32;
   size_t bytes = 0;
+  double encode_mb_per_s = 0, decode_mb_per_s = 0;
+  double relative_l2_error = 0;
+  uint64_t entropy_bound_bytes = 0;  // 0: unknown (sparse codecs).
+  double density = 0;                // Top-k only; 0 otherwise.
 };
 
 // Encodes `state` with `codec`, decodes it back, and compares with `reference` (what the
 // receiver should reconstruct).
-int g_zlib_level = 6;
-
-Measured Measure(const std::string& what, const ModelState& state, const ModelState& reference,
-                 proto::BlobKind kind, proto::TensorCodec codec, double extra_encode_s) {
+CodecRow Measure(const std::string& what, const ModelState& state, const ModelState& reference,
+                 proto::BlobKind kind, proto::TensorCodec codec, int zlib_level,
+                 double extra_encode_s) {
   const double input_mb = double(state.TotalElements()) * 4 / 1e6;
   proto::BlobEncodeOptions options;
   options.codec = codec;
-  options.zlib_level = g_zlib_level;
+  options.zlib_level = zlib_level;
   auto start = SteadyClock::now();
   std::string blob = proto::EncodeBlob(state, kind, 1, options);
-  const double encode_s = Seconds(start) + extra_encode_s;
+  const double encode_s = base::SecondsSince(start) + extra_encode_s;
   start = SteadyClock::now();
   StatusOr<proto::Blob> decoded = proto::DecodeBlob(blob);
-  const double decode_s = Seconds(start);
+  const double decode_s = base::SecondsSince(start);
   CHECK_OK(decoded.status());
-  Measured m;
-  m.bytes = blob.size();
-  m.row = {{"what", what},
-           {"codec", proto::TensorCodecName(codec)},
-           {"bytes", blob.size()},
-           {"encode_mb_per_s", input_mb / encode_s},
-           {"decode_mb_per_s", input_mb / decode_s},
-           {"relative_l2_error", RelativeError(reference, decoded->state)},
-           {"entropy_bound_bytes", EntropyBoundBytes(state, codec)}};
-  return m;
+  CodecRow row;
+  row.what = what;
+  row.codec = codec;
+  row.bytes = blob.size();
+  row.encode_mb_per_s = input_mb / encode_s;
+  row.decode_mb_per_s = input_mb / decode_s;
+  row.relative_l2_error = RelativeError(reference, decoded->state);
+  row.entropy_bound_bytes = EntropyBoundBytes(state, codec);
+  return row;
 }
 
 // The robot's round: `epochs` of the real trainer over `dir`, in place on `model`.
@@ -157,131 +158,186 @@ Status TrainOnDataset(const std::string& dir, int epochs, int batch, models::Mod
   return trainer.Train(*dataset).status();
 }
 
-}  // namespace
-
-int RunBenchCodecs(int argc, char** argv) {
+struct CodecsFlags {
   std::string model = "wayfast", json_path;
   double update_scale = 0.01, density = 0.01;
   int train_steps = 0, epochs = 1, batch = 8;
+  int zlib_level = 6;
   std::string data_dir, update_path;
+};
+
+StatusOr<CodecsFlags> ParseCodecsFlags(int argc, char** argv, bool* exit, int* exit_code) {
+  CodecsFlags f;
   base::ConfigSchema schema("fedec bench codecs",
                             "Bytes on the wire of a model update under each weight-blob codec.",
                             /*with_config_file=*/false);
-  schema.String("model", &model, "model preset whose layout is used");
-  schema.Double("update_scale", &update_scale, 1e-6, 1.0,
+  schema.String("model", &f.model, "model preset whose layout is used");
+  schema.Double("update_scale", &f.update_scale, 1e-6, 1.0,
                 "update noise per tensor, as a fraction of the tensor's RMS");
-  schema.Double("density", &density, 1e-5, 1.0, "top-k: fraction of each tensor's entries sent");
-  schema.Int("train_steps", &train_steps, 0, 10000,
+  schema.Double("density", &f.density, 1e-5, 1.0, "top-k: fraction of each tensor's entries sent");
+  schema.Int("train_steps", &f.train_steps, 0, 10000,
              "if > 0, the update is this many real Adam steps (lr 1e-4, batch 2 of a "
              "synthetic batch) instead of Gaussian noise");
-  schema.String("data", &data_dir,
+  schema.String("data", &f.data_dir,
                 "if set, the update is --epochs of real training over this dataset folder "
                 "(as a robot's round) instead of noise or --train-steps");
-  schema.Int("epochs", &epochs, 1, 1000, "with --data: training epochs");
-  schema.Int("batch", &batch, 1, 1024, "with --data: batch size");
-  schema.String("write_update", &update_path,
+  schema.Int("epochs", &f.epochs, 1, 1000, "with --data: training epochs");
+  schema.Int("batch", &f.batch, 1, 1024, "with --data: batch size");
+  schema.String("write_update", &f.update_path,
                 "also write the update (the delta against the fresh model) as an fp32 blob "
                 "here, for `fedec blob info|convert`");
-  schema.Int("zlib_level", &g_zlib_level, 0, 9, "zlib level of every blob body");
-  schema.String("json", &json_path, "write the results as JSON to this file");
-  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
-  if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
-  if (cl->exit) return cl->exit_code;
+  schema.Int("zlib_level", &f.zlib_level, 0, 9, "zlib level of every blob body");
+  schema.String("json", &f.json_path, "write the results as JSON to this file");
+  ASSIGN_OR_RETURN(base::CommandLine cl, schema.Parse(argc, argv));
+  *exit = cl.exit;
+  *exit_code = cl.exit_code;
+  return f;
+}
 
-  StatusOr<std::unique_ptr<models::Model>> net = models::MakeModel(model, 1);
-  if (!net.ok()) return std::fprintf(stderr, "fedec bench codecs: %s\n", net.status().ToString().c_str()), 1;
-  const ModelState base = (*net)->ToModelState();
-  ModelState local;
-  std::string update_what;
-  if (!data_dir.empty()) {
-    const models::PresetInfo preset = *models::FindPreset(model);
-    Status trained = TrainOnDataset(data_dir, epochs, batch, net->get(), preset);
-    if (!trained.ok()) {
-      std::fprintf(stderr, "fedec bench codecs: training on --data %s: %s\n", data_dir.c_str(),
-                   trained.ToString().c_str());
-      return 1;
-    }
-    local = (*net)->ToModelState();
-    update_what = "trained: fresh init (seed 1) + " + std::to_string(epochs) +
-                  " epochs of the robot's trainer (batch " + std::to_string(batch) + ") on " +
-                  data_dir;
-  } else if (train_steps > 0) {
-    // A trained update: Adam steps of the real training loop on an in-memory batch.
-    const models::PresetInfo preset = *models::FindPreset(model);
-    const models::Batch batch = MakeSyntheticBatch(preset, 2, 3);
-    models::Model& m = **net;
-    m.SetTraining(true);
-    nn::Adam adam(m.parameters(), {.lr = 1e-4f, .weight_decay = 1e-5f});
-    nn::Tensor grad;
-    for (int step = 0; step < train_steps; ++step) {
-      m.ZeroGrad();
-      const nn::Tensor& out = m.Forward(batch);
-      m.Loss(batch, out, &grad);
-      m.Backward(grad);
-      adam.Step();
-      std::fprintf(stderr, "training step %d/%d\r", step + 1, train_steps);
-    }
-    local = m.ToModelState();
-    update_what = "trained: fresh init (seed 1) + " + std::to_string(train_steps) +
-                  " Adam steps (lr 1e-4) on a synthetic batch of 2";
+// `steps` Adam steps of the real training loop on an in-memory batch, in place on `m`.
+void TrainSteps(const std::string& preset_name, int steps, models::Model& m) {
+  const models::PresetInfo preset = *models::FindPreset(preset_name);
+  const models::Batch batch = MakeSyntheticBatch(preset, 2, 3);
+  m.SetTraining(true);
+  nn::Adam adam(m.parameters(), {.lr = 1e-4f, .weight_decay = 1e-5f});
+  nn::Tensor grad;
+  for (int step = 0; step < steps; ++step) {
+    m.ZeroGrad();
+    const nn::Tensor& out = m.Forward(batch);
+    m.Loss(batch, out, &grad);
+    m.Backward(grad);
+    adam.Step();
+    std::fprintf(stderr, "training step %d/%d\r", step + 1, steps);
+  }
+}
+
+// The local model after the update the flags ask for, and the report's words for it.
+struct LocalModel {
+  ModelState state;
+  std::string what;
+};
+
+StatusOr<LocalModel> MakeLocal(const CodecsFlags& f, const ModelState& base,
+                               models::Model& net) {
+  LocalModel local;
+  if (!f.data_dir.empty()) {
+    const models::PresetInfo preset = *models::FindPreset(f.model);
+    Status trained = TrainOnDataset(f.data_dir, f.epochs, f.batch, &net, preset);
+    if (!trained.ok()) return trained.WithContext("training on --data " + f.data_dir);
+    local.state = net.ToModelState();
+    local.what = "trained: fresh init (seed 1) + " + std::to_string(f.epochs) +
+                 " epochs of the robot's trainer (batch " + std::to_string(f.batch) + ") on " +
+                 f.data_dir;
+  } else if (f.train_steps > 0) {
+    TrainSteps(f.model, f.train_steps, net);
+    local.state = net.ToModelState();
+    local.what = "trained: fresh init (seed 1) + " + std::to_string(f.train_steps) +
+                 " Adam steps (lr 1e-4) on a synthetic batch of 2";
   } else {
-    local = Perturb(base, update_scale, 2);
-    update_what = "synthetic: fresh init (seed 1) + Gaussian noise of " +
-                  std::to_string(update_scale) + " x per-tensor RMS";
+    local.state = Perturb(base, f.update_scale, 2);
+    local.what = "synthetic: fresh init (seed 1) + Gaussian noise of " +
+                 std::to_string(f.update_scale) + " x per-tensor RMS";
   }
-  net->reset();
-  const ModelState delta = *proto::ComputeDelta(local, base);
-  if (!update_path.empty()) {
-    Status s = proto::WriteBlobFile(update_path, delta, proto::BlobKind::kUpdate, 1);
-    if (!s.ok()) return std::fprintf(stderr, "fedec bench codecs: %s\n", s.ToString().c_str()), 1;
-  }
-  std::fprintf(stderr, "model %s: %lld values; encoding ...\n", model.c_str(),
-               static_cast<long long>(base.TotalElements()));
+  return local;
+}
 
-  std::vector<Measured> rows;
-  rows.push_back(Measure("model", local, local, proto::BlobKind::kFull, proto::TensorCodec::kFp32, 0));
-  const double fp32_bytes = double(rows[0].bytes);
-  rows.push_back(Measure("model", local, local, proto::BlobKind::kFull, proto::TensorCodec::kFp16, 0));
-  rows.push_back(Measure("model", local, local, proto::BlobKind::kFull, proto::TensorCodec::kInt8, 0));
-  rows.push_back(Measure("delta", delta, delta, proto::BlobKind::kUpdate, proto::TensorCodec::kFp16, 0));
-  rows.push_back(Measure("delta", delta, delta, proto::BlobKind::kUpdate, proto::TensorCodec::kInt8, 0));
-  rows.push_back(
-      Measure("delta", delta, delta, proto::BlobKind::kUpdate, proto::TensorCodec::kInt8PerChannel, 0));
-  {
-    proto::TopKCompressor topk({density, true, 1024});
-    auto start = SteadyClock::now();
-    ModelState sparse = topk.Compress(delta);
-    const double topk_s = Seconds(start);
-    Measured m = Measure("delta top-k + error feedback", sparse, delta, proto::BlobKind::kUpdate,
-                         proto::TensorCodec::kSparseFp16, topk_s);
-    m.row["density"] = density;
-    rows.push_back(m);
+struct CodecsResult {
+  std::string model, update_what;
+  int64_t params = 0, values = 0;
+  int zlib_level = 6;
+  std::vector<CodecRow> rows;  // rows[0] is the fp32 blob of the model, the reference.
+};
+
+StatusOr<CodecsResult> RunCodecs(const CodecsFlags& f) {
+  ASSIGN_OR_RETURN(std::unique_ptr<models::Model> net, models::MakeModel(f.model, 1));
+  const ModelState base = net->ToModelState();
+  ASSIGN_OR_RETURN(LocalModel local, MakeLocal(f, base, *net));
+  net.reset();
+  ASSIGN_OR_RETURN(const ModelState delta, proto::ComputeDelta(local.state, base));
+  if (!f.update_path.empty()) {
+    RETURN_IF_ERROR(proto::WriteBlobFile(f.update_path, delta, proto::BlobKind::kUpdate, 1));
   }
-  nlohmann::json out = {{"model", model},
-                        {"params", base.ParameterElements()},
-                        {"zlib_level", g_zlib_level},
-                        {"values", base.TotalElements()},
-                        {"update", update_what},
-                        {"fp32_raw_bytes", base.TotalElements() * 4},
-                        {"fp32_blob_bytes", rows[0].bytes},
-                        {"codecs", nlohmann::json::array()}};
+  std::fprintf(stderr, "model %s: %lld values; encoding ...\n", f.model.c_str(),
+               static_cast<long long>(base.TotalElements()));
+  CodecsResult r{f.model, local.what, base.ParameterElements(), base.TotalElements(),
+                 f.zlib_level, {}};
+  using proto::BlobKind;
+  using proto::TensorCodec;
+  const int z = f.zlib_level;
+  for (TensorCodec c : {TensorCodec::kFp32, TensorCodec::kFp16, TensorCodec::kInt8}) {
+    r.rows.push_back(Measure("model", local.state, local.state, BlobKind::kFull, c, z, 0));
+  }
+  for (TensorCodec c : {TensorCodec::kFp16, TensorCodec::kInt8, TensorCodec::kInt8PerChannel}) {
+    r.rows.push_back(Measure("delta", delta, delta, BlobKind::kUpdate, c, z, 0));
+  }
+  proto::TopKCompressor topk({f.density, true, 1024});
+  const auto start = SteadyClock::now();
+  const ModelState sparse = topk.Compress(delta);
+  r.rows.push_back(Measure("delta top-k + error feedback", sparse, delta, BlobKind::kUpdate,
+                           TensorCodec::kSparseFp16, z, base::SecondsSince(start)));
+  r.rows.back().density = f.density;
+  return r;
+}
+
+double RatioVsFp32(const CodecsResult& r, double bytes) {
+  return bytes > 0 ? double(r.rows[0].bytes) / bytes : 0.0;
+}
+
+nlohmann::json CodecsJson(const CodecsResult& r) {
+  nlohmann::json codecs = nlohmann::json::array();
+  for (const CodecRow& row : r.rows) {
+    nlohmann::json j = {{"what", row.what},
+                        {"codec", proto::TensorCodecName(row.codec)},
+                        {"bytes", row.bytes},
+                        {"encode_mb_per_s", row.encode_mb_per_s},
+                        {"decode_mb_per_s", row.decode_mb_per_s},
+                        {"relative_l2_error", row.relative_l2_error},
+                        {"entropy_bound_bytes", row.entropy_bound_bytes},
+                        {"ratio_vs_fp32_blob", RatioVsFp32(r, double(row.bytes))},
+                        {"entropy_bound_ratio_vs_fp32_blob",
+                         RatioVsFp32(r, double(row.entropy_bound_bytes))}};
+    if (row.density > 0) j["density"] = row.density;
+    codecs.push_back(std::move(j));
+  }
+  return {{"model", r.model},
+          {"params", r.params},
+          {"zlib_level", r.zlib_level},
+          {"values", r.values},
+          {"update", r.update_what},
+          {"fp32_raw_bytes", r.values * 4},
+          {"fp32_blob_bytes", r.rows[0].bytes},
+          {"codecs", std::move(codecs)}};
+}
+
+void PrintCodecsTable(const CodecsResult& r) {
   std::printf("%-30s %-13s %12s %8s %10s %10s %10s %9s\n", "what", "codec", "bytes", "ratio",
               "enc MB/s", "dec MB/s", "rel.err", "bound");
-  for (Measured& m : rows) {
-    m.row["ratio_vs_fp32_blob"] = fp32_bytes / double(m.bytes);
-    const double bound = m.row["entropy_bound_bytes"].get<double>();
-    m.row["entropy_bound_ratio_vs_fp32_blob"] = bound > 0 ? fp32_bytes / bound : 0.0;
-    std::printf("%-30s %-13s %12zu %7.2fx %10.1f %10.1f %10.2e %8.2fx\n",
-                m.row["what"].get<std::string>().c_str(), m.row["codec"].get<std::string>().c_str(),
-                m.bytes, m.row["ratio_vs_fp32_blob"].get<double>(),
-                m.row["encode_mb_per_s"].get<double>(), m.row["decode_mb_per_s"].get<double>(),
-                m.row["relative_l2_error"].get<double>(),
-                m.row["entropy_bound_ratio_vs_fp32_blob"].get<double>());
-    out["codecs"].push_back(m.row);
+  for (const CodecRow& row : r.rows) {
+    std::printf("%-30s %-13s %12zu %7.2fx %10.1f %10.1f %10.2e %8.2fx\n", row.what.c_str(),
+                proto::TensorCodecName(row.codec).c_str(), row.bytes, RatioVsFp32(r, double(row.bytes)),
+                row.encode_mb_per_s, row.decode_mb_per_s, row.relative_l2_error,
+                RatioVsFp32(r, double(row.entropy_bound_bytes)));
   }
-  if (!json_path.empty()) {
-    Status s = base::WriteFileAtomically(json_path, out.dump(2) + "\n");
-    if (!s.ok()) return std::fprintf(stderr, "fedec bench codecs: %s\n", s.ToString().c_str()), 1;
+}
+
+}  // namespace
+
+int RunBenchCodecs(int argc, char** argv) {
+  bool exit = false;
+  int exit_code = 0;
+  StatusOr<CodecsFlags> f = ParseCodecsFlags(argc, argv, &exit, &exit_code);
+  if (!f.ok()) return std::fprintf(stderr, "%s\n", f.status().ToString().c_str()), 2;
+  if (exit) return exit_code;
+  auto fail = [](const Status& s) {
+    std::fprintf(stderr, "fedec bench codecs: %s\n", s.ToString().c_str());
+    return 1;
+  };
+  StatusOr<CodecsResult> r = RunCodecs(*f);
+  if (!r.ok()) return fail(r.status());
+  PrintCodecsTable(*r);
+  if (!f->json_path.empty()) {
+    Status s = base::WriteFileAtomically(f->json_path, CodecsJson(*r).dump(2) + "\n");
+    if (!s.ok()) return fail(s);
   }
   return 0;
 }

@@ -17,10 +17,12 @@
 #include <ctime>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "robot/nav/mpc.h"
@@ -118,13 +120,6 @@ StatusOr<Drive> RunDrive(const Scene& scene, const MpcOptions& options, int max_
   return d;
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t i = static_cast<size_t>(std::ceil(q * v.size())) - (q > 0 ? 1 : 0);
-  return v[std::min(i, v.size() - 1)];
-}
-
 nlohmann::json Summary(const Drive& d) {
   double mean_iterations = 0;
   for (double i : d.iterations) mean_iterations += i / std::max<size_t>(1, d.iterations.size());
@@ -132,13 +127,13 @@ nlohmann::json Summary(const Drive& d) {
           {"steps", d.steps},
           {"path_m", d.path_m},
           {"lowest_true_mu_on_path", d.lowest_true_mu},
-          {"plan_ms_median", Quantile(d.plan_ms, 0.5)},
-          {"plan_ms_p95", Quantile(d.plan_ms, 0.95)},
-          {"plan_ms_max", Quantile(d.plan_ms, 1.0)},
-          {"plan_cpu_ms_median", Quantile(d.plan_cpu_ms, 0.5)},
-          {"plan_cpu_ms_p95", Quantile(d.plan_cpu_ms, 0.95)},
-          {"iterations_median", Quantile(d.iterations, 0.5)},
-          {"iterations_p95", Quantile(d.iterations, 0.95)},
+          {"plan_ms_median", base::Quantile(d.plan_ms, 0.5)},
+          {"plan_ms_p95", base::Quantile(d.plan_ms, 0.95)},
+          {"plan_ms_max", base::Quantile(d.plan_ms, 1.0)},
+          {"plan_cpu_ms_median", base::Quantile(d.plan_cpu_ms, 0.5)},
+          {"plan_cpu_ms_p95", base::Quantile(d.plan_cpu_ms, 0.95)},
+          {"iterations_median", base::Quantile(d.iterations, 0.5)},
+          {"iterations_p95", base::Quantile(d.iterations, 0.95)},
           {"iterations_mean", mean_iterations}};
 }
 
@@ -162,70 +157,106 @@ Status WriteBudgetChart(const std::string& path, const nlohmann::json& out) {
   return experiment::WriteBarChart(path, chart);
 }
 
-}  // namespace
-
-int RunBenchMpc(int argc, char** argv) {
+struct MpcFlags {
   std::string json_path, png_path;
   int64_t seed = 1;
   int trees = 40, max_steps = 800;
+};
+
+StatusOr<MpcFlags> ParseMpcFlags(int argc, char** argv, bool* exit, int* exit_code) {
+  MpcFlags f;
   base::ConfigSchema schema("fedec bench mpc",
                             "Time the navigation MPC per control step in closed loop over a "
                             "40 x 30 m scene with trees; CHOLMOD against a dense LU peer.",
                             /*with_config_file=*/false);
-  schema.String("json", &json_path, "also write the results as JSON to this file");
-  schema.String("png", &png_path, "also draw the plan times beside the 10 Hz budget here");
-  schema.Int("seed", &seed, 0, 1'000'000'000, "seed of the scene");
-  schema.Int("trees", &trees, 0, 200, "number of trees (mu = 0 disks) in the scene");
-  schema.Int("max_steps", &max_steps, 1, 100'000, "stop a drive after this many 0.1 s steps");
-  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
-  if (!cl.ok()) return std::fprintf(stderr, "%s\n", cl.status().ToString().c_str()), 2;
-  if (cl->exit) return cl->exit_code;
+  schema.String("json", &f.json_path, "also write the results as JSON to this file");
+  schema.String("png", &f.png_path, "also draw the plan times beside the 10 Hz budget here");
+  schema.Int("seed", &f.seed, 0, 1'000'000'000, "seed of the scene");
+  schema.Int("trees", &f.trees, 0, 200, "number of trees (mu = 0 disks) in the scene");
+  schema.Int("max_steps", &f.max_steps, 1, 100'000, "stop a drive after this many 0.1 s steps");
+  ASSIGN_OR_RETURN(base::CommandLine cl, schema.Parse(argc, argv));
+  *exit = cl.exit;
+  *exit_code = cl.exit_code;
+  return f;
+}
 
-  const Scene scene = MakeScene(static_cast<uint64_t>(seed), trees);
+// The same drive with each KKT solver.
+struct MpcBenchResult {
   MpcOptions options;
-  nlohmann::json out = {
-      {"scene", {{"size_m", {40, 30}}, {"resolution_m", 0.1}, {"trees", trees}, {"seed", seed}}},
-      {"horizon_steps", options.horizon_steps},
-      {"dt_s", options.dt_s},
-      {"threads", 1}};
-  for (const auto& [name, solver] : {std::pair{"cholmod", robot::nav::KktSolver::kCholmod},
-                                     std::pair{"dense_lu", robot::nav::KktSolver::kDenseLu}}) {
+  Drive cholmod, dense_lu;
+};
+
+void PrintDrive(const char* name, const Drive& d) {
+  std::printf(
+      "%-8s reached %-3s in %4d steps; plan wall ms median %.3f p95 %.3f max %.3f; "
+      "cpu ms median %.3f p95 %.3f; iterations median %.0f p95 %.0f\n",
+      name, d.reached ? "yes" : "no", d.steps, base::Median(d.plan_ms),
+      base::Quantile(d.plan_ms, 0.95), base::Quantile(d.plan_ms, 1.0), base::Median(d.plan_cpu_ms),
+      base::Quantile(d.plan_cpu_ms, 0.95), base::Median(d.iterations),
+      base::Quantile(d.iterations, 0.95));
+}
+
+StatusOr<MpcBenchResult> RunMpcBench(const MpcFlags& f) {
+  const Scene scene = MakeScene(static_cast<uint64_t>(f.seed), f.trees);
+  MpcBenchResult r;
+  for (const auto& [name, solver, drive] :
+       {std::tuple{"cholmod", robot::nav::KktSolver::kCholmod, &r.cholmod},
+        std::tuple{"dense_lu", robot::nav::KktSolver::kDenseLu, &r.dense_lu}}) {
+    MpcOptions options = r.options;
     options.solver = solver;
     std::fprintf(stderr, "fedec bench mpc: driving with the %s KKT solver...\n", name);
-    StatusOr<Drive> d = RunDrive(scene, options, max_steps);
-    if (!d.ok()) {
-      std::fprintf(stderr, "fedec bench mpc: %s\n", d.status().ToString().c_str());
-      return 1;
-    }
-    out[name] = Summary(*d);
-    std::printf(
-        "%-8s reached %-3s in %4d steps; plan wall ms median %.3f p95 %.3f max %.3f; "
-        "cpu ms median %.3f p95 %.3f; iterations median %.0f p95 %.0f\n",
-        name, d->reached ? "yes" : "no", d->steps, Quantile(d->plan_ms, 0.5),
-        Quantile(d->plan_ms, 0.95), Quantile(d->plan_ms, 1.0), Quantile(d->plan_cpu_ms, 0.5),
-        Quantile(d->plan_cpu_ms, 0.95), Quantile(d->iterations, 0.5),
-        Quantile(d->iterations, 0.95));
+    ASSIGN_OR_RETURN(*drive, RunDrive(scene, options, f.max_steps));
+    PrintDrive(name, *drive);
   }
-  const double cholmod_median = out["cholmod"]["plan_ms_median"];
-  out["plan_ms_median"] = cholmod_median;
-  out["plan_ms_p95"] = out["cholmod"]["plan_ms_p95"];
-  out["iterations_median"] = out["cholmod"]["iterations_median"];
-  out["rate_hz_at_p95"] = 1000.0 / std::max(1e-9, out["cholmod"]["plan_ms_p95"].get<double>());
-  out["ratio_dense_over_cholmod_median"] =
-      out["dense_lu"]["plan_ms_median"].get<double>() / std::max(1e-9, cholmod_median);
-  out["ratio_dense_over_cholmod_cpu_median"] =
-      out["dense_lu"]["plan_cpu_ms_median"].get<double>() /
-      std::max(1e-9, out["cholmod"]["plan_cpu_ms_median"].get<double>());
+  return r;
+}
+
+nlohmann::json MpcJson(const MpcFlags& f, const MpcBenchResult& r) {
+  const nlohmann::json cholmod = Summary(r.cholmod), dense = Summary(r.dense_lu);
+  const double cholmod_median = cholmod["plan_ms_median"];
+  return {
+      {"scene", {{"size_m", {40, 30}}, {"resolution_m", 0.1}, {"trees", f.trees}, {"seed", f.seed}}},
+      {"horizon_steps", r.options.horizon_steps},
+      {"dt_s", r.options.dt_s},
+      {"threads", 1},
+      {"cholmod", cholmod},
+      {"dense_lu", dense},
+      {"plan_ms_median", cholmod_median},
+      {"plan_ms_p95", cholmod["plan_ms_p95"]},
+      {"iterations_median", cholmod["iterations_median"]},
+      {"rate_hz_at_p95", 1000.0 / std::max(1e-9, cholmod["plan_ms_p95"].get<double>())},
+      {"ratio_dense_over_cholmod_median",
+       dense["plan_ms_median"].get<double>() / std::max(1e-9, cholmod_median)},
+      {"ratio_dense_over_cholmod_cpu_median",
+       dense["plan_cpu_ms_median"].get<double>() /
+           std::max(1e-9, cholmod["plan_cpu_ms_median"].get<double>())}};
+}
+
+}  // namespace
+
+int RunBenchMpc(int argc, char** argv) {
+  bool exit = false;
+  int exit_code = 0;
+  StatusOr<MpcFlags> f = ParseMpcFlags(argc, argv, &exit, &exit_code);
+  if (!f.ok()) return std::fprintf(stderr, "%s\n", f.status().ToString().c_str()), 2;
+  if (exit) return exit_code;
+  auto fail = [](const Status& s) {
+    std::fprintf(stderr, "fedec bench mpc: %s\n", s.ToString().c_str());
+    return 1;
+  };
+  StatusOr<MpcBenchResult> r = RunMpcBench(*f);
+  if (!r.ok()) return fail(r.status());
+  const nlohmann::json out = MpcJson(*f, *r);
   std::printf("CHOLMOD p95 %.3f ms = %.0f Hz; dense LU / CHOLMOD median ratio %.2f\n",
               out["plan_ms_p95"].get<double>(), out["rate_hz_at_p95"].get<double>(),
               out["ratio_dense_over_cholmod_median"].get<double>());
-  if (!json_path.empty()) {
-    Status s = base::WriteFileAtomically(json_path, out.dump(2) + "\n");
-    if (!s.ok()) return std::fprintf(stderr, "fedec bench mpc: %s\n", s.ToString().c_str()), 1;
+  if (!f->json_path.empty()) {
+    Status s = base::WriteFileAtomically(f->json_path, out.dump(2) + "\n");
+    if (!s.ok()) return fail(s);
   }
-  if (!png_path.empty()) {
-    Status s = WriteBudgetChart(png_path, out);
-    if (!s.ok()) return std::fprintf(stderr, "fedec bench mpc: %s\n", s.ToString().c_str()), 1;
+  if (!f->png_path.empty()) {
+    Status s = WriteBudgetChart(f->png_path, out);
+    if (!s.ok()) return fail(s);
   }
   return 0;
 }

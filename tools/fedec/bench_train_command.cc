@@ -9,6 +9,7 @@
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "common/models/presets.h"
 #include "common/nn/flop_counter.h"
 #include "common/nn/optimizer.h"
@@ -22,12 +23,14 @@
 namespace fedec::tools {
 namespace {
 
-}  // namespace
-
-int RunBenchTrain(int argc, char** argv) {
-  std::string model_name = "wayfast-lite";
+struct TrainFlags {
+  std::string model = "wayfast-lite";
   std::string json_path;
   int batch = 16, iters = 20, warmup = 3, threads = 2;
+};
+
+StatusOr<TrainFlags> ParseTrainFlags(int argc, char** argv, bool* exit, int* exit_code) {
+  TrainFlags f;
   std::vector<std::string> names;
   for (const models::PresetInfo& p : models::AllPresets()) names.push_back(p.name);
   base::ConfigSchema schema(
@@ -36,77 +39,93 @@ int RunBenchTrain(int argc, char** argv) {
       "one in-memory batch; prints the median step time. Same timed unit as "
       "peer/torch_models.py.",
       /*with_config_file=*/false);
-  schema.Choice("model", &model_name, names, "model preset");
-  schema.Int("batch", &batch, 1, 4096, "batch size");
-  schema.Int("iters", &iters, 1, 100000, "timed steps");
-  schema.Int("warmup", &warmup, 0, 1000, "untimed steps before timing");
-  schema.Int("threads", &threads, 1, 256, "worker threads");
-  schema.String("json", &json_path, "also write the results as one JSON object to this file");
-  StatusOr<base::CommandLine> cl = schema.Parse(argc, argv);
-  if (!cl.ok()) {
-    std::fprintf(stderr, "%s\n", cl.status().ToString().c_str());
-    return 2;
-  }
-  if (cl->exit) return cl->exit_code;
+  schema.Choice("model", &f.model, names, "model preset");
+  schema.Int("batch", &f.batch, 1, 4096, "batch size");
+  schema.Int("iters", &f.iters, 1, 100000, "timed steps");
+  schema.Int("warmup", &f.warmup, 0, 1000, "untimed steps before timing");
+  schema.Int("threads", &f.threads, 1, 256, "worker threads");
+  schema.String("json", &f.json_path, "also write the results as one JSON object to this file");
+  ASSIGN_OR_RETURN(base::CommandLine cl, schema.Parse(argc, argv));
+  *exit = cl.exit;
+  *exit_code = cl.exit_code;
+  return f;
+}
 
-  nn::SetNumThreads(threads);
-  StatusOr<models::PresetInfo> info = models::FindPreset(model_name);
-  StatusOr<std::unique_ptr<models::Model>> made = models::MakeModel(model_name, 0);
-  if (!info.ok() || !made.ok()) {
-    std::fprintf(stderr, "fedec bench train: %s\n", made.status().ToString().c_str());
-    return 2;
-  }
-  models::Model& model = **made;
-  model.SetTraining(true);
-  const models::Batch b = MakeSyntheticBatch(*info, batch, 0);
-  nn::Adam adam(model.parameters(), {.lr = 1e-4f, .weight_decay = 1e-5f});
+struct TrainResult {
+  int64_t params = 0;
+  std::vector<double> step_ms;  // The timed steps, after the warmup.
+  std::vector<float> losses;    // Every step's, warm-up included.
+  float last_loss = 0;
+  int64_t step_flops = 0;       // The matrix products of one step (nn/flop_counter.h).
+};
+
+StatusOr<TrainResult> RunTrainSteps(const TrainFlags& f) {
+  nn::SetNumThreads(f.threads);
+  ASSIGN_OR_RETURN(models::PresetInfo info, models::FindPreset(f.model));
+  ASSIGN_OR_RETURN(std::unique_ptr<models::Model> model, models::MakeModel(f.model, 0));
+  model->SetTraining(true);
+  const models::Batch b = MakeSyntheticBatch(info, f.batch, 0);
+  nn::Adam adam(model->parameters(), {.lr = 1e-4f, .weight_decay = 1e-5f});
   nn::Tensor grad;
-  std::vector<double> times_ms;
-  std::vector<float> losses;
-  float loss = 0.0f;
-  int64_t step_flops = 0;
-  for (int i = 0; i < warmup + iters; ++i) {
+  TrainResult r;
+  r.params = model->ParameterCount();
+  for (int i = 0; i < f.warmup + f.iters; ++i) {
     nn::ResetFlopCounter();
     const auto t0 = std::chrono::steady_clock::now();
-    model.ZeroGrad();
-    const nn::Tensor& out = model.Forward(b);
-    loss = model.Loss(b, out, &grad);
-    model.Backward(grad);
+    model->ZeroGrad();
+    const nn::Tensor& out = model->Forward(b);
+    r.last_loss = model->Loss(b, out, &grad);
+    model->Backward(grad);
     adam.Step();
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    step_flops = nn::FlopsCounted();
-    losses.push_back(loss);
-    if (i >= warmup) times_ms.push_back(ms);
-    std::fprintf(stderr, "\rstep %d/%d: %.1f ms, loss %.5f", i + 1, warmup + iters, ms, loss);
+    const double ms = 1e3 * base::SecondsSince(t0);
+    r.step_flops = nn::FlopsCounted();
+    r.losses.push_back(r.last_loss);
+    if (i >= f.warmup) r.step_ms.push_back(ms);
+    std::fprintf(stderr, "\rstep %d/%d: %.1f ms, loss %.5f", i + 1, f.warmup + f.iters, ms,
+                 r.last_loss);
   }
   std::fprintf(stderr, "\n");
-  std::vector<double> sorted = times_ms;
-  std::sort(sorted.begin(), sorted.end());
-  const size_t n = sorted.size();
-  const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
-  nlohmann::json result = {{"model", model_name},
-                           {"params", model.ParameterCount()},
-                           {"batch", batch},
-                           {"threads", threads},
-                           {"iters", iters},
-                           {"step_ms_median", median},
-                           {"step_ms_min", sorted.front()},
-                           {"samples_per_s", batch / (median / 1e3)},
-                           {"last_loss", loss},
-                           // Every step's loss, warm-up included: the same seed and batch
-                           // give the same sequence on every CPU up to rounding
-                           // (docs/arm64.md compares x86-64 and aarch64).
-                           {"losses", losses},
-                           // The matrix products of one step (nn/flop_counter.h).
-                           {"step_gflop", static_cast<double>(step_flops) / 1e9},
-                           {"simd", nn::EigenSimdInUse()},
-                           {"gflop_per_s", static_cast<double>(step_flops) / 1e6 / median}};
+  return r;
+}
+
+nlohmann::json TrainJson(const TrainFlags& f, const TrainResult& r) {
+  const double median = base::Median(r.step_ms);
+  return {{"model", f.model},
+          {"params", r.params},
+          {"batch", f.batch},
+          {"threads", f.threads},
+          {"iters", f.iters},
+          {"step_ms_median", median},
+          {"step_ms_min", base::Quantile(r.step_ms, 0)},
+          {"samples_per_s", f.batch / (median / 1e3)},
+          {"last_loss", r.last_loss},
+          // The same seed and batch give the same sequence on every CPU up to rounding
+          // (docs/arm64.md compares x86-64 and aarch64).
+          {"losses", r.losses},
+          {"step_gflop", static_cast<double>(r.step_flops) / 1e9},
+          {"simd", nn::EigenSimdInUse()},
+          {"gflop_per_s", static_cast<double>(r.step_flops) / 1e6 / median}};
+}
+
+}  // namespace
+
+int RunBenchTrain(int argc, char** argv) {
+  bool exit = false;
+  int exit_code = 0;
+  StatusOr<TrainFlags> f = ParseTrainFlags(argc, argv, &exit, &exit_code);
+  if (!f.ok()) return std::fprintf(stderr, "%s\n", f.status().ToString().c_str()), 2;
+  if (exit) return exit_code;
+  StatusOr<TrainResult> r = RunTrainSteps(*f);
+  if (!r.ok()) {
+    std::fprintf(stderr, "fedec bench train: %s\n", r.status().ToString().c_str());
+    return 2;
+  }
+  const nlohmann::json result = TrainJson(*f, *r);
   std::printf("%s\n", result.dump().c_str());
-  if (!json_path.empty()) {
-    Status s = base::WriteFileAtomically(json_path, result.dump(2) + "\n");
+  if (!f->json_path.empty()) {
+    Status s = base::WriteFileAtomically(f->json_path, result.dump(2) + "\n");
     if (!s.ok()) {
-      std::fprintf(stderr, "fedec bench train: writing %s: %s\n", json_path.c_str(),
+      std::fprintf(stderr, "fedec bench train: writing %s: %s\n", f->json_path.c_str(),
                    s.ToString().c_str());
       return 1;
     }
