@@ -40,9 +40,6 @@ class Report {
   int failures_ = 0;
 };
 
-// Median and percentiles of a sample (empty -> 0).
-double Percentile(std::vector<double> values, double p);
-double Mean(const std::vector<double>& values);
 
 }  // namespace fedec::reliability
 

@@ -2,6 +2,7 @@
 #include <map>
 #include <thread>
 
+#include "common/base/stats.h"
 #include "tests/reliability/bad_frames.h"
 #include "tests/reliability/connection_flood.h"
 #include "tests/reliability/live_server.h"
@@ -251,7 +252,7 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
   std::string groups;
   for (const auto& [group, st] : by_group) {
     groups += fmt::format("{} {}/{} closed right, median {:.1f} ms; ", group, st.closed_right,
-                          st.probes, Percentile(st.close_ms, 0.5));
+                          st.probes, base::Quantile(st.close_ms, 0.5));
   }
   const ProbeStats& bombs = by_group["bomb"];
   report.Figure("Decompression",
@@ -259,10 +260,10 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
                             "{}/{} rejected with ERR_BAD_PAYLOAD in median {:.1f} ms, max {:.1f} "
                             "ms; the inflate buffer is raw_len (<= cap), max RSS growth {} KiB",
                             BombRatio(),
-                            bombs.closed_right, bombs.probes, Percentile(bombs.close_ms, 0.5),
-                            Percentile(bombs.close_ms, 1.0), rss_probes - rss0));
-  const double base_med = baseline.ok() ? Percentile(*baseline, 0.5) : 0;
-  const double att_med = attacked.ok() ? Percentile(*attacked, 0.5) : 0;
+                            bombs.closed_right, bombs.probes, base::Quantile(bombs.close_ms, 0.5),
+                            base::Quantile(bombs.close_ms, 1.0), rss_probes - rss0));
+  const double base_med = baseline.ok() ? base::Quantile(*baseline, 0.5) : 0;
+  const double att_med = attacked.ok() ? base::Quantile(*attacked, 0.5) : 0;
   report.Figure("Bad input",
                 fmt::format("{} probes each ({}); max RSS growth {} KiB over the probes, {} KiB with the flood "
                             "open; {}; garbage stream closed in "
@@ -272,7 +273,7 @@ void RunBadInputSuite(const RunOptions& options, Report& report) {
                             "(change {:+.0f} %)",
                             repeats, groups, rss_probes - rss0, rss_flood - rss0,
                             rss_back.Describe(rss0), garbage_ms, slow, silent,
-                            floods.size(), Percentile(close_s, 0.5), Percentile(close_s, 1.0),
+                            floods.size(), base::Quantile(close_s, 0.5), base::Quantile(close_s, 1.0),
                             setup.handshake_timeout_s, blob.size() / 1e3, base_med * 1e3,
                             att_med * 1e3, base_med > 0 ? 100 * (att_med / base_med - 1) : 0));
 }

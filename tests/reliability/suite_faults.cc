@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/key_files.h"
 #include "proto_bin/upload.h"
@@ -102,7 +103,7 @@ void RobotKills(const RunOptions& options, Report& report) {
                             "{:.0f} B beyond it: bytes already in the socket buffer at the kill, "
                             "made durable after it); re-sent <= the window of {} chunks ({} B)",
                             trials, killed_mid, blob.size() / 1000, 0, lost, stored_ok, trials,
-                            Mean(unseen_acked), proto::kDefaultWindowChunks,
+                            base::Mean(unseen_acked), proto::kDefaultWindowChunks,
                             uint64_t{proto::kDefaultWindowChunks} * chunk));
 }
 
@@ -165,8 +166,8 @@ void DropoutsAndStraggler(Report& report) {
                             "refused with STALE_ROUND) and 0 dropped: rounds completed = {}/3, "
                             "skipped below min_robots = {} (logged), round time p50/max = "
                             "{:.2f}/{:.2f} s",
-                            aggregated + skipped, skipped, Percentile(round_s, 0.5),
-                            Percentile(round_s, 1.0)));
+                            aggregated + skipped, skipped, base::Quantile(round_s, 0.5),
+                            base::Quantile(round_s, 1.0)));
 }
 
 // C6: the final ACK is lost (the proxy closes the robot's side just before it); the

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "common/base/process_sample.h"
+#include "common/base/stats.h"
 #include "fmt/format.h"
 #include "proto_bin/upload.h"
 #include "tests/reliability/connection_flood.h"
@@ -118,7 +119,7 @@ void RunFdLimitSuite(const RunOptions& options, Report& report) {
                   "robot's {} KB upload during the flood: {} in {:.2f} s; server CPU {:.2f} s "
                   "over {:.1f} s; fds back to baseline {}",
                   fds0 + kHeadroomFds, fds0, silent, flood.refused, flood.closed,
-                  Percentile(flood.close_s, 0.5), Percentile(flood.close_s, 1.0), fds_flood,
+                  base::Quantile(flood.close_s, 0.5), base::Quantile(flood.close_s, 1.0), fds_flood,
                   blob.size() / 1000, upload.ok() ? "committed" : "FAILED", upload_s, cpu_s,
                   flood_s,
                   fds_back_s >= 0 ? fmt::format("{:.2f} s after", fds_back_s)

@@ -34,6 +34,7 @@
 #include <random>
 #include <thread>
 
+#include "common/base/stats.h"
 #include "common/net/veth_namespace.h"
 #include "tests/reliability/fault_proxy.h"
 #include "tests/reliability/live_server.h"
@@ -209,7 +210,7 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
     report.Check(hs.size() == 5 && fastest >= floor_s,
                  fmt::format("{}: {}/5 handshakes through the proxy, fastest {:.3f} s >= {:.3f} s",
                              what, hs.size(), fastest, floor_s));
-    rtt_text = fmt::format(", handshake (2 RTT) p50 {:.3f} s", Percentile(hs, 0.5));
+    rtt_text = fmt::format(", handshake (2 RTT) p50 {:.3f} s", base::Quantile(hs, 0.5));
   }
   PathRun run;
   for (int64_t round = 1; round <= rounds; ++round) {
@@ -224,7 +225,7 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
                            what, run.committed, run.uploads, run.counted, run.rounds_closed, rounds,
                            run.stale, setup.round_deadline_s,
                            run.first_error.empty() ? "" : "; first failure: " + run.first_error));
-  const double p50 = Percentile(run.seconds, 0.5), p95 = Percentile(run.seconds, 0.95);
+  const double p50 = base::Quantile(run.seconds, 0.5), p95 = base::Quantile(run.seconds, 0.95);
   if (options.long_mode) {
     report.Check(p50 <= 1.5 * predicted_s,
                  fmt::format("{}: median upload {:.2f} s <= 1.5 x the predicted {:.2f} s", what,
@@ -279,7 +280,7 @@ std::optional<std::string> LargeTransfer(const PathSpec& path, const RunOptions&
     }
   }
   const double predicted_s = PredictedSeconds(blob.size(), path.delayed ? 0.1 : 0);
-  const double p50 = Percentile(seconds, 0.5), p95 = Percentile(seconds, 0.95);
+  const double p50 = base::Quantile(seconds, 0.5), p95 = base::Quantile(seconds, 0.95);
   const std::string what = fmt::format("F3 100 MiB, {}", path.name);
   report.Check(
       static_cast<int>(seconds.size()) == robots,

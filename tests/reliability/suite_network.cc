@@ -4,6 +4,7 @@
 #include <random>
 #include <thread>
 
+#include "common/base/stats.h"
 #include "common/net/token_bucket.h"
 #include "proto_bin/upload.h"
 #include "tests/reliability/fault_proxy.h"
@@ -62,7 +63,7 @@ void Resets(const RunOptions& options, Report& report) {
         0, blob_sent - static_cast<int64_t>(resumed.result.resumed_from_bytes))));
   }
   report.Check(committed == trials, fmt::format("F4: {}/{} reset uploads committed", committed, trials));
-  const double worst = Percentile(resent, 1.0);
+  const double worst = base::Quantile(resent, 1.0);
   // The robot keeps a window of chunks in flight: a reset costs at most that window.
   const double window_bytes = double(proto::kDefaultWindowChunks) * kChunk;
   report.Check(worst <= window_bytes + 512,
@@ -73,8 +74,8 @@ void Resets(const RunOptions& options, Report& report) {
                             "committed; re-sent per reset mean/max {:.0f}/{:.0f} B (<= the window); "
                             "resume (reconnect + rest of the upload, unthrottled loopback) p50 "
                             "{:.3f} s",
-                            trials, blob.size() / 1000, committed, trials, Mean(resent), worst,
-                            Percentile(resume_s, 0.5)));
+                            trials, blob.size() / 1000, committed, trials, base::Mean(resent), worst,
+                            base::Quantile(resume_s, 0.5)));
 }
 
 // F5: the proxy stops relaying mid-upload without closing; the robot's read deadline

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "common/base/stats.h"
 #include "fmt/format.h"
 #include "proto_bin/key_files.h"
 #include "tests/reliability/live_server.h"
@@ -80,7 +81,7 @@ void RunOutageSuite(const RunOptions& options, Report& report) {
     StatusOr<int> exit = p.WaitForExit(milliseconds(120000));
     clean += exit.ok() && WIFEXITED(*exit) && WEXITSTATUS(*exit) == 0;
   }
-  const double worst = Percentile(reconnect_s, 1.0);
+  const double worst = base::Quantile(reconnect_s, 1.0);
   report.Check(closed && clean == n && static_cast<int>(reconnect_s.size()) == n && worst <= 35,
                fmt::format("C7: {} robots back within {:.1f} s (<= 30 s backoff + 5 s), round "
                            "closed {}, {} clean exits", reconnect_s.size(), worst, closed, clean));
@@ -88,7 +89,7 @@ void RunOutageSuite(const RunOptions& options, Report& report) {
                                       "retried: first upload bytes after the return at p50/max "
                                       "{:.1f}/{:.1f} s (MAX_BACKOFF 30 s), round closed: {}, "
                                       "{}/{} robots exited 0",
-                                      n, Percentile(reconnect_s, 0.5), worst, closed, clean, n));
+                                      n, base::Quantile(reconnect_s, 0.5), worst, closed, clean, n));
 }
 
 }  // namespace fedec::reliability

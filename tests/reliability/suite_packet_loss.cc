@@ -12,6 +12,7 @@
 #include <optional>
 #include <thread>
 
+#include "common/base/stats.h"
 #include "common/net/veth_namespace.h"
 #include "tests/reliability/live_server.h"
 #include "tests/reliability/suites.h"
@@ -116,8 +117,8 @@ std::optional<std::string> RunLevel(const Level& level, int uploads, const std::
                            run.intact,
                            run.first_error.empty() ? "" : "; first failure: " + run.first_error));
   const double ideal_s = double(blob.size()) * 8 / kRateBitsPerS;
-  const double worst_s = Percentile(run.seconds, 1.0);
-  const double p50 = Percentile(run.seconds, 0.5);
+  const double worst_s = base::Quantile(run.seconds, 1.0);
+  const double p50 = base::Quantile(run.seconds, 0.5);
   // The robot's own pacing is held to the bound, at the median: single uploads may take
   // about 1 s more (TCP's initial RTO: a lost SYN or SYN-ACK), counted in the figure.
   // Under the kernel tbf the bottleneck is TCP's own, whose loss response is the figure.

@@ -11,6 +11,7 @@
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "common/fl/weighted_average.h"
 #include "nlohmann/json.hpp"
 #include "tools/fedec/commands.h"
@@ -73,9 +74,7 @@ int RunBenchAggregate(int argc, char** argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     std::fprintf(stderr, "run %d/%d: %.3f s\n", rep + 1, f.repeats, seconds.back());
   }
-  std::vector<double> sorted = seconds;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted[sorted.size() / 2];
+  const double median = base::Median(seconds);
   nlohmann::json out = {{"model_mb", f.model_mb},
                         {"robots", f.robots},
                         {"threads", 1},

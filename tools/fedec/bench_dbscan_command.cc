@@ -18,6 +18,7 @@
 
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "common/fl/adjusted_rand_index.h"
 #include "common/fl/dbscan.h"
 #include "fmt/format.h"
@@ -131,13 +132,11 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
     std::fprintf(stderr, "run %d/%d: %.4f s, %d clusters\n", r + 1, f.repeats, seconds.back(),
                  result.num_clusters);
   }
-  std::vector<double> sorted = seconds;
-  std::sort(sorted.begin(), sorted.end());
   nlohmann::json out = {
       {"n", f.n}, {"dim", f.dim}, {"eps", f.eps}, {"min_pts", f.min_pts},
       {"threads", f.threads}, {"repeats", f.repeats},
       {"data", f.points.empty() ? "generated 5 blobs" : f.points},
-      {"seconds_median", sorted[sorted.size() / 2]}, {"seconds_min", sorted.front()},
+      {"seconds_median", base::Median(seconds)}, {"seconds_min", base::Quantile(seconds, 0)},
       {"seconds", seconds}, {"clusters", result.num_clusters},
       {"noise", result.noise_points}};
   if (!truth.empty()) {

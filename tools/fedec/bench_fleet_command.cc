@@ -17,6 +17,7 @@
 #include "common/base/child_process.h"
 #include "common/base/config.h"
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "tools/bench_fleet/fleet_sim.h"
@@ -97,11 +98,6 @@ Status RaiseFileLimit(int robots) {
         limit.rlim_cur, needed, robots));
   }
   return OkStatus();
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
 }
 
 std::vector<std::string> ServerArgs(const Flags& f, const std::string& dir, uint16_t port,
@@ -250,9 +246,9 @@ Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, bench::ServerProc
     }
   }
   (*out)["round_s"] = seconds;
-  (*out)["round_s_median"] = Median(seconds);
-  (*out)["upload_phase_s_median"] = Median(upload_s);
-  (*out)["models_phase_s_median"] = Median(models_s);
+  (*out)["round_s_median"] = base::Median(seconds);
+  (*out)["upload_phase_s_median"] = base::Median(upload_s);
+  (*out)["models_phase_s_median"] = base::Median(models_s);
   (*out)["worker_threads"] = f.worker_threads;
   (*out)["aggregation_threads"] = f.aggregation_threads;
   (*out)["server_peak_rss_mb"] = after.peak_rss_mb;
