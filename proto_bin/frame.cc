@@ -104,77 +104,99 @@ FrameHeader ParseFrameHeaderFields(std::string_view bytes) {
   return h;
 }
 
+namespace {
+
+HeaderVerdict Fail(ErrorCode code, std::string reason) { return HeaderVerdict{code, reason}; }
+
+// Version, type and reserved flags, after the magic.
+HeaderVerdict CheckKind(const FrameHeader& h, const std::string& name) {
+  if (h.version != kProtocolVersion) {
+    return Fail(ErrorCode::kVersionUnsupported,
+                fmt::format("protocol version {} is not supported (this side speaks {})",
+                            h.version, kProtocolVersion));
+  }
+  if (!IsKnownMessageType(static_cast<uint8_t>(h.type))) {
+    return Fail(ErrorCode::kProtocol, fmt::format("unknown message type {}", name));
+  }
+  if ((h.flags & ~kKnownFlags) != 0) {
+    return Fail(ErrorCode::kProtocol,
+                fmt::format("reserved flag bits 0x{:04x} set on {}", h.flags & ~kKnownFlags,
+                            name));
+  }
+  return {};
+}
+
+// The phase rules: before authentication only the handshake (and ERROR), unflagged and
+// under the pre-authentication cap; after it, no handshake and everything encrypted.
+HeaderVerdict CheckPhase(const FrameHeader& h, const std::string& name, bool authenticated) {
+  if (!authenticated) {
+    if (h.type != MessageType::kError && !IsHandshakeType(h.type)) {
+      return Fail(ErrorCode::kUnauthenticated, fmt::format("{} before authentication", name));
+    }
+    if (h.flags != 0) {
+      return Fail(ErrorCode::kProtocol,
+                  fmt::format("flags 0x{:04x} on {} before authentication", h.flags, name));
+    }
+    if (uint64_t(h.payload_len) + kFrameHeaderBytes > kPreAuthMaxFrameBytes) {
+      return Fail(ErrorCode::kTooLarge,
+                  fmt::format("{} payload {} bytes exceeds the pre-authentication cap of {}",
+                              name, h.payload_len, kPreAuthMaxFrameBytes - kFrameHeaderBytes));
+    }
+    return {};
+  }
+  if (IsHandshakeType(h.type)) {
+    return Fail(ErrorCode::kProtocol, fmt::format("{} after authentication", name));
+  }
+  if ((h.flags & kFlagEncrypted) == 0) {
+    return Fail(ErrorCode::kProtocol, fmt::format("unencrypted {} after authentication", name));
+  }
+  return {};
+}
+
+// The per-type caps, then the consistency of payload_len, raw_len and the flags.
+HeaderVerdict CheckLengths(const FrameHeader& h, const std::string& name) {
+  const uint32_t cap = RawLenCap(h.type);
+  if (h.raw_len > cap) {
+    return Fail(ErrorCode::kTooLarge,
+                fmt::format("{} raw_len {} bytes exceeds cap {}", name, h.raw_len, cap));
+  }
+  const uint64_t overhead = (h.flags & kFlagEncrypted) != 0 ? kAeadTagBytes : 0;
+  if (uint64_t(h.payload_len) > uint64_t(cap) + overhead) {
+    return Fail(ErrorCode::kTooLarge, fmt::format("{} payload {} bytes exceeds cap {}", name,
+                                                  h.payload_len, uint64_t(cap) + overhead));
+  }
+  if (uint64_t(h.payload_len) < overhead) {
+    return Fail(ErrorCode::kProtocol,
+                fmt::format("{} payload {} bytes is shorter than its tag", name, h.payload_len));
+  }
+  const uint64_t stored = h.payload_len - overhead;
+  if ((h.flags & kFlagCompressed) == 0 && stored != h.raw_len) {
+    return Fail(ErrorCode::kProtocol,
+                fmt::format("uncompressed {} stores {} bytes but declares raw_len {}", name,
+                            stored, h.raw_len));
+  }
+  if ((h.flags & kFlagCompressed) != 0 && (stored == 0 || stored > h.raw_len)) {
+    return Fail(ErrorCode::kProtocol,
+                fmt::format("compressed {} stores {} bytes for raw_len {}", name, stored,
+                            h.raw_len));
+  }
+  return {};
+}
+
+}  // namespace
+
 HeaderVerdict CheckFrameHeader(std::string_view bytes, bool authenticated) {
-  auto fail = [](ErrorCode code, std::string reason) { return HeaderVerdict{code, reason}; };
   if (std::memcmp(bytes.data(), kFrameMagic, 4) != 0) {
-    return fail(ErrorCode::kProtocol,
+    return Fail(ErrorCode::kProtocol,
                 fmt::format("bad magic 0x{:02x}{:02x}{:02x}{:02x} (want \"FDEC\")",
                             uint8_t(bytes[0]), uint8_t(bytes[1]), uint8_t(bytes[2]),
                             uint8_t(bytes[3])));
   }
   const FrameHeader h = ParseFrameHeaderFields(bytes);
   const std::string name = MessageTypeNameOf(static_cast<uint8_t>(h.type));
-  if (h.version != kProtocolVersion) {
-    return fail(ErrorCode::kVersionUnsupported,
-                fmt::format("protocol version {} is not supported (this side speaks {})",
-                            h.version, kProtocolVersion));
-  }
-  if (!IsKnownMessageType(static_cast<uint8_t>(h.type))) {
-    return fail(ErrorCode::kProtocol, fmt::format("unknown message type {}", name));
-  }
-  if ((h.flags & ~kKnownFlags) != 0) {
-    return fail(ErrorCode::kProtocol,
-                fmt::format("reserved flag bits 0x{:04x} set on {}", h.flags & ~kKnownFlags,
-                            name));
-  }
-  const bool encrypted = (h.flags & kFlagEncrypted) != 0;
-  if (!authenticated) {
-    if (h.type != MessageType::kError && !IsHandshakeType(h.type)) {
-      return fail(ErrorCode::kUnauthenticated, fmt::format("{} before authentication", name));
-    }
-    if (h.flags != 0) {
-      return fail(ErrorCode::kProtocol,
-                  fmt::format("flags 0x{:04x} on {} before authentication", h.flags, name));
-    }
-    if (uint64_t(h.payload_len) + kFrameHeaderBytes > kPreAuthMaxFrameBytes) {
-      return fail(ErrorCode::kTooLarge,
-                  fmt::format("{} payload {} bytes exceeds the pre-authentication cap of {}",
-                              name, h.payload_len, kPreAuthMaxFrameBytes - kFrameHeaderBytes));
-    }
-  } else {
-    if (IsHandshakeType(h.type)) {
-      return fail(ErrorCode::kProtocol, fmt::format("{} after authentication", name));
-    }
-    if (!encrypted) {
-      return fail(ErrorCode::kProtocol, fmt::format("unencrypted {} after authentication", name));
-    }
-  }
-  const uint32_t cap = RawLenCap(h.type);
-  if (h.raw_len > cap) {
-    return fail(ErrorCode::kTooLarge,
-                fmt::format("{} raw_len {} bytes exceeds cap {}", name, h.raw_len, cap));
-  }
-  const uint64_t overhead = encrypted ? kAeadTagBytes : 0;
-  if (uint64_t(h.payload_len) > uint64_t(cap) + overhead) {
-    return fail(ErrorCode::kTooLarge, fmt::format("{} payload {} bytes exceeds cap {}", name,
-                                                  h.payload_len, uint64_t(cap) + overhead));
-  }
-  if (uint64_t(h.payload_len) < overhead) {
-    return fail(ErrorCode::kProtocol,
-                fmt::format("{} payload {} bytes is shorter than its tag", name, h.payload_len));
-  }
-  const uint64_t stored = h.payload_len - overhead;
-  if ((h.flags & kFlagCompressed) == 0 && stored != h.raw_len) {
-    return fail(ErrorCode::kProtocol,
-                fmt::format("uncompressed {} stores {} bytes but declares raw_len {}", name,
-                            stored, h.raw_len));
-  }
-  if ((h.flags & kFlagCompressed) != 0 && (stored == 0 || stored > h.raw_len)) {
-    return fail(ErrorCode::kProtocol,
-                fmt::format("compressed {} stores {} bytes for raw_len {}", name, stored,
-                            h.raw_len));
-  }
-  return {};
+  if (HeaderVerdict v = CheckKind(h, name); !v.ok()) return v;
+  if (HeaderVerdict v = CheckPhase(h, name, authenticated); !v.ok()) return v;
+  return CheckLengths(h, name);
 }
 
 Status ErrorCodeToStatus(ErrorCode code, std::string_view message) {

@@ -10,13 +10,6 @@
 namespace fedec::proto {
 namespace {
 
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
-
 template <size_t N>
 void PutArray(ByteWriter& w, const std::array<uint8_t, N>& a) {
   w.Bytes(std::string_view(reinterpret_cast<const char*>(a.data()), N));
@@ -30,138 +23,147 @@ std::array<uint8_t, N> GetArray(ByteReader& r) {
   return a;
 }
 
+// The body of each message type, field by field (PROTOCOL.md §6).
+void Put(const Hello& m, ByteWriter& w) {
+  CHECK(IsValidRobotId(m.robot_id)) << m.robot_id;
+  w.U8(m.min_version);
+  w.U8(m.max_version);
+  w.String16(m.robot_id);
+  PutArray(w, m.client_nonce);
+}
+void Put(const Challenge& m, ByteWriter& w) {
+  w.U8(m.version);
+  PutArray(w, m.server_nonce);
+}
+void Put(const Auth& m, ByteWriter& w) { PutArray(w, m.client_proof); }
+void Put(const AuthOk& m, ByteWriter& w) { PutArray(w, m.server_proof); }
+void Put(const Error& m, ByteWriter& w) {
+  w.U16(static_cast<uint16_t>(m.code));
+  w.String16(std::string_view(m.text).substr(0, kMaxErrorTextBytes));
+}
+void Put(const UploadBegin& m, ByteWriter& w) {
+  CHECK(IsValidRobotId(m.robot_id)) << m.robot_id;
+  CHECK_LE(m.embedding.size(), kMaxEmbeddingFloats);
+  w.U64(m.round);
+  w.String16(m.robot_id);
+  w.U64(m.num_samples);
+  w.FloatArray16(m.embedding);
+  PutArray(w, m.blob_sha256);
+  w.U64(m.total_bytes);
+  w.U32(m.chunk_size_bytes);
+}
+void Put(const UploadChunk& m, ByteWriter& w) {
+  CHECK_LE(m.bytes.size(), kMaxChunkBytes);
+  w.U64(m.round);
+  w.U64(m.offset);
+  w.Bytes32(m.bytes);
+}
+void Put(const ChunkAck& m, ByteWriter& w) {
+  w.U64(m.round);
+  w.U64(m.durable_bytes);
+}
+void Put(const ModelRequest& m, ByteWriter& w) { w.U64(m.have_round); }
+void Put(const ModelMsg& m, ByteWriter& w) {
+  CHECK_LE(m.blob.size(), kMaxModelBlobBytes);
+  w.U64(m.round);
+  w.I32(m.cluster_id);
+  w.Bytes32(m.blob);
+}
+void Put(const Join& m, ByteWriter& w) {
+  CHECK_LE(m.embedding.size(), kMaxEmbeddingFloats);
+  w.U64(m.num_samples);
+  w.FloatArray16(m.embedding);
+}
+void Put(const StatusRequest&, ByteWriter&) {}
+void Put(const StatusReply& m, ByteWriter& w) {
+  CHECK_LE(m.json.size(), kMaxStatusJsonBytes);
+  w.Bytes32(m.json);
+}
+void Put(const Heartbeat& m, ByteWriter& w) { w.U64(m.sender_unix_ms); }
+
 void EncodeTo(const Message& message, ByteWriter& w) {
-  std::visit(
-      Overloaded{
-          [&](const Hello& m) {
-            CHECK(IsValidRobotId(m.robot_id)) << m.robot_id;
-            w.U8(m.min_version);
-            w.U8(m.max_version);
-            w.String16(m.robot_id);
-            PutArray(w, m.client_nonce);
-          },
-          [&](const Challenge& m) {
-            w.U8(m.version);
-            PutArray(w, m.server_nonce);
-          },
-          [&](const Auth& m) { PutArray(w, m.client_proof); },
-          [&](const AuthOk& m) { PutArray(w, m.server_proof); },
-          [&](const Error& m) {
-            w.U16(static_cast<uint16_t>(m.code));
-            w.String16(std::string_view(m.text).substr(0, kMaxErrorTextBytes));
-          },
-          [&](const UploadBegin& m) {
-            CHECK(IsValidRobotId(m.robot_id)) << m.robot_id;
-            CHECK_LE(m.embedding.size(), kMaxEmbeddingFloats);
-            w.U64(m.round);
-            w.String16(m.robot_id);
-            w.U64(m.num_samples);
-            w.FloatArray16(m.embedding);
-            PutArray(w, m.blob_sha256);
-            w.U64(m.total_bytes);
-            w.U32(m.chunk_size_bytes);
-          },
-          [&](const UploadChunk& m) {
-            CHECK_LE(m.bytes.size(), kMaxChunkBytes);
-            w.U64(m.round);
-            w.U64(m.offset);
-            w.Bytes32(m.bytes);
-          },
-          [&](const ChunkAck& m) {
-            w.U64(m.round);
-            w.U64(m.durable_bytes);
-          },
-          [&](const ModelRequest& m) { w.U64(m.have_round); },
-          [&](const ModelMsg& m) {
-            CHECK_LE(m.blob.size(), kMaxModelBlobBytes);
-            w.U64(m.round);
-            w.I32(m.cluster_id);
-            w.Bytes32(m.blob);
-          },
-          [&](const Join& m) {
-            CHECK_LE(m.embedding.size(), kMaxEmbeddingFloats);
-            w.U64(m.num_samples);
-            w.FloatArray16(m.embedding);
-          },
-          [&](const StatusRequest&) {},
-          [&](const StatusReply& m) {
-            CHECK_LE(m.json.size(), kMaxStatusJsonBytes);
-            w.Bytes32(m.json);
-          },
-          [&](const Heartbeat& m) { w.U64(m.sender_unix_ms); },
-      },
-      message);
+  std::visit([&w](const auto& m) { Put(m, w); }, message);
+}
+
+// Readers of the bodies that have more than one field. Each leaves `r` failed on a short
+// or over-long field and sets *why when a field is read but invalid.
+Hello GetHello(ByteReader& r, std::string* why) {
+  Hello m;
+  m.min_version = r.U8();
+  m.max_version = r.U8();
+  m.robot_id = r.String16(kMaxRobotIdBytes);
+  m.client_nonce = GetArray<32>(r);
+  if (r.ok() && !IsValidRobotId(m.robot_id)) *why = "robot_id is not a valid robot name";
+  return m;
+}
+Challenge GetChallenge(ByteReader& r) {
+  Challenge m;
+  m.version = r.U8();
+  m.server_nonce = GetArray<32>(r);
+  return m;
+}
+Error GetError(ByteReader& r) {
+  Error m;
+  m.code = static_cast<ErrorCode>(r.U16());
+  m.text = r.String16(kMaxErrorTextBytes);
+  return m;
+}
+UploadBegin GetUploadBegin(ByteReader& r, std::string* why) {
+  UploadBegin m;
+  m.round = r.U64();
+  m.robot_id = r.String16(kMaxRobotIdBytes);
+  m.num_samples = r.U64();
+  m.embedding = r.FloatArray16(kMaxEmbeddingFloats);
+  m.blob_sha256 = GetArray<32>(r);
+  m.total_bytes = r.U64();
+  m.chunk_size_bytes = r.U32();
+  if (r.ok() && !IsValidRobotId(m.robot_id)) *why = "robot_id is not a valid robot name";
+  if (r.ok() && (m.chunk_size_bytes == 0 || m.chunk_size_bytes > kMaxChunkBytes)) {
+    *why = fmt::format("chunk_size_bytes {} outside [1, {}]", m.chunk_size_bytes, kMaxChunkBytes);
+  }
+  return m;
+}
+UploadChunk GetUploadChunk(ByteReader& r) {
+  UploadChunk m;
+  m.round = r.U64();
+  m.offset = r.U64();
+  m.bytes = std::string(r.Bytes32(kMaxChunkBytes));
+  return m;
+}
+ChunkAck GetChunkAck(ByteReader& r) {
+  ChunkAck m;
+  m.round = r.U64();
+  m.durable_bytes = r.U64();
+  return m;
+}
+ModelMsg GetModel(ByteReader& r) {
+  ModelMsg m;
+  m.round = r.U64();
+  m.cluster_id = r.I32();
+  m.blob = std::string(r.Bytes32(kMaxModelBlobBytes));
+  return m;
+}
+Join GetJoin(ByteReader& r) {
+  Join m;
+  m.num_samples = r.U64();
+  m.embedding = r.FloatArray16(kMaxEmbeddingFloats);
+  return m;
 }
 
 // Reads the body of `type`; leaves `r` failed on a short or over-long field.
 Message DecodeFrom(MessageType type, ByteReader& r, std::string* why) {
   switch (type) {
-    case MessageType::kHello: {
-      Hello m;
-      m.min_version = r.U8();
-      m.max_version = r.U8();
-      m.robot_id = r.String16(kMaxRobotIdBytes);
-      m.client_nonce = GetArray<32>(r);
-      if (r.ok() && !IsValidRobotId(m.robot_id)) *why = "robot_id is not a valid robot name";
-      return m;
-    }
-    case MessageType::kChallenge: {
-      Challenge m;
-      m.version = r.U8();
-      m.server_nonce = GetArray<32>(r);
-      return m;
-    }
+    case MessageType::kHello: return GetHello(r, why);
+    case MessageType::kChallenge: return GetChallenge(r);
     case MessageType::kAuth: return Auth{GetArray<32>(r)};
     case MessageType::kAuthOk: return AuthOk{GetArray<32>(r)};
-    case MessageType::kError: {
-      Error m;
-      m.code = static_cast<ErrorCode>(r.U16());
-      m.text = r.String16(kMaxErrorTextBytes);
-      return m;
-    }
-    case MessageType::kUploadBegin: {
-      UploadBegin m;
-      m.round = r.U64();
-      m.robot_id = r.String16(kMaxRobotIdBytes);
-      m.num_samples = r.U64();
-      m.embedding = r.FloatArray16(kMaxEmbeddingFloats);
-      m.blob_sha256 = GetArray<32>(r);
-      m.total_bytes = r.U64();
-      m.chunk_size_bytes = r.U32();
-      if (r.ok() && !IsValidRobotId(m.robot_id)) *why = "robot_id is not a valid robot name";
-      if (r.ok() && (m.chunk_size_bytes == 0 || m.chunk_size_bytes > kMaxChunkBytes)) {
-        *why = fmt::format("chunk_size_bytes {} outside [1, {}]", m.chunk_size_bytes,
-                           kMaxChunkBytes);
-      }
-      return m;
-    }
-    case MessageType::kUploadChunk: {
-      UploadChunk m;
-      m.round = r.U64();
-      m.offset = r.U64();
-      m.bytes = std::string(r.Bytes32(kMaxChunkBytes));
-      return m;
-    }
-    case MessageType::kChunkAck: {
-      ChunkAck m;
-      m.round = r.U64();
-      m.durable_bytes = r.U64();
-      return m;
-    }
+    case MessageType::kError: return GetError(r);
+    case MessageType::kUploadBegin: return GetUploadBegin(r, why);
+    case MessageType::kUploadChunk: return GetUploadChunk(r);
+    case MessageType::kChunkAck: return GetChunkAck(r);
     case MessageType::kModelRequest: return ModelRequest{r.U64()};
-    case MessageType::kModel: {
-      ModelMsg m;
-      m.round = r.U64();
-      m.cluster_id = r.I32();
-      m.blob = std::string(r.Bytes32(kMaxModelBlobBytes));
-      return m;
-    }
-    case MessageType::kJoin: {
-      Join m;
-      m.num_samples = r.U64();
-      m.embedding = r.FloatArray16(kMaxEmbeddingFloats);
-      return m;
-    }
+    case MessageType::kModel: return GetModel(r);
+    case MessageType::kJoin: return GetJoin(r);
     case MessageType::kStatusRequest: return StatusRequest{};
     case MessageType::kStatusReply: return StatusReply{std::string(r.Bytes32(kMaxStatusJsonBytes))};
     case MessageType::kHeartbeat: return Heartbeat{r.U64()};

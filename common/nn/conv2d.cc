@@ -28,6 +28,29 @@ int RowsPerBlock(long ckk, int wo, int ho) {
 using StridedMapCM = Eigen::Map<MatrixCM, Eigen::Unaligned, Eigen::OuterStride<>>;
 using ConstStridedMapCM = Eigen::Map<const MatrixCM, Eigen::Unaligned, Eigen::OuterStride<>>;
 
+// The im2col path of one batch item's backward pass, `block_rows` output rows at a time:
+// dw += col' dy for each block and, when dxi is set, dxi += col2im(dy w') (zeroed first).
+void BackwardItemInBlocks(const ConvGeometry& g, const float* xi, const float* dyi, int cout,
+                          int block_rows, const ConstMapCM& w, Tensor& col, Tensor& dcol,
+                          MapCM& dw, float* dxi) {
+  const int ho = g.out_height(), wo = g.out_width();
+  const long hw = static_cast<long>(ho) * wo;
+  const long ckk = static_cast<long>(g.channels) * g.kernel * g.kernel;
+  if (dxi != nullptr) {
+    std::fill(dxi, dxi + static_cast<long>(g.channels) * g.height * g.width, 0.0f);
+  }
+  for (int r0 = 0; r0 < ho; r0 += block_rows) {
+    const int r1 = std::min(ho, r0 + block_rows);
+    const long m = static_cast<long>(r1 - r0) * wo;
+    ConstStridedMapCM d(dyi + static_cast<long>(r0) * wo, m, cout, Eigen::OuterStride<>(hw));
+    Im2ColRows(g, xi, r0, r1, col.data());
+    dw.noalias() += ConstMapCM(col.data(), m, ckk).transpose() * d;
+    if (dxi == nullptr) continue;
+    MapCM(dcol.data(), m, ckk).noalias() = d * w.transpose();
+    Col2ImAddRows(g, dcol.data(), r0, r1, dxi);
+  }
+}
+
 }  // namespace
 
 Conv2d::Conv2d(const std::string& name, const Conv2dOptions& options) : options_(options) {
@@ -153,17 +176,7 @@ const Tensor& Conv2d::Backward(const Tensor& dy) {
         if (dxi != nullptr) MapCM(dxi, hw, ckk).noalias() = d * w.transpose();
         continue;
       }
-      if (dxi != nullptr) std::fill(dxi, dxi + in_plane, 0.0f);
-      for (int r0 = 0; r0 < ho; r0 += block_rows) {
-        const int r1 = std::min(ho, r0 + block_rows);
-        const long m = static_cast<long>(r1 - r0) * wo;
-        ConstStridedMapCM d(dyi + static_cast<long>(r0) * wo, m, cout, Eigen::OuterStride<>(hw));
-        Im2ColRows(g, xi, r0, r1, col.data());
-        dw.noalias() += ConstMapCM(col.data(), m, ckk).transpose() * d;
-        if (dxi == nullptr) continue;
-        MapCM(dcol.data(), m, ckk).noalias() = d * w.transpose();
-        Col2ImAddRows(g, dcol.data(), r0, r1, dxi);
-      }
+      BackwardItemInBlocks(g, xi, dyi, cout, block_rows, w, col, dcol, dw, dxi);
     }
   });
   MapCM wg(weight.grad.data(), ckk, cout);

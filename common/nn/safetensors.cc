@@ -80,6 +80,33 @@ Status ParseEntry(const std::string& name, const json& value, SafetensorsEntry* 
   return OkStatus();
 }
 
+// Puts `entries` (with their byte ranges in the data buffer) in buffer order, checking
+// that they tile the buffer of `buffer_bytes`: no gap, no overlap, nothing past the end.
+Status SortAndCheckTiling(std::vector<SafetensorsEntry>& entries,
+                          const std::vector<std::pair<uint64_t, uint64_t>>& ranges,
+                          uint64_t buffer_bytes) {
+  std::vector<size_t> order(entries.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ranges[a] < ranges[b]; });
+  uint64_t expected = 0;
+  std::vector<SafetensorsEntry> sorted;
+  for (size_t i : order) {
+    if (ranges[i].first != expected) {
+      return Invalid("entry '" + entries[i].name + "' starts at " +
+                     std::to_string(ranges[i].first) + ", expected " + std::to_string(expected) +
+                     " (tensors must tile the buffer)");
+    }
+    expected = ranges[i].second;
+    sorted.push_back(std::move(entries[i]));
+  }
+  if (expected != buffer_bytes) {
+    return Invalid("tensors cover " + std::to_string(expected) + " of " +
+                   std::to_string(buffer_bytes) + " data bytes");
+  }
+  entries = std::move(sorted);
+  return OkStatus();
+}
+
 }  // namespace
 
 StatusOr<SafetensorsFile> ParseSafetensors(std::string_view file) {
@@ -122,25 +149,7 @@ StatusOr<SafetensorsFile> ParseSafetensors(std::string_view file) {
     ranges.push_back({begin, end});
     out.entries.push_back(std::move(entry));
   }
-  std::vector<size_t> order(out.entries.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return ranges[a] < ranges[b]; });
-  uint64_t expected = 0;
-  std::vector<SafetensorsEntry> sorted;
-  for (size_t i : order) {
-    if (ranges[i].first != expected) {
-      return Invalid("entry '" + out.entries[i].name + "' starts at " +
-                     std::to_string(ranges[i].first) + ", expected " + std::to_string(expected) +
-                     " (tensors must tile the buffer)");
-    }
-    expected = ranges[i].second;
-    sorted.push_back(std::move(out.entries[i]));
-  }
-  if (expected != buffer.size()) {
-    return Invalid("tensors cover " + std::to_string(expected) + " of " +
-                   std::to_string(buffer.size()) + " data bytes");
-  }
-  out.entries = std::move(sorted);
+  RETURN_IF_ERROR(SortAndCheckTiling(out.entries, ranges, buffer.size()));
   return out;
 }
 

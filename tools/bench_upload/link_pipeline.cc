@@ -89,53 +89,78 @@ StatusOr<TransferRecord> UploadPayload(Payload& payload, const LinkOptions& opti
   return record;
 }
 
+namespace {
+
+// The hand-off between the worker preparing payloads and the link: at most one prepared
+// payload waits, so the worker runs one payload ahead of the wire.
+class Handoff {
+ public:
+  // Blocks until the slot is free; false once cancelled.
+  bool WaitForRoom() {
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [&] { return cancelled_ || ready_.empty(); });
+    return !cancelled_;
+  }
+  void Put(StatusOr<Payload> payload) {
+    std::lock_guard<std::mutex> lock(mu_);
+    ready_.push_back(std::move(payload));
+    cv_.notify_all();
+  }
+  // Blocks until a payload (or its error) is there.
+  StatusOr<Payload> Take() {
+    std::unique_lock<std::mutex> lock(mu_);
+    cv_.wait(lock, [&] { return !ready_.empty(); });
+    StatusOr<Payload> next = std::move(ready_.front());
+    ready_.pop_front();
+    cv_.notify_all();
+    return next;
+  }
+  void Cancel() {
+    std::lock_guard<std::mutex> lock(mu_);
+    cancelled_ = true;
+    cv_.notify_all();
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<StatusOr<Payload>> ready_;
+  bool cancelled_ = false;
+};
+
+// Makes a payload and plans its parts (hashing is preparation too), timing the CPU.
+StatusOr<Payload> Prepare(const PayloadMaker& make, const LinkOptions& options) {
+  const double cpu_start = ThreadCpuSeconds();
+  ASSIGN_OR_RETURN(Payload payload, make());
+  RETURN_IF_ERROR(PlanParts(&payload, options));
+  payload.record.prepare_cpu_s = ThreadCpuSeconds() - cpu_start;
+  return payload;
+}
+
+}  // namespace
+
 StatusOr<PipelineResult> RunPipeline(const std::vector<PayloadMaker>& makers,
                                      const LinkOptions& options,
                                      const std::function<void(const TransferRecord&)>& on_done) {
-  std::mutex mu;
-  std::condition_variable cv;
-  std::deque<StatusOr<Payload>> ready;
-  bool cancelled = false;
+  Handoff handoff;
   std::thread worker([&] {
     for (const PayloadMaker& make : makers) {
-      {
-        std::unique_lock<std::mutex> lock(mu);
-        cv.wait(lock, [&] { return cancelled || ready.empty(); });
-        if (cancelled) return;
-      }
-      const double cpu_start = ThreadCpuSeconds();
-      StatusOr<Payload> payload = make();
-      if (payload.ok()) {
-        Status planned = PlanParts(&*payload, options);  // Hashing is preparation too.
-        if (planned.ok())
-          payload->record.prepare_cpu_s = ThreadCpuSeconds() - cpu_start;
-        else
-          payload = planned;
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      ready.push_back(std::move(payload));
-      cv.notify_all();
+      if (!handoff.WaitForRoom()) return;
+      handoff.Put(Prepare(make, options));
     }
   });
   PipelineResult out;
   Status status;
   for (size_t i = 0; i < makers.size() && status.ok(); ++i) {
     const auto wait_start = SteadyClock::now();
-    std::optional<StatusOr<Payload>> next;
-    {
-      std::unique_lock<std::mutex> lock(mu);
-      cv.wait(lock, [&] { return !ready.empty(); });
-      next.emplace(std::move(ready.front()));
-      ready.pop_front();
-      cv.notify_all();
-    }
+    StatusOr<Payload> next = handoff.Take();
     const double waited = Seconds(SteadyClock::now() - wait_start);
-    if (!next->ok()) {
-      status = next->status();
+    if (!next.ok()) {
+      status = next.status();
       break;
     }
     if (i == 0) out.startup_s = waited;
-    StatusOr<TransferRecord> t = UploadPayload(**next, options);
+    StatusOr<TransferRecord> t = UploadPayload(*next, options);
     if (!t.ok()) {
       status = t.status();
       break;
@@ -144,11 +169,7 @@ StatusOr<PipelineResult> RunPipeline(const std::vector<PayloadMaker>& makers,
     if (on_done) on_done(*t);
     out.transfers.push_back(std::move(*t));
   }
-  {
-    std::lock_guard<std::mutex> lock(mu);
-    cancelled = true;
-    cv.notify_all();
-  }
+  handoff.Cancel();
   worker.join();
   RETURN_IF_ERROR(status);
   return out;
