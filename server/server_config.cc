@@ -6,6 +6,7 @@
 
 #include "common/base/net_address.h"
 #include "fmt/format.h"
+#include "server/crash_point.h"
 
 namespace fedec::server {
 namespace {
@@ -37,6 +38,8 @@ void RegisterThreadKeys(base::ConfigSchema& schema, ServerConfig* c) {
            "threads averaging a round's cluster models (over clusters and tensor slices); "
            "a given count always gives the same bits");
 }
+
+Status ValidateCrashPoint(std::string_view text) { return ParseCrashPoint(text).status(); }
 
 }  // namespace
 
@@ -97,7 +100,16 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
       .Double("handshake_timeout_s", &c->handshake_timeout_s, 0.1, 60,
               "seconds an unauthenticated connection may take to authenticate")
       .Choice("log_level", &c->log_level, {"debug", "info", "warning", "error"},
-              "least severe log level printed");
+              "least severe log level printed")
+      .String("test_crash_point", &c->test_crash_point,
+              "TEST ONLY (tests/reliability): POINT:N makes the server SIGKILL itself the N-th "
+              "time its state store reaches POINT (chunk_written, chunk_synced, "
+              "upload_renamed, generation_blob_written, generation_blobs_done); empty = off",
+              ValidateCrashPoint)
+      .String("test_wedge_file", &c->test_wedge_file,
+              "TEST ONLY (tests/reliability): while this file exists the accept loop stops, "
+              "neither accepting nor pinging the watchdog, as a deadlocked loop would; "
+              "empty = off");
 }
 
 Status ValidateServerConfig(const ServerConfig& c) {

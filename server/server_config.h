@@ -42,6 +42,9 @@ struct ServerConfig {
   double io_timeout_s = 30;
   double handshake_timeout_s = 2;
   std::string log_level = "info";
+  // Test-only seams for tests of the real binary (tests/reliability); empty = off.
+  std::string test_crash_point;  // "POINT:N": SIGKILL at the N-th POINT (crash_point.h).
+  std::string test_wedge_file;   // While this file exists the accept loop stops.
 };
 
 // Adds every key of `config` to `schema`, bound to the fields of `config`.

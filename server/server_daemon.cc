@@ -16,6 +16,7 @@
 #include "fmt/format.h"
 #include "server/cluster_aggregator.h"
 #include "server/connection_cap.h"
+#include "server/crash_point.h"
 
 namespace fedec::server {
 namespace {
@@ -24,14 +25,15 @@ std::chrono::milliseconds Ms(double seconds) {
   return std::chrono::milliseconds(static_cast<int64_t>(std::llround(seconds * 1000)));
 }
 
-// FEDEC_WEDGE_FILE=<path> (test-only, see server_daemon.h): while that file exists the
-// accept loop stops here, neither accepting nor pinging the watchdog, as a deadlocked loop
-// would. Read once; inert when the variable is unset.
-void WedgeWhileTriggered(base::ServiceNotifier* notifier) {
-  static const char* const path = std::getenv("FEDEC_WEDGE_FILE");
-  if (path == nullptr || ::access(path, F_OK) != 0) return;
-  notifier->SetStatus("test hook: main loop wedged while FEDEC_WEDGE_FILE exists");
-  while (::access(path, F_OK) == 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+// test_wedge_file (a test-only config key, see server_daemon.h): while that file exists
+// the accept loop stops here, neither accepting nor pinging the watchdog, as a deadlocked
+// loop would. Inert when the key is empty.
+void WedgeWhileTriggered(const std::string& path, base::ServiceNotifier* notifier) {
+  if (path.empty() || ::access(path.c_str(), F_OK) != 0) return;
+  notifier->SetStatus("test hook: main loop wedged while test_wedge_file exists");
+  while (::access(path.c_str(), F_OK) == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   notifier->SetStatus("test hook: main loop resumed");
 }
 
@@ -83,7 +85,10 @@ StatusOr<std::unique_ptr<ServerDaemon>> ServerDaemon::Start(const ServerConfig& 
   ASSIGN_OR_RETURN(d->keys_, proto::ServerKeys::Load(config.keys));
   ASSIGN_OR_RETURN(FederationOptions options, FederationOptionsFor(config));
   options.metrics = &d->metrics_;
-  ASSIGN_OR_RETURN(d->store_, StateStore::Open(config.state_dir));
+  StateStoreOptions store_options;
+  ASSIGN_OR_RETURN(const CrashPointSpec crash_point, ParseCrashPoint(config.test_crash_point));
+  store_options.crash_hook = CrashPointHook(crash_point);
+  ASSIGN_OR_RETURN(d->store_, StateStore::Open(config.state_dir, std::move(store_options)));
   ASSIGN_OR_RETURN(d->federation_, Federation::Create(d->store_.get(), options, clock));
   d->metrics_.SetStoreSource([f = d->federation_.get()] {
     const GroupCommitStats g = f->group_commit_stats();
@@ -209,7 +214,7 @@ Status ServerDaemon::Run(base::ServiceNotifier* notifier) {
   notifier->Ready(fmt::format("serving on port {}, round {}", listener_.port(),
                               federation_->open_round()));
   while (!base::ShutdownRequested()) {
-    WedgeWhileTriggered(notifier);
+    WedgeWhileTriggered(config_.test_wedge_file, notifier);
     notifier->MaybePingWatchdog();
     loop_->RunOnce(std::min(notifier->max_block(), std::chrono::milliseconds(200)));
   }

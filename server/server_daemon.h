@@ -10,10 +10,11 @@
 //     observer must not stop the fleet.
 // The watchdog is pinged by the event loop only (ServiceNotifier::max_block bounds its
 // waits), so that a wedged loop stops the pings; the round thread is not watched (an
-// aggregation may legitimately take longer than the watchdog's interval). Test hook:
-// with FEDEC_WEDGE_FILE=<path> in the environment, the event loop stops (no accepts, no
-// pings, a STATUS= line first) while that file exists (tests/reliability, E3); unset, it
-// does nothing.
+// aggregation may legitimately take longer than the watchdog's interval). Test seams,
+// both config keys documented as test-only: with test_wedge_file = PATH the event loop
+// stops (no accepts, no pings, a STATUS= line first) while that file exists
+// (tests/reliability, E3); test_crash_point = POINT:N becomes the state store's crash hook
+// (crash_point.h, C2). Empty, they do nothing.
 // Shutdown (SIGTERM) stops accepting, lets the workers finish what they hold, closes the
 // sockets, joins every thread and returns; everything acknowledged is already on disk.
 //

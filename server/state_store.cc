@@ -192,29 +192,8 @@ Status StateStore::InitSchema() {
   return OkStatus();
 }
 
-namespace {
-
-// FEDEC_CRASH_POINT=<point>:<n> (test-only, see state_store.h): SIGKILLs this process the
-// n-th time `point` is reached. Parsed once; inert when the variable is unset.
-void EnvCrashPoint(std::string_view point) {
-  static const std::pair<std::string, int64_t> target = [] {
-    const char* env = std::getenv("FEDEC_CRASH_POINT");
-    std::string spec = env ? env : "";
-    const size_t colon = spec.rfind(':');
-    if (colon == std::string::npos) return std::pair<std::string, int64_t>{spec, 1};
-    return std::pair<std::string, int64_t>{spec.substr(0, colon),
-                                           std::atoll(spec.c_str() + colon + 1)};
-  }();
-  static std::atomic<int64_t> hits{0};
-  if (target.first.empty() || point != target.first) return;
-  if (hits.fetch_add(1) + 1 == target.second) ::raise(SIGKILL);
-}
-
-}  // namespace
-
 void StateStore::CrashPoint(std::string_view point) const {
   if (options_.crash_hook) options_.crash_hook(point);
-  EnvCrashPoint(point);
 }
 
 std::string StateStore::UploadPath(int64_t round, std::string_view robot_id,

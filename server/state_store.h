@@ -132,9 +132,8 @@ struct StateStoreOptions {
   // Test hook: called at the named points of the durability protocol ("chunk_written",
   // "chunk_synced", "upload_renamed", "generation_blob_written", "generation_blobs_done")
   // so that crash tests can SIGKILL the process exactly there. Null in production.
-  // The same points are reachable from outside, for tests of the real binary: with
-  // FEDEC_CRASH_POINT=<point>:<n> in its environment the process SIGKILLs itself the n-th
-  // time it reaches <point> (tests/reliability); unset, it does nothing.
+  // Tests of the real binary reach the same points through its test-only config key
+  // test_crash_point (server/crash_point.h, tests/reliability).
   std::function<void(std::string_view point)> crash_hook;
   // Test seam (RELIABILITY.md C3): told after every fsync of the store's own files and
   // directories (SQLite's are seen through a VFS, tests/server/power_loss_vfs.h). Not

@@ -39,7 +39,7 @@ Status LiveServer::SaveKeys() { return keys_.Save(dir_ + "/keys.toml"); }
 
 std::string LiveServer::robot(int i) const { return fmt::format("r{:03d}", i); }
 
-std::vector<std::string> LiveServer::Args() const {
+std::vector<std::string> LiveServer::Args(const std::vector<std::string>& more) const {
   std::vector<std::string> args = {
       "--listen", fmt::format("{}:{}", setup_.listen_host, port_), "--state-dir", state_dir(), "--keys",
       dir_ + "/keys.toml", "--model", "badgr-lite", "--expected-robots",
@@ -49,14 +49,16 @@ std::vector<std::string> LiveServer::Args() const {
       fmt::format("{}", setup_.handshake_timeout_s), "--io-timeout-s",
       fmt::format("{}", setup_.io_timeout_s)};
   args.insert(args.end(), setup_.extra_args.begin(), setup_.extra_args.end());
+  args.insert(args.end(), more.begin(), more.end());
   return args;
 }
 
-Status LiveServer::Launch(const std::vector<std::string>& env) {
+Status LiveServer::Launch(const std::vector<std::string>& env,
+                          const std::vector<std::string>& args) {
   process_.reset();
   launched_ = std::chrono::steady_clock::now();
   ASSIGN_OR_RETURN(testing::DaemonProcess p,
-                   testing::DaemonProcess::Start("server", kServerBinary, Args(), dir_, env));
+                   testing::DaemonProcess::Start("server", kServerBinary, Args(args), dir_, env));
   process_.emplace(std::move(p));
   return OkStatus();
 }
@@ -69,8 +71,9 @@ Status LiveServer::WaitReady() {
   return OkStatus();
 }
 
-Status LiveServer::Start(const std::vector<std::string>& env) {
-  RETURN_IF_ERROR(Launch(env));
+Status LiveServer::Start(const std::vector<std::string>& env,
+                         const std::vector<std::string>& args) {
+  RETURN_IF_ERROR(Launch(env, args));
   return WaitReady();
 }
 

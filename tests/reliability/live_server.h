@@ -43,11 +43,14 @@ class LiveServer {
                                                       const ServerSetup& setup);
   ~LiveServer();
 
-  // Starts fedec-server (with `env` entries added) and waits for READY=1; the time from
-  // exec to READY is kept in last_ready_s().
-  Status Start(const std::vector<std::string>& env = {});
+  // Starts fedec-server (with `env` entries added to its environment and `args` to the
+  // setup's flags, for this start only) and waits for READY=1; the time from exec to
+  // READY is kept in last_ready_s().
+  Status Start(const std::vector<std::string>& env = {},
+               const std::vector<std::string>& args = {});
   // Starts it without waiting (a crash-point run may die before READY).
-  Status Launch(const std::vector<std::string>& env = {});
+  Status Launch(const std::vector<std::string>& env = {},
+                const std::vector<std::string>& args = {});
   Status WaitReady();
   // SIGTERM and wait; the raw wait status.
   StatusOr<int> Stop();
@@ -84,7 +87,7 @@ class LiveServer {
 
  private:
   LiveServer() = default;
-  std::vector<std::string> Args() const;
+  std::vector<std::string> Args(const std::vector<std::string>& more) const;
 
   ServerSetup setup_;
   std::string dir_;

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "common/base/files.h"
+#include "common/base/stats.h"
 #include "proto_bin/blob_format.h"
 #include "tests/reliability/live_server.h"
 #include "tests/reliability/suites.h"
@@ -85,8 +86,10 @@ void UploadCrashTrial(const std::string& point, int n, const std::vector<std::st
   auto server = LiveServer::Create("crash", setup);
   if (!report.Check(server.ok(), "C2: create")) return;
   LiveServer& s = **server;
-  const std::string env = fmt::format("FEDEC_CRASH_POINT={}:{}", point, n);
-  if (!report.Check(s.Start({env}).ok(), "C2: start with " + env)) return;
+  const std::string env = fmt::format("--test-crash-point {}:{}", point, n);
+  if (!report.Check(s.Start({}, {"--test-crash-point", fmt::format("{}:{}", point, n)}).ok(),
+                    "C2: start with " + env))
+    return;
   std::vector<uint64_t> acks = UploadUntilDown(s, blobs);
   StatusOr<int> exit = s.WaitForExit(milliseconds(10000));
   if (!exit.ok()) s.Kill();  // Past the last hit of the point: an ordinary kill.
@@ -112,8 +115,10 @@ void AggregationCrashTrial(const std::string& point, int n, const std::vector<st
   auto server = LiveServer::Create("crash_gen", setup);
   if (!report.Check(server.ok(), "C2: create")) return;
   LiveServer& s = **server;
-  const std::string env = fmt::format("FEDEC_CRASH_POINT={}:{}", point, n);
-  if (!report.Check(s.Start({env}).ok(), "C2: start with " + env)) return;
+  const std::string env = fmt::format("--test-crash-point {}:{}", point, n);
+  if (!report.Check(s.Start({}, {"--test-crash-point", fmt::format("{}:{}", point, n)}).ok(),
+                    "C2: start with " + env))
+    return;
   for (int r = 1; r <= 2; ++r) {
     (void)UploadAs(s, r, 1, blobs[static_cast<size_t>(r)], kChunk);
   }
@@ -275,8 +280,8 @@ void RunCrashPointSuite(const RunOptions& options, Report& report) {
                             "uploads + {} ACKed prefixes checked, {} lost, {} corrupted states; "
                             "restart-to-READY p50/p95 = {:.2f}/{:.2f} s",
                             tally.trials, points, trials, tally.acked_uploads, tally.acked_prefixes,
-                            tally.lost, tally.lost, Percentile(tally.ready_s, 0.5),
-                            Percentile(tally.ready_s, 0.95)));
+                            tally.lost, tally.lost, base::Quantile(tally.ready_s, 0.5),
+                            base::Quantile(tally.ready_s, 0.95)));
   FsyncFailure(blobs, report);
   FullDisk(blobs, report);
   SigtermDuringUpload(blobs, report);

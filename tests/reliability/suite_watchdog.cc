@@ -4,7 +4,7 @@
 //     after an upload was committed, restarted, and the first status request after READY
 //     (one attempt, no retry) must be answered and already count that upload;
 //   - WATCHDOG=1 gaps <= WATCHDOG_USEC / 2 while robots upload;
-//   - the accept loop wedged on purpose (FEDEC_WEDGE_FILE, server_daemon.h): no ping
+//   - the accept loop wedged on purpose (test_wedge_file, server_daemon.h): no ping
 //     between the hook's "wedged" and "resumed" STATUS lines, the last ping within one
 //     interval of the wedge's start, pings back after it.
 // Orderings and counts are checked in every mode; the time bounds (the gap and "within
@@ -18,6 +18,7 @@
 #include <fstream>
 #include <thread>
 
+#include "common/base/stats.h"
 #include "tests/reliability/live_server.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"
@@ -76,12 +77,13 @@ std::vector<double> Gaps(const std::vector<double>& times) {
 
 // READY after recovery: the upload committed before a SIGKILL is counted by the first
 // status answer after READY=1.
-bool ReadyAfterRecovery(LiveServer& s, const std::vector<std::string>& env, Report& report) {
+bool ReadyAfterRecovery(LiveServer& s, const std::vector<std::string>& env,
+                        const std::vector<std::string>& args, Report& report) {
   if (!report.Check(s.Start().ok(), "E3: first start")) return false;
   UploadOutcome up = UploadAs(s, 1, 1, ValidBlob(91), 64 * 1024);
   report.Check(up.status.ok(), "E3: an upload commits before the kill: " + up.status.ToString());
   s.Kill();
-  if (!report.Check(s.Start(env).ok(), "E3: restart with WATCHDOG_USEC after SIGKILL")) {
+  if (!report.Check(s.Start(env, args).ok(), "E3: restart with WATCHDOG_USEC after SIGKILL")) {
     return false;
   }
   StatusOr<nlohmann::json> st = s.StatusJson();  // Right after READY=1, once.
@@ -101,9 +103,8 @@ void RunWatchdogSuite(const RunOptions& options, Report& report) {
   if (!report.Check(server.ok(), "E3: create")) return;
   LiveServer& s = **server;
   const std::string wedge_file = s.dir() + "/wedge";
-  const std::vector<std::string> env = {fmt::format("WATCHDOG_USEC={}", kWatchdogUsec),
-                                        "FEDEC_WEDGE_FILE=" + wedge_file};
-  if (!ReadyAfterRecovery(s, env, report)) return;
+  const std::vector<std::string> env = {fmt::format("WATCHDOG_USEC={}", kWatchdogUsec)};
+  if (!ReadyAfterRecovery(s, env, {"--test-wedge-file", wedge_file}, report)) return;
   NotifyRecorder recorder(s);
 
   // Serving: robots upload (throttled, so the connections last) while pings are timed.
@@ -142,7 +143,7 @@ void RunWatchdogSuite(const RunOptions& options, Report& report) {
                fmt::format("E3: no WATCHDOG=1 while the accept loop is wedged ({} seen; hook "
                            "marks {}/{}), {} after it resumes",
                            pings_while_wedged, wedged.size(), resumed.size(), pings_after));
-  const double worst_gap = Percentile(serving_gaps, 1.0);
+  const double worst_gap = base::Quantile(serving_gaps, 1.0);
   if (options.long_mode) {
     report.Check(worst_gap <= interval_s / 2,
                  fmt::format("E3: worst WATCHDOG=1 gap {:.3f} s <= WATCHDOG_USEC/2 = {:.3f} s",
@@ -159,9 +160,9 @@ void RunWatchdogSuite(const RunOptions& options, Report& report) {
           "the first status request, the committed upload already counted; while {} "
           "robots uploaded one after the other, {} WATCHDOG=1 gaps p50/max {:.3f}/{:.3f} s (bound "
           "{:.3f} s); "
-          "accept loop wedged (FEDEC_WEDGE_FILE) for {:.1f} s: last ping {:+.3f} s from "
+          "accept loop wedged (--test-wedge-file) for {:.1f} s: last ping {:+.3f} s from "
           "the wedge's start (bound +{:.1f} s), {} pings while wedged, {} in the 2 s after it",
-          interval_s, uploads, serving_gaps.size(), Percentile(serving_gaps, 0.5), worst_gap,
+          interval_s, uploads, serving_gaps.size(), base::Quantile(serving_gaps, 0.5), worst_gap,
           interval_s / 2, unwedge_s - wedge_s, last_ping_after_wedge_s, interval_s,
           pings_while_wedged, pings_after));
 }
