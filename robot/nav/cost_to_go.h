@@ -14,10 +14,9 @@
 //                    mu 0.22: 4.1 per metre against 4.5 s; leaf litter, mu 0.62: 2.5
 //                    against 1.6 s), so it cuts through slow patches;
 //   kTravelTime      L / ((mu_a + mu_b) / 2): the time at full speed, in seconds x v_max,
-//                    since the robot moves at mu v (kinodynamics.h). In the forest it
-//                    reached fewer goals (docs/navigation.md, "Why the oracle reaches
-//                    ..."): the map is mostly unknown, at the prior, when the guide is
-//                    computed.
+//                    since the robot moves at mu v (kinodynamics.h). It reached fewer
+//                    goals in the forest (docs/navigation.md): the map is mostly
+//                    unknown, at the prior, when the guide is computed.
 // The value is in metre-equivalents (on open ground with mu = 1 it is the octile distance
 // to the goal in both). Unreachable cells and points off the grid
 // get the largest reachable value plus their straight-line distance to the goal, so the
