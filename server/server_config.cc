@@ -41,6 +41,20 @@ void RegisterThreadKeys(base::ConfigSchema& schema, ServerConfig* c) {
 
 Status ValidateCrashPoint(std::string_view text) { return ParseCrashPoint(text).status(); }
 
+// The test-only keys (crash_point.h, server_daemon.h), kept apart from the daemon's own.
+void RegisterTestSeams(base::ConfigSchema& schema, ServerConfig* c) {
+  schema
+      .String("test_crash_point", &c->test_crash_point,
+              "TEST ONLY (tests/reliability): POINT:N makes the server SIGKILL itself the N-th "
+              "time its state store reaches POINT (chunk_written, chunk_synced, "
+              "upload_renamed, generation_blob_written, generation_blobs_done); empty = off",
+              ValidateCrashPoint)
+      .String("test_wedge_file", &c->test_wedge_file,
+              "TEST ONLY (tests/reliability): while this file exists the accept loop stops, "
+              "neither accepting nor pinging the watchdog, as a deadlocked loop would; "
+              "empty = off");
+}
+
 }  // namespace
 
 void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
@@ -100,16 +114,8 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
       .Double("handshake_timeout_s", &c->handshake_timeout_s, 0.1, 60,
               "seconds an unauthenticated connection may take to authenticate")
       .Choice("log_level", &c->log_level, {"debug", "info", "warning", "error"},
-              "least severe log level printed")
-      .String("test_crash_point", &c->test_crash_point,
-              "TEST ONLY (tests/reliability): POINT:N makes the server SIGKILL itself the N-th "
-              "time its state store reaches POINT (chunk_written, chunk_synced, "
-              "upload_renamed, generation_blob_written, generation_blobs_done); empty = off",
-              ValidateCrashPoint)
-      .String("test_wedge_file", &c->test_wedge_file,
-              "TEST ONLY (tests/reliability): while this file exists the accept loop stops, "
-              "neither accepting nor pinging the watchdog, as a deadlocked loop would; "
-              "empty = off");
+              "least severe log level printed");
+  RegisterTestSeams(schema, c);
 }
 
 Status ValidateServerConfig(const ServerConfig& c) {
