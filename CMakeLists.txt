@@ -72,14 +72,20 @@ include(GNUInstallDirs)
 include(cmake/FedecDependencies.cmake)
 include(cmake/FedecHelpers.cmake)
 
+if(FEDEC_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(common)
 add_subdirectory(proto_bin)
 add_subdirectory(server)
 add_subdirectory(robot)
+# The test-support library (child processes, daemons under test, network namespaces) is
+# used by the tests and by tools/' benches and experiment, so it comes before both.
+add_subdirectory(tests/support)
 add_subdirectory(tools)
 
 if(FEDEC_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 

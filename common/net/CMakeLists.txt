@@ -1,3 +1,3 @@
 fedec_add_library(NAME fedec_net ALIAS fedec::net
-  SOURCES backoff.cc socket.cc token_bucket.cc veth_namespace.cc
+  SOURCES backoff.cc socket.cc token_bucket.cc
   DEPS fedec::base)

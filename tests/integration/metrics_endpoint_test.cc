@@ -10,7 +10,7 @@
 #include "proto_bin/blob_format.h"
 #include "proto_bin/key_files.h"
 #include "proto_bin/session.h"
-#include "tests/integration/daemon_process.h"
+#include "tests/support/daemon_process.h"
 
 namespace fedec::testing {
 namespace {

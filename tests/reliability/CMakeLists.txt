@@ -2,7 +2,7 @@
 # killed and starved; prints the "Figures to report". ctest runs the fast mode; the long
 # mode is `build/tests/reliability/fedec_reliability --long` (docs/reliability.md).
 add_executable(fedec_reliability
-    main.cc report.cc live_server.cc raw_wire.cc workload.cc bad_frames.cc connection_flood.cc
+    main.cc report.cc raw_wire.cc workload.cc bad_frames.cc connection_flood.cc
     suite_bad_input.cc
     suite_crash_points.cc upload_child.cc
     suite_security.cc suite_poisoning.cc suite_robust_rules.cc
@@ -13,7 +13,7 @@ add_executable(fedec_reliability
 target_include_directories(fedec_reliability PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fedec_reliability PRIVATE FEDEC_BINARY_DIR="${PROJECT_BINARY_DIR}"
                            FEDEC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(fedec_reliability PRIVATE fedec_test_daemon fedec::proto fedec::models
+target_link_libraries(fedec_reliability PRIVATE fedec::test_support fedec::proto fedec::models
                       fedec::fl fedec::net nlohmann_json::nlohmann_json ZLIB::ZLIB)
 add_dependencies(fedec_reliability fedec-server fedec-robot fedec)
 

@@ -5,7 +5,7 @@
 #include "common/base/stats.h"
 #include "tests/reliability/bad_frames.h"
 #include "tests/reliability/connection_flood.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"
 

@@ -12,7 +12,7 @@
 #include "common/base/files.h"
 #include "common/base/stats.h"
 #include "proto_bin/blob_format.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"
 

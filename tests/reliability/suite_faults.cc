@@ -13,7 +13,7 @@
 #include "proto_bin/key_files.h"
 #include "proto_bin/upload.h"
 #include "tests/reliability/fault_proxy.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"
 

@@ -15,7 +15,7 @@
 #include <chrono>
 #include <thread>
 
-#include "common/base/process_sample.h"
+#include "tests/support/process_sample.h"
 #include "common/base/stats.h"
 #include "fmt/format.h"
 #include "proto_bin/upload.h"

@@ -8,7 +8,7 @@
 
 #include "proto_bin/message_codec.h"
 #include "proto_bin/upload.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/raw_wire.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"

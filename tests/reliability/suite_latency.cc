@@ -35,9 +35,9 @@
 #include <thread>
 
 #include "common/base/stats.h"
-#include "common/net/veth_namespace.h"
+#include "tests/support/veth_namespace.h"
 #include "tests/reliability/fault_proxy.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"
 

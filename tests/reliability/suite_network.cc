@@ -8,7 +8,7 @@
 #include "common/net/token_bucket.h"
 #include "proto_bin/upload.h"
 #include "tests/reliability/fault_proxy.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"
 

@@ -10,7 +10,7 @@
 #include "common/base/stats.h"
 #include "fmt/format.h"
 #include "proto_bin/key_files.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 
 namespace fedec::reliability {

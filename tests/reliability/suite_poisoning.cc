@@ -9,7 +9,7 @@
 #include "common/fl/robust_aggregation.h"
 #include "common/fl/weighted_average.h"
 #include "proto_bin/blob_format.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"
 

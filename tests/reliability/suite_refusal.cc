@@ -19,7 +19,7 @@
 #include <thread>
 
 #include "proto_bin/key_files.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 
 namespace fedec::reliability {

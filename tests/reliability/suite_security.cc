@@ -6,7 +6,7 @@
 #include <thread>
 
 #include "proto_bin/message_codec.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/raw_wire.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"

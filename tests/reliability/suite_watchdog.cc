@@ -19,7 +19,7 @@
 #include <thread>
 
 #include "common/base/stats.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 #include "tests/reliability/workload.h"
 

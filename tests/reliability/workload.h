@@ -15,7 +15,7 @@
 #include "common/base/statusor.h"
 #include "common/tensor/model_state.h"
 #include "proto_bin/upload.h"
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 
 namespace fedec::reliability {
 

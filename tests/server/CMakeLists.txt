@@ -4,7 +4,7 @@ fedec_add_test(NAME server_test
           upload_check_test.cc inproc_upload_test.cc connection_cap_test.cc crash_point_test.cc
           connection_deadline_test.cc worker_pool_test.cc
   DEPS fedec::server)
-fedec_add_test(NAME event_loop_test SOURCES event_loop_test.cc DEPS fedec::server)
+fedec_add_test(NAME event_loop_test SOURCES event_loop_test.cc DEPS fedec::server fedec::test_support)
 fedec_add_test(NAME state_store_test
   SOURCES state_store_crash_test.cc state_store_test.cc state_store_batch_test.cc
           group_commit_test.cc

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <thread>
 
-#include "common/base/process_sample.h"
+#include "tests/support/process_sample.h"
 #include "gtest/gtest.h"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/upload.h"

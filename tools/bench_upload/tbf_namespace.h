@@ -1,5 +1,5 @@
 // TbfNamespace: the kernel's shaper as a reference for the application's throttle: a
-// net::VethNamespace (common/net/veth_namespace.h) whose host end 10.213.7.1/30 is shaped
+// net::VethNamespace (tests/support/veth_namespace.h) whose host end 10.213.7.1/30 is shaped
 // by `tc qdisc add dev <host end> root tbf rate R mbit burst 32kbit latency 400ms`, the
 // namespace end at 10.213.7.2/30. A server run in the namespace (setns on fd()) and a
 // client connecting to 10.213.7.2 from the host send through the shaper. Needs root and
@@ -11,7 +11,7 @@
 
 #include <string>
 
-#include "common/net/veth_namespace.h"
+#include "tests/support/veth_namespace.h"
 
 namespace fedec::bench_upload {
 

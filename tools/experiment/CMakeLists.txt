@@ -9,6 +9,7 @@ fedec_add_library(NAME fedec_experiment ALIAS fedec::experiment
           experiment.cc experiment_fleet.cc experiment_fl.cc experiment_sweeps.cc experiment_clustering.cc
           pca.cc chart.cc figures.cc result_json.cc report_markdown.cc seed_summary.cc
   DEPS fedec::server fedec::robot fedec::common fedec::proto fedec::fl fedec::models
+       fedec::test_support
        fedec::data fedec::embed nlohmann_json::nlohmann_json Eigen3::Eigen OpenCV::fedec)
 # GCC 12: false -Wmaybe-uninitialized in Eigen's AVX-512 kernels (as common/fl, models).
 set_source_files_properties(pca.cc PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

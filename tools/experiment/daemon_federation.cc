@@ -9,7 +9,7 @@
 #include <variant>
 
 #include "common/base/stats.h"
-#include "common/base/child_process.h"
+#include "tests/support/child_process.h"
 #include "common/base/files.h"
 #include "common/net/socket.h"
 #include "fmt/format.h"

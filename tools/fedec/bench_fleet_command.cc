@@ -14,14 +14,14 @@
 #include <string>
 #include <vector>
 
-#include "common/base/child_process.h"
+#include "tests/support/child_process.h"
 #include "common/base/config.h"
 #include "common/base/files.h"
 #include "common/base/stats.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "tools/bench_fleet/fleet_sim.h"
-#include "tools/bench_fleet/server_process.h"
+#include "tests/support/server_process.h"
 #include "tools/fedec/commands.h"
 #include "tools/fedec/json_command.h"
 

@@ -1,4 +1,4 @@
-#include "common/net/veth_namespace.h"
+#include "tests/support/veth_namespace.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -17,8 +17,8 @@
 // until the next.
 //
 // Thread-safety: one thread at a time per object (the object is movable, not copyable).
-#ifndef FEDEC_COMMON_BASE_CHILD_PROCESS_H_
-#define FEDEC_COMMON_BASE_CHILD_PROCESS_H_
+#ifndef FEDEC_TESTS_SUPPORT_CHILD_PROCESS_H_
+#define FEDEC_TESTS_SUPPORT_CHILD_PROCESS_H_
 
 #include <signal.h>
 #include <sys/types.h>
@@ -148,4 +148,4 @@ StatusOr<std::string> FindSiblingBinary(std::string_view name, std::string_view 
 
 }  // namespace fedec::base
 
-#endif  // FEDEC_COMMON_BASE_CHILD_PROCESS_H_
+#endif  // FEDEC_TESTS_SUPPORT_CHILD_PROCESS_H_

@@ -1,4 +1,4 @@
-#include "tools/bench_fleet/server_process.h"
+#include "tests/support/server_process.h"
 
 #include "gtest/gtest.h"
 

@@ -8,8 +8,8 @@
 // a failed benchmark never leaves one behind.
 //
 // Thread-safety: not thread-safe; Sample() may be called from any one thread at a time.
-#ifndef FEDEC_TOOLS_BENCH_FLEET_SERVER_PROCESS_H_
-#define FEDEC_TOOLS_BENCH_FLEET_SERVER_PROCESS_H_
+#ifndef FEDEC_TESTS_SUPPORT_SERVER_PROCESS_H_
+#define FEDEC_TESTS_SUPPORT_SERVER_PROCESS_H_
 
 #include <sys/types.h>
 
@@ -20,8 +20,8 @@
 #include <string_view>
 #include <vector>
 
-#include "common/base/child_process.h"
-#include "common/base/process_sample.h"
+#include "tests/support/child_process.h"
+#include "tests/support/process_sample.h"
 #include "common/base/statusor.h"
 
 namespace fedec::bench {
@@ -62,4 +62,4 @@ StatusOr<uint16_t> FreeLoopbackPort();
 
 }  // namespace fedec::bench
 
-#endif  // FEDEC_TOOLS_BENCH_FLEET_SERVER_PROCESS_H_
+#endif  // FEDEC_TESTS_SUPPORT_SERVER_PROCESS_H_

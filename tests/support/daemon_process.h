@@ -9,8 +9,8 @@
 // daemon behind. Start daemons from a long-lived thread.
 //
 // Thread-safety: one thread per DaemonProcess.
-#ifndef FEDEC_TESTS_INTEGRATION_DAEMON_PROCESS_H_
-#define FEDEC_TESTS_INTEGRATION_DAEMON_PROCESS_H_
+#ifndef FEDEC_TESTS_SUPPORT_DAEMON_PROCESS_H_
+#define FEDEC_TESTS_SUPPORT_DAEMON_PROCESS_H_
 
 #include <sys/types.h>
 
@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "common/base/child_process.h"
+#include "tests/support/child_process.h"
 #include "common/base/statusor.h"
 
 namespace fedec::testing {
@@ -86,4 +86,4 @@ void RemoveTree(const std::string& dir);
 
 }  // namespace fedec::testing
 
-#endif  // FEDEC_TESTS_INTEGRATION_DAEMON_PROCESS_H_
+#endif  // FEDEC_TESTS_SUPPORT_DAEMON_PROCESS_H_

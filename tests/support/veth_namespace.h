@@ -19,8 +19,8 @@
 // and refuses a subnet that is still on the host (error() names the address).
 //
 // Thread-safety: not thread-safe; names derive from the pid and a per-process counter.
-#ifndef FEDEC_COMMON_NET_VETH_NAMESPACE_H_
-#define FEDEC_COMMON_NET_VETH_NAMESPACE_H_
+#ifndef FEDEC_TESTS_SUPPORT_VETH_NAMESPACE_H_
+#define FEDEC_TESTS_SUPPORT_VETH_NAMESPACE_H_
 
 #include <string>
 
@@ -70,4 +70,4 @@ bool EnterNetworkNamespace(int fd);
 
 }  // namespace fedec::net
 
-#endif  // FEDEC_COMMON_NET_VETH_NAMESPACE_H_
+#endif  // FEDEC_TESTS_SUPPORT_VETH_NAMESPACE_H_

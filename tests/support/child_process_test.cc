@@ -1,6 +1,6 @@
 // ChildProcess with real programs (/bin/sh, sleep). Waits that must end are bounded
 // generously (kLong) and never timed: a loaded machine only makes them slower.
-#include "common/base/child_process.h"
+#include "tests/support/child_process.h"
 
 #include <signal.h>
 #include <stdlib.h>

@@ -7,8 +7,8 @@
 //
 // Thread-safety: Start/Stop/Kill from one thread; Status, RssKib and FdCount may be
 // called from any thread while the process runs.
-#ifndef FEDEC_TESTS_RELIABILITY_LIVE_SERVER_H_
-#define FEDEC_TESTS_RELIABILITY_LIVE_SERVER_H_
+#ifndef FEDEC_TESTS_SUPPORT_LIVE_SERVER_H_
+#define FEDEC_TESTS_SUPPORT_LIVE_SERVER_H_
 
 #include <memory>
 #include <optional>
@@ -20,7 +20,7 @@
 #include "nlohmann/json.hpp"
 #include "proto_bin/key_files.h"
 #include "proto_bin/session.h"
-#include "tests/integration/daemon_process.h"
+#include "tests/support/daemon_process.h"
 
 namespace fedec::reliability {
 
@@ -101,4 +101,4 @@ class LiveServer {
 
 }  // namespace fedec::reliability
 
-#endif  // FEDEC_TESTS_RELIABILITY_LIVE_SERVER_H_
+#endif  // FEDEC_TESTS_SUPPORT_LIVE_SERVER_H_

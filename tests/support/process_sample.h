@@ -3,8 +3,8 @@
 // the reliability suites measure the daemons they start from outside with it.
 //
 // Thread-safety: thread-safe (reads /proc).
-#ifndef FEDEC_COMMON_BASE_PROCESS_SAMPLE_H_
-#define FEDEC_COMMON_BASE_PROCESS_SAMPLE_H_
+#ifndef FEDEC_TESTS_SUPPORT_PROCESS_SAMPLE_H_
+#define FEDEC_TESTS_SUPPORT_PROCESS_SAMPLE_H_
 
 #include <sys/types.h>
 
@@ -27,4 +27,4 @@ StatusOr<ProcessSample> SampleProcess(pid_t pid);
 
 }  // namespace fedec::base
 
-#endif  // FEDEC_COMMON_BASE_PROCESS_SAMPLE_H_
+#endif  // FEDEC_TESTS_SUPPORT_PROCESS_SAMPLE_H_

@@ -1,11 +1,11 @@
-#include "tests/reliability/live_server.h"
+#include "tests/support/live_server.h"
 
 #include <signal.h>
 
 #include <cmath>
 
 #include "common/base/descriptors.h"
-#include "common/base/process_sample.h"
+#include "tests/support/process_sample.h"
 #include "fmt/format.h"
 
 namespace fedec::reliability {

@@ -1,4 +1,4 @@
-#include "common/base/process_sample.h"
+#include "tests/support/process_sample.h"
 
 #include <unistd.h>
 
