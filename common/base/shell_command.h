@@ -1,6 +1,6 @@
 // RunShell: runs one command line through /bin/sh -c and collects its standard output,
 // for the code that drives system tools by their command lines (ip, tc, nft in
-// net::VethNamespace and its test, systemd-analyze in the reliability suite). Standard
+// testing::VethNamespace and its test, systemd-analyze in the reliability suite). Standard
 // error is the caller's to redirect in the command (e.g. "2>/dev/null", "2>&1").
 //
 // Thread-safety: thread-safe (popen per call); the command runs with this process's

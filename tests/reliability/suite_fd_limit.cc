@@ -35,7 +35,7 @@ constexpr int kHeadroomFds = 40;
 
 // utime + stime of `pid` in seconds, -1 when unreadable.
 double CpuSeconds(pid_t pid) {
-  StatusOr<base::ProcessSample> sample = base::SampleProcess(pid);
+  StatusOr<testing::ProcessSample> sample = testing::SampleProcess(pid);
   return sample.ok() ? sample->cpu_s : -1;
 }
 

@@ -81,7 +81,7 @@ void UploadRound(const LiveServer& s, const base::HostPort& via, int netns_fd, i
   for (int i = 0; i < robots; ++i) {
     threads.emplace_back([&, i] {
       UploadOutcome& out = outcomes[static_cast<size_t>(i)];
-      if (netns_fd >= 0 && !net::EnterNetworkNamespace(netns_fd)) {
+      if (netns_fd >= 0 && !testing::EnterNetworkNamespace(netns_fd)) {
         out.status = InternalError(fmt::format("setns into the netns: errno {}", errno));
         return;
       }
@@ -111,7 +111,7 @@ std::vector<double> HandshakeSeconds(const LiveServer& s, const base::HostPort& 
                                      int trials) {
   std::vector<double> seconds;
   std::thread probe([&] {
-    if (netns_fd >= 0 && !net::EnterNetworkNamespace(netns_fd)) return;
+    if (netns_fd >= 0 && !testing::EnterNetworkNamespace(netns_fd)) return;
     for (int i = 0; i < trials; ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       proto::SessionOptions options;
@@ -142,7 +142,7 @@ void CountClosedRound(const LiveServer& s, int64_t round, milliseconds timeout, 
 
 // A path's pieces: the namespace (loss), the live server, the proxy (delay).
 struct Rig {
-  std::optional<net::VethNamespace> ns;
+  std::optional<testing::VethNamespace> ns;
   std::unique_ptr<LiveServer> server;
   std::unique_ptr<FaultProxy> proxy;
   int netns_fd() const { return ns ? ns->fd() : -1; }
@@ -154,11 +154,11 @@ bool MakeRig(const PathSpec& path, const ServerSetup& setup, uint64_t seed, int 
              Report& report, Rig& rig) {
   const std::string what = fmt::format("F3 {}", path.name);
   if (path.loss_percent > 0) {
-    if (std::string why = net::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
+    if (std::string why = testing::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
       report.Skip(what, why);
       return false;
     }
-    rig.ns.emplace(net::VethNamespaceOptions{.subnet = fmt::format("10.215.{}", subnet),
+    rig.ns.emplace(testing::VethNamespaceOptions{.subnet = fmt::format("10.215.{}", subnet),
                                              .drop_percent = path.loss_percent});
     if (!rig.ns->error().empty()) {
       report.Skip(what, rig.ns->error());
@@ -198,7 +198,7 @@ std::optional<std::string> RunPath(const PathSpec& path, const RunOptions& optio
   Rig rig;
   if (!MakeRig(path, setup, options.seed, subnet, report, rig)) return std::nullopt;
   const LiveServer& s = *rig.server;
-  const std::optional<net::VethNamespace>& ns = rig.ns;
+  const std::optional<testing::VethNamespace>& ns = rig.ns;
   const base::HostPort via = rig.via();
   std::string rtt_text;
   if (path.delayed) {
@@ -257,7 +257,7 @@ std::optional<std::string> LargeTransfer(const PathSpec& path, const RunOptions&
   for (int i = 0; i < robots; ++i) {
     threads.emplace_back([&, i] {
       UploadOutcome& out = outcomes[static_cast<size_t>(i)];
-      if (rig.netns_fd() >= 0 && !net::EnterNetworkNamespace(rig.netns_fd())) {
+      if (rig.netns_fd() >= 0 && !testing::EnterNetworkNamespace(rig.netns_fd())) {
         out.status = InternalError(fmt::format("setns into the netns: errno {}", errno));
         return;
       }

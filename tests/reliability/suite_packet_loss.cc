@@ -1,6 +1,6 @@
 // RELIABILITY.md F3, packet loss: uploads at 12 Mbit/s from inside a network namespace
 // whose veth link drops 0 %, 1 % and 5 % of the packets in each direction (nftables
-// `numgen random`, net::VethNamespace: this kernel has no netem) to the live server on
+// `numgen random`, testing::VethNamespace: this kernel has no netem) to the live server on
 // the host end, paced two ways: by the session's token bucket over the unshaped veth
 // (what a robot does), and by a kernel tbf of 12 mbit on the namespace's egress with no
 // app bucket (a real bottleneck, where TCP's loss recovery costs link time). Every upload
@@ -39,12 +39,12 @@ struct LossRun {
 constexpr int kAttemptsPerUpload = 3;
 
 // Uploads `uploads` times as robots first_robot, ... from a thread inside `ns`.
-LossRun UploadThroughLoss(const LiveServer& s, const net::VethNamespace& ns, int first_robot,
+LossRun UploadThroughLoss(const LiveServer& s, const testing::VethNamespace& ns, int first_robot,
                           int uploads, const std::string& blob, double app_rate_bits_per_s) {
   LossRun run;
   std::vector<int> committed_robots;
   std::thread client([&] {
-    if (!net::EnterNetworkNamespace(ns.fd())) return;
+    if (!testing::EnterNetworkNamespace(ns.fd())) return;
     proto::SessionOptions options;
     options.send_rate_bits_per_s = app_rate_bits_per_s;
     options.io_timeout = std::chrono::seconds(10);
@@ -90,13 +90,13 @@ struct Level {
 // figure, and only what load cannot excuse (every upload committed intact) is checked.
 std::optional<std::string> RunLevel(const Level& level, int uploads, const std::string& blob,
                                     int subnet, bool check_time, Report& report) {
-  net::VethNamespaceOptions link{.subnet = fmt::format("10.214.{}", subnet),
+  testing::VethNamespaceOptions link{.subnet = fmt::format("10.214.{}", subnet),
                                  .drop_percent = level.loss_percent};
   if (level.kernel_tbf) {
     link.tbf_rate_mbps = kRateBitsPerS / 1e6;
     link.shape_ns_end = true;
   }
-  net::VethNamespace ns(link);
+  testing::VethNamespace ns(link);
   if (!ns.error().empty()) {
     report.Skip(fmt::format("F3 {} % loss, {}", level.loss_percent, level.pacing()), ns.error());
     return std::nullopt;
@@ -140,7 +140,7 @@ std::optional<std::string> RunLevel(const Level& level, int uploads, const std::
 }  // namespace
 
 void RunPacketLossSuite(const RunOptions& options, Report& report) {
-  if (std::string why = net::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
+  if (std::string why = testing::VethNamespace::WhyUnavailable(/*need_nft=*/true); !why.empty()) {
     report.Skip("F3 packet loss through nftables in a netns", why);
     return;
   }

@@ -11,8 +11,13 @@
 #include <string>
 
 #include "tests/reliability/report.h"
+#include "tests/support/live_server.h"
 
 namespace fedec::reliability {
+
+// The live fedec-server harness is the shared test-support library's.
+using testing::LiveServer;
+using testing::ServerSetup;
 
 struct RunOptions {
   bool long_mode = false;

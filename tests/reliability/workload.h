@@ -19,6 +19,10 @@
 
 namespace fedec::reliability {
 
+// The live fedec-server harness is the shared test-support library's.
+using testing::LiveServer;
+using testing::ServerSetup;
+
 // The badgr-lite model the server's layout expects, initialised with `seed`.
 tensor::ModelState ValidModel(uint64_t seed);
 // Its full-model blob.

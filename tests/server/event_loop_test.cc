@@ -100,7 +100,7 @@ class EventLoopTest : public ::testing::Test {
 };
 
 int64_t ThreadsNow() {
-  StatusOr<base::ProcessSample> s = base::SampleProcess(::getpid());
+  StatusOr<testing::ProcessSample> s = testing::SampleProcess(::getpid());
   return s.ok() ? s->threads : -1;
 }
 

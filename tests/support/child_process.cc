@@ -18,7 +18,7 @@
 
 extern char** environ;
 
-namespace fedec::base {
+namespace fedec::testing {
 namespace {
 
 using std::chrono::milliseconds;
@@ -368,4 +368,4 @@ StatusOr<std::string> FindSiblingBinary(std::string_view name, std::string_view 
                                    in_build.lexically_normal().string()));
 }
 
-}  // namespace fedec::base
+}  // namespace fedec::testing

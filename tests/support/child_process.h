@@ -31,7 +31,7 @@
 
 #include "common/base/statusor.h"
 
-namespace fedec::base {
+namespace fedec::testing {
 
 // How a child ended: the raw waitpid(2) status and what it means.
 class ExitStatus {
@@ -146,6 +146,6 @@ class ChildProcess {
 // NOT_FOUND naming both places otherwise.
 StatusOr<std::string> FindSiblingBinary(std::string_view name, std::string_view build_subdir);
 
-}  // namespace fedec::base
+}  // namespace fedec::testing
 
 #endif  // FEDEC_TESTS_SUPPORT_CHILD_PROCESS_H_

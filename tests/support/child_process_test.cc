@@ -14,7 +14,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 
-namespace fedec::base {
+namespace fedec::testing {
 namespace {
 
 using std::chrono::milliseconds;
@@ -131,7 +131,7 @@ TEST(ChildProcess, AMissingProgramIsNotFoundNamingIt) {
 TEST(ChildProcess, AFileThatIsNotExecutableIsPermissionDenied) {
   TempDir dir;
   const std::string script = dir.path + "/script.sh";
-  ASSERT_TRUE(WriteFileAtomically(script, "#!/bin/sh\nexit 0\n").ok());  // Mode 0644.
+  ASSERT_TRUE(base::WriteFileAtomically(script, "#!/bin/sh\nexit 0\n").ok());  // Mode 0644.
   ChildOptions options;
   options.argv = {script};
   StatusOr<ChildProcess> child = ChildProcess::Start(options);
@@ -168,14 +168,14 @@ TEST(ChildProcess, CapturesMoreThanAPipeHoldsWithoutDeadlocking) {
 TEST(ChildProcess, AppendsBothStreamsToOneFile) {
   TempDir dir;
   const std::string log = dir.path + "/child.log";
-  ASSERT_TRUE(WriteFileAtomically(log, "earlier\n").ok());
+  ASSERT_TRUE(base::WriteFileAtomically(log, "earlier\n").ok());
   ChildOptions options;
   options.stdout_to = ChildOutput::AppendToFile(log);
   options.stderr_to = ChildOutput::LikeStdout();
   StatusOr<ChildProcess> child = Shell("echo out; echo err >&2", options);
   ASSERT_TRUE(child.ok()) << child.status();
   ASSERT_TRUE(child->WaitForSuccess(kLong).ok());
-  EXPECT_EQ(*ReadFile(log), "earlier\nout\nerr\n");
+  EXPECT_EQ(*base::ReadFile(log), "earlier\nout\nerr\n");
 }
 
 TEST(ChildProcess, EnvironmentEntriesAreAddedAndReplaceTheParentsOfTheSameKey) {
@@ -252,4 +252,4 @@ TEST(FindSiblingBinary, AMissingBinaryIsNotFoundNamingWhereItLooked) {
 }
 
 }  // namespace
-}  // namespace fedec::base
+}  // namespace fedec::testing

@@ -73,15 +73,15 @@ StatusOr<DaemonProcess> DaemonProcess::Start(const std::string& name,
     return ErrnoToStatus(errno, "binding " + p.notify_path_);
   }
 
-  base::ChildOptions options;
+  testing::ChildOptions options;
   options.argv = {binary};
   options.argv.insert(options.argv.end(), args.begin(), args.end());
   options.env = {"NOTIFY_SOCKET=" + p.notify_path_};  // First: it wins over one in `env`.
   options.env.insert(options.env.end(), env.begin(), env.end());
-  options.stdout_to = base::ChildOutput::AppendToFile(p.log_path_);
-  options.stderr_to = base::ChildOutput::LikeStdout();
+  options.stdout_to = testing::ChildOutput::AppendToFile(p.log_path_);
+  options.stderr_to = testing::ChildOutput::LikeStdout();
   options.death_signal = SIGKILL;
-  ASSIGN_OR_RETURN(base::ChildProcess child, base::ChildProcess::Start(std::move(options)));
+  ASSIGN_OR_RETURN(testing::ChildProcess child, testing::ChildProcess::Start(std::move(options)));
   p.child_.emplace(std::move(child));
   return p;
 }
@@ -161,7 +161,7 @@ StatusOr<int> DaemonProcess::WaitForExit(std::chrono::milliseconds timeout) {
   while (true) {
     // Short waits, so that notify messages sent meanwhile are read as they come.
     auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now());
-    StatusOr<base::ExitStatus> status =
+    StatusOr<testing::ExitStatus> status =
         child_->Wait(std::clamp(left, std::chrono::milliseconds(0), std::chrono::milliseconds(20)));
     DrainNotify(std::chrono::milliseconds(0));
     if (status.ok()) return status->wait_status();

@@ -3,7 +3,7 @@
 // waits for READY=1 exactly as systemd would, and sees STATUS= and WATCHDOG=1 lines.
 // stdout and stderr go to a log file that failing tests print.
 //
-// The process itself is a base::ChildProcess: every wait is bounded; the destructor
+// The process itself is a testing::ChildProcess: every wait is bounded; the destructor
 // SIGKILLs a process still running, and the child gets SIGKILL when the thread that
 // started it dies (PR_SET_PDEATHSIG), so neither a failing nor a killed test leaves a
 // daemon behind. Start daemons from a long-lived thread.
@@ -70,7 +70,7 @@ class DaemonProcess {
   void CloseNotify();
 
   std::string name_;
-  std::optional<base::ChildProcess> child_;  // Empty only in a moved-from object.
+  std::optional<testing::ChildProcess> child_;  // Empty only in a moved-from object.
   int notify_fd_ = -1;
   std::string notify_path_;
   std::string log_path_;

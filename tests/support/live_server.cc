@@ -8,7 +8,7 @@
 #include "tests/support/process_sample.h"
 #include "fmt/format.h"
 
-namespace fedec::reliability {
+namespace fedec::testing {
 namespace {
 
 using std::chrono::milliseconds;
@@ -125,7 +125,7 @@ StatusOr<nlohmann::json> LiveServer::StatusJson() const {
 }
 
 int64_t LiveServer::RssKib() const {
-  StatusOr<base::ProcessSample> sample = base::SampleProcess(pid());
+  StatusOr<testing::ProcessSample> sample = testing::SampleProcess(pid());
   return sample.ok() ? std::llround(sample->rss_mb * 1024) : -1;
 }
 
@@ -134,4 +134,4 @@ int LiveServer::FdCount() const {
   return fds.ok() ? *fds : -1;
 }
 
-}  // namespace fedec::reliability
+}  // namespace fedec::testing

@@ -22,7 +22,7 @@
 #include "proto_bin/session.h"
 #include "tests/support/daemon_process.h"
 
-namespace fedec::reliability {
+namespace fedec::testing {
 
 struct ServerSetup {
   int robots = 4;
@@ -99,6 +99,6 @@ class LiveServer {
   std::chrono::steady_clock::time_point launched_;
 };
 
-}  // namespace fedec::reliability
+}  // namespace fedec::testing
 
 #endif  // FEDEC_TESTS_SUPPORT_LIVE_SERVER_H_

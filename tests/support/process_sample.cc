@@ -11,7 +11,7 @@
 #include "common/base/files.h"
 #include "fmt/format.h"
 
-namespace fedec::base {
+namespace fedec::testing {
 namespace {
 
 // The number after `key:` in /proc/PID/status, in kB; 0 when absent.
@@ -45,8 +45,8 @@ StatusOr<ProcessSample> SampleProcess(pid_t pid) {
   const double ticks = static_cast<double>(::sysconf(_SC_CLK_TCK));
   s.cpu_s =
       (std::strtod(fields[11].c_str(), nullptr) + std::strtod(fields[12].c_str(), nullptr)) / ticks;
-  ASSIGN_OR_RETURN(s.open_fds, OpenDescriptorCount(pid));
+  ASSIGN_OR_RETURN(s.open_fds, base::OpenDescriptorCount(pid));
   return s;
 }
 
-}  // namespace fedec::base
+}  // namespace fedec::testing

@@ -12,7 +12,7 @@
 
 #include "common/base/statusor.h"
 
-namespace fedec::base {
+namespace fedec::testing {
 
 struct ProcessSample {
   double cpu_s = 0;  // utime + stime.
@@ -25,6 +25,6 @@ struct ProcessSample {
 // What /proc says about `pid` now (MB = 2^20 bytes).
 StatusOr<ProcessSample> SampleProcess(pid_t pid);
 
-}  // namespace fedec::base
+}  // namespace fedec::testing
 
 #endif  // FEDEC_TESTS_SUPPORT_PROCESS_SAMPLE_H_

@@ -6,7 +6,7 @@
 
 #include "gtest/gtest.h"
 
-namespace fedec::base {
+namespace fedec::testing {
 namespace {
 
 TEST(SampleProcess, SeesThisProcessGrowAndItsDescriptors) {
@@ -29,4 +29,4 @@ TEST(SampleProcess, AProcessThatDoesNotExistIsAnError) {
 }
 
 }  // namespace
-}  // namespace fedec::base
+}  // namespace fedec::testing

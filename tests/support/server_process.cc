@@ -9,7 +9,7 @@
 #include "common/net/socket.h"
 #include "fmt/format.h"
 
-namespace fedec::bench {
+namespace fedec::testing {
 namespace {
 
 using std::chrono::milliseconds;
@@ -41,16 +41,16 @@ StatusOr<ServerProcess> ServerProcess::Start(const std::string& binary,
                                              const std::vector<std::string>& args,
                                              const std::string& log_path, uint16_t metrics_port,
                                              std::chrono::milliseconds timeout) {
-  base::ChildOptions options;
+  testing::ChildOptions options;
   options.argv = {binary};
   options.argv.insert(options.argv.end(), args.begin(), args.end());
-  options.stdout_to = base::ChildOutput::AppendToFile(log_path);
-  options.stderr_to = base::ChildOutput::LikeStdout();
-  ASSIGN_OR_RETURN(base::ChildProcess child, base::ChildProcess::Start(std::move(options)));
+  options.stdout_to = testing::ChildOutput::AppendToFile(log_path);
+  options.stderr_to = testing::ChildOutput::LikeStdout();
+  ASSIGN_OR_RETURN(testing::ChildProcess child, testing::ChildProcess::Start(std::move(options)));
   ServerProcess server(std::move(child), metrics_port);
   const auto deadline = SteadyClock::now() + timeout;
   while (!server.Scrape().ok()) {
-    if (StatusOr<base::ExitStatus> ended = server.child_.Wait(milliseconds(50)); ended.ok()) {
+    if (StatusOr<testing::ExitStatus> ended = server.child_.Wait(milliseconds(50)); ended.ok()) {
       return FailedPreconditionError(fmt::format("{} ended with {} before serving; see {}", binary,
                                                  ended->ToString(), log_path));
     }
@@ -84,4 +84,4 @@ StatusOr<uint16_t> FreeLoopbackPort() {
   return l.port();
 }
 
-}  // namespace fedec::bench
+}  // namespace fedec::testing

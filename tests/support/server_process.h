@@ -3,7 +3,7 @@
 // (VmRSS, VmHWM), threads and open descriptors. Its /metrics endpoint is scraped over
 // loopback HTTP (Scrape, MetricValue).
 //
-// The process is a base::ChildProcess: every wait is bounded, and a server still running
+// The process is a testing::ChildProcess: every wait is bounded, and a server still running
 // is SIGKILLed when the ServerProcess is dropped or the thread that started it exits, so
 // a failed benchmark never leaves one behind.
 //
@@ -24,7 +24,7 @@
 #include "tests/support/process_sample.h"
 #include "common/base/statusor.h"
 
-namespace fedec::bench {
+namespace fedec::testing {
 
 class ServerProcess {
  public:
@@ -39,7 +39,7 @@ class ServerProcess {
   ServerProcess(const ServerProcess&) = delete;
 
   pid_t pid() const { return child_.pid(); }
-  StatusOr<base::ProcessSample> Sample() const { return base::SampleProcess(pid()); }
+  StatusOr<testing::ProcessSample> Sample() const { return testing::SampleProcess(pid()); }
   // The /metrics text (the HTTP body).
   StatusOr<std::string> Scrape() const;
   // SIGTERM, then waits up to `timeout` for a clean exit (code 0): OK, or how it ended
@@ -47,9 +47,9 @@ class ServerProcess {
   Status Stop(std::chrono::milliseconds timeout);
 
  private:
-  ServerProcess(base::ChildProcess child, uint16_t metrics_port)
+  ServerProcess(testing::ChildProcess child, uint16_t metrics_port)
       : child_(std::move(child)), metrics_port_(metrics_port) {}
-  base::ChildProcess child_;
+  testing::ChildProcess child_;
   uint16_t metrics_port_ = 0;
 };
 
@@ -60,6 +60,6 @@ std::optional<double> MetricValue(std::string_view text, std::string_view name);
 // A TCP port on 127.0.0.1 that was free a moment ago.
 StatusOr<uint16_t> FreeLoopbackPort();
 
-}  // namespace fedec::bench
+}  // namespace fedec::testing
 
 #endif  // FEDEC_TESTS_SUPPORT_SERVER_PROCESS_H_

@@ -2,7 +2,7 @@
 
 #include "gtest/gtest.h"
 
-namespace fedec::bench {
+namespace fedec::testing {
 namespace {
 
 TEST(MetricValue, FindsASampleByItsFullNameAndLabels) {
@@ -17,4 +17,4 @@ TEST(MetricValue, FindsASampleByItsFullNameAndLabels) {
 }
 
 }  // namespace
-}  // namespace fedec::bench
+}  // namespace fedec::testing

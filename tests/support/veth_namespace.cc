@@ -16,7 +16,7 @@
 #include "common/base/shell_command.h"
 #include "fmt/format.h"
 
-namespace fedec::net {
+namespace fedec::testing {
 namespace {
 
 bool Succeeds(const std::string& command) {
@@ -162,4 +162,4 @@ std::string VethNamespace::DropCounters() const {
 
 bool EnterNetworkNamespace(int fd) { return setns(fd, CLONE_NEWNET) == 0; }
 
-}  // namespace fedec::net
+}  // namespace fedec::testing

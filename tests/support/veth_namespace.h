@@ -24,7 +24,7 @@
 
 #include <string>
 
-namespace fedec::net {
+namespace fedec::testing {
 
 struct VethNamespaceOptions {
   std::string subnet = "10.213.7";  // The /30 is <subnet>.0; .1 host end, .2 namespace end.
@@ -68,6 +68,6 @@ class VethNamespace {
 // that live there. False, with errno set, on failure.
 bool EnterNetworkNamespace(int fd);
 
-}  // namespace fedec::net
+}  // namespace fedec::testing
 
 #endif  // FEDEC_TESTS_SUPPORT_VETH_NAMESPACE_H_

@@ -10,7 +10,7 @@
 #include "common/base/shell_command.h"
 #include "fmt/format.h"
 
-namespace fedec::net {
+namespace fedec::testing {
 namespace {
 
 using ::testing::HasSubstr;
@@ -80,4 +80,4 @@ TEST_F(VethNamespaceTest, DestructionRemovesTheNamespaceAndTheHostEnd) {
 }
 
 }  // namespace
-}  // namespace fedec::net
+}  // namespace fedec::testing

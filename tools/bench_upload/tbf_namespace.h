@@ -1,5 +1,5 @@
 // TbfNamespace: the kernel's shaper as a reference for the application's throttle: a
-// net::VethNamespace (tests/support/veth_namespace.h) whose host end 10.213.7.1/30 is shaped
+// testing::VethNamespace (tests/support/veth_namespace.h) whose host end 10.213.7.1/30 is shaped
 // by `tc qdisc add dev <host end> root tbf rate R mbit burst 32kbit latency 400ms`, the
 // namespace end at 10.213.7.2/30. A server run in the namespace (setns on fd()) and a
 // client connecting to 10.213.7.2 from the host send through the shaper. Needs root and
@@ -17,7 +17,7 @@ namespace fedec::bench_upload {
 
 inline constexpr char kTbfNamespaceAddress[] = "10.213.7.2";
 
-class TbfNamespace : public net::VethNamespace {
+class TbfNamespace : public testing::VethNamespace {
  public:
   explicit TbfNamespace(double rate_mbps)
       : VethNamespace({.subnet = "10.213.7", .tbf_rate_mbps = rate_mbps}) {}

@@ -30,23 +30,23 @@ constexpr milliseconds kServerStopGrace(10000);
 // fedec-robot's largest --upload-mbps: what "unthrottled" (0) becomes.
 constexpr double kUnthrottledMbps = 100000;
 
-using base::ChildProcess;
+using testing::ChildProcess;
 
 // A daemon the experiment runs beside itself, its output appended to `log_path`. It gets
 // SIGTERM (a clean shutdown) if the experiment dies of a signal, destructors or not.
 StatusOr<ChildProcess> StartDaemon(std::vector<std::string> argv, const std::string& log_path) {
-  base::ChildOptions options;
+  testing::ChildOptions options;
   options.argv = std::move(argv);
-  options.stdout_to = base::ChildOutput::AppendToFile(log_path);
-  options.stderr_to = base::ChildOutput::LikeStdout();
+  options.stdout_to = testing::ChildOutput::AppendToFile(log_path);
+  options.stderr_to = testing::ChildOutput::LikeStdout();
   options.death_signal = SIGTERM;
   return ChildProcess::Start(std::move(options));
 }
 
-// `name` found as base::FindSiblingBinary finds it in the build tree's `subdir`, or the
+// `name` found as testing::FindSiblingBinary finds it in the build tree's `subdir`, or the
 // flag that names it instead (--server-binary, --robot-binary: the subdir is its stem).
 StatusOr<std::string> FindDaemonBinary(const std::string& name, const std::string& subdir) {
-  StatusOr<std::string> found = base::FindSiblingBinary(name, subdir);
+  StatusOr<std::string> found = testing::FindSiblingBinary(name, subdir);
   if (found.ok()) return found;
   return NotFoundError(fmt::format("{}; give --{}-binary", found.status().message(), subdir));
 }

@@ -80,7 +80,7 @@ base::ConfigSchema MakeSchema(Flags* f) {
 
 StatusOr<std::string> FindServerBinary(const Flags& f) {
   if (!f.server_binary.empty()) return f.server_binary;
-  StatusOr<std::string> found = base::FindSiblingBinary("fedec-server", "server");
+  StatusOr<std::string> found = testing::FindSiblingBinary("fedec-server", "server");
   if (found.ok()) return found;
   return NotFoundError(fmt::format("{}; pass --server-binary", found.status().message()));
 }
@@ -153,7 +153,7 @@ struct MetricsDelta {
   const std::string& before;
   const std::string& after;
   double operator()(const char* name) const {
-    return bench::MetricValue(after, name).value_or(0) - bench::MetricValue(before, name).value_or(0);
+    return testing::MetricValue(after, name).value_or(0) - testing::MetricValue(before, name).value_or(0);
   }
 };
 
@@ -170,15 +170,15 @@ nlohmann::json StoreJson(const bench::RoundReport& r, const MetricsDelta& delta,
           {"sqlite_commits_per_upload", delta("fedec_store_syncs_total{kind=\"sqlite_commit\"}") / uploads},
           {"group_commit_batches", batches},
           {"group_commit_ops_per_batch", batches > 0 ? ops / batches : 0},
-          {"group_commit_max_ops", bench::MetricValue(metrics, "fedec_store_batch_max_operations").value_or(-1)},
+          {"group_commit_max_ops", testing::MetricValue(metrics, "fedec_store_batch_max_operations").value_or(-1)},
           {"group_commit_queued_ms_mean",
            ops > 0 ? 1000 * delta("fedec_store_queued_seconds_total") / ops : 0}};
 }
 
 nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics_before,
-                         const std::string& metrics, const base::ProcessSample& before,
-                         const base::ProcessSample& after, const Flags& f, int64_t params) {
-  auto metric = [&](const char* name) { return bench::MetricValue(metrics, name).value_or(-1); };
+                         const std::string& metrics, const testing::ProcessSample& before,
+                         const testing::ProcessSample& after, const Flags& f, int64_t params) {
+  auto metric = [&](const char* name) { return testing::MetricValue(metrics, name).value_or(-1); };
   const double aggregation_s = metric("fedec_last_round_aggregation_seconds");
   // fp32 bytes averaged: every aggregated upload, decoded to fp32, once.
   const double fp32_gb = 4.0 * static_cast<double>(params) * r.uploads_ok / 1e9;
@@ -207,11 +207,11 @@ nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics
 }
 
 // Runs the rounds (and the join after round 1); fills `out`.
-Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, bench::ServerProcess& server,
+Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, testing::ServerProcess& server,
                  const base::HostPort& address, nlohmann::json* out) {
   auto progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  ASSIGN_OR_RETURN(base::ProcessSample first, server.Sample());
-  base::ProcessSample before = first, after = first;
+  ASSIGN_OR_RETURN(testing::ProcessSample first, server.Sample());
+  testing::ProcessSample before = first, after = first;
   ASSIGN_OR_RETURN(std::string metrics_before, server.Scrape());
   std::vector<double> seconds, upload_s, models_s;
   int64_t fds_peak = 0, threads_peak = 0;
@@ -276,11 +276,11 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
   ASSIGN_OR_RETURN(std::unique_ptr<bench::SimulatedFleet> fleet,
                    bench::SimulatedFleet::Create(fleet_options, &keys));
   RETURN_IF_ERROR(keys.Save(dir + "/keys.toml"));
-  ASSIGN_OR_RETURN(uint16_t port, bench::FreeLoopbackPort());
-  ASSIGN_OR_RETURN(uint16_t metrics_port, bench::FreeLoopbackPort());
+  ASSIGN_OR_RETURN(uint16_t port, testing::FreeLoopbackPort());
+  ASSIGN_OR_RETURN(uint16_t metrics_port, testing::FreeLoopbackPort());
   ASSIGN_OR_RETURN(
-      bench::ServerProcess server,
-      bench::ServerProcess::Start(binary, ServerArgs(f, dir, port, metrics_port),
+      testing::ServerProcess server,
+      testing::ServerProcess::Start(binary, ServerArgs(f, dir, port, metrics_port),
                                   dir + "/server.log", metrics_port, milliseconds(60000)));
   std::fprintf(stderr, "fedec-server pid %d on port %u, work dir %s\n", server.pid(), port,
                dir.c_str());
@@ -299,7 +299,7 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
   Status stopped = server.Stop(milliseconds(30000));
   if (ran.ok()) ran = stopped;
   if (ran.ok()) {
-    ASSIGN_OR_RETURN(base::ProcessSample self, base::SampleProcess(::getpid()));
+    ASSIGN_OR_RETURN(testing::ProcessSample self, testing::SampleProcess(::getpid()));
     out["client_peak_rss_mb"] = self.peak_rss_mb;
   }
   if (!f.keep && f.work_dir.empty() && ran.ok()) {
