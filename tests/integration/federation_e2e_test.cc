@@ -15,6 +15,7 @@
 #include "nlohmann/json.hpp"
 #include "proto_bin/key_files.h"
 #include "proto_bin/session.h"
+#include "tests/support/daemon_args.h"
 #include "tests/support/daemon_process.h"
 
 namespace fedec::testing {
@@ -58,22 +59,26 @@ class FederationE2eTest : public ::testing::Test {
   void TearDown() override { RemoveTree(dir_); }
 
   StatusOr<DaemonProcess> StartServer(int expected, int quorum, int deadline_s) {
-    return DaemonProcess::Start(
-        "server", kServer,
-        {"--listen", fmt::format("127.0.0.1:{}", port_), "--state-dir", dir_ + "/server",
-         "--keys", dir_ + "/keys.toml", "--model", "badgr-lite", "--expected-robots",
-         std::to_string(expected), "--min-robots", std::to_string(quorum),
-         "--round-deadline-s", std::to_string(deadline_s)},
-        dir_);
+    ServerFlags f;
+    f.listen = fmt::format("127.0.0.1:{}", port_);
+    f.state_dir = dir_ + "/server";
+    f.keys = dir_ + "/keys.toml";
+    f.expected_robots = expected;
+    f.min_robots = quorum;
+    f.round_deadline_s = deadline_s;
+    return DaemonProcess::Start("server", kServer, ServerArgv(f), dir_);
   }
   StatusOr<DaemonProcess> StartRobot(const std::string& robot, std::vector<std::string> extra) {
-    std::vector<std::string> args = {
-        "--id", robot, "--key-file", dir_ + "/" + robot + ".key", "--server",
-        fmt::format("127.0.0.1:{}", port_), "--data", *fleet_dir_ + "/fleet/" + robot,
-        "--state-dir", dir_ + "/" + robot, "--model", "badgr-lite", "--local-epochs", "1",
-        "--batch", "16"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    return DaemonProcess::Start(robot, kRobot, args, dir_);
+    RobotFlags f;
+    f.id = robot;
+    f.key_file = dir_ + "/" + robot + ".key";
+    f.server = fmt::format("127.0.0.1:{}", port_);
+    f.data = *fleet_dir_ + "/fleet/" + robot;
+    f.state_dir = dir_ + "/" + robot;
+    f.local_epochs = 1;
+    f.batch = 16;
+    f.extra = std::move(extra);
+    return DaemonProcess::Start(robot, kRobot, RobotArgv(f), dir_);
   }
   static void ExpectCleanExit(DaemonProcess& p) {
     StatusOr<int> status = p.WaitForExit(kLongWait);

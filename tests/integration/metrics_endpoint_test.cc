@@ -10,6 +10,7 @@
 #include "proto_bin/blob_format.h"
 #include "proto_bin/key_files.h"
 #include "proto_bin/session.h"
+#include "tests/support/daemon_args.h"
 #include "tests/support/daemon_process.h"
 
 namespace fedec::testing {
@@ -42,12 +43,15 @@ TEST(MetricsEndpoint, LiveServerCountsConnectionsBytesAndRejectedUploads) {
   ASSERT_TRUE(keys.Save(dir + "/keys.toml").ok());
   const uint16_t port = *PickFreeLoopbackPort();
   const uint16_t metrics_port = *PickFreeLoopbackPort();
-  StatusOr<DaemonProcess> server = DaemonProcess::Start(
-      "server", kServer,
-      {"--listen", "127.0.0.1:" + std::to_string(port), "--state-dir", dir + "/state", "--keys",
-       dir + "/keys.toml", "--model", "badgr-lite", "--expected-robots", "2", "--min-robots", "1",
-       "--embedding-dim", "4", "--metrics-listen", "127.0.0.1:" + std::to_string(metrics_port)},
-      dir);
+  ServerFlags flags;
+  flags.listen = "127.0.0.1:" + std::to_string(port);
+  flags.state_dir = dir + "/state";
+  flags.keys = dir + "/keys.toml";
+  flags.expected_robots = 2;
+  flags.min_robots = 1;
+  flags.embedding_dim = 4;
+  flags.metrics_listen = "127.0.0.1:" + std::to_string(metrics_port);
+  StatusOr<DaemonProcess> server = DaemonProcess::Start("server", kServer, ServerArgv(flags), dir);
   ASSERT_TRUE(server.ok()) << server.status();
   ASSERT_TRUE(server->WaitForNotify("READY=1", milliseconds(20000)).ok()) << server->LogTail();
 

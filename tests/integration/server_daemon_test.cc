@@ -12,6 +12,7 @@
 #include "proto_bin/blob_format.h"
 #include "proto_bin/key_files.h"
 #include "proto_bin/session.h"
+#include "tests/support/daemon_args.h"
 #include "tests/support/daemon_process.h"
 
 namespace fedec::testing {
@@ -37,12 +38,15 @@ class ServerDaemonTest : public ::testing::Test {
   void TearDown() override { RemoveTree(dir_); }
 
   StatusOr<DaemonProcess> StartServer() {
-    return DaemonProcess::Start(
-        "server", kServer,
-        {"--listen", "127.0.0.1:" + std::to_string(port_), "--state-dir", dir_ + "/state",
-         "--keys", dir_ + "/keys.toml", "--model", "badgr-lite", "--expected-robots", "2",
-         "--min-robots", "1", "--embedding-dim", "4", "--handshake-timeout-s", "1"},
-        dir_);
+    ServerFlags f;
+    f.listen = "127.0.0.1:" + std::to_string(port_);
+    f.state_dir = dir_ + "/state";
+    f.keys = dir_ + "/keys.toml";
+    f.expected_robots = 2;
+    f.min_robots = 1;
+    f.embedding_dim = 4;
+    f.handshake_timeout_s = 1;
+    return DaemonProcess::Start("server", kServer, ServerArgv(f), dir_);
   }
   StatusOr<proto::ClientSession> Connect(const std::string& robot, const proto::Psk& key) {
     return proto::ClientSession::Connect(base::HostPort{"127.0.0.1", port_}, robot, key);

@@ -10,6 +10,7 @@
 #include "common/base/stats.h"
 #include "fmt/format.h"
 #include "proto_bin/key_files.h"
+#include "tests/support/daemon_args.h"
 #include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 
@@ -45,13 +46,17 @@ void RunOutageSuite(const RunOptions& options, Report& report) {
   for (int r = 1; r <= n; ++r) {
     const std::string key = fmt::format("{}/{}.key", s.dir(), s.robot(r));
     (void)proto::WriteRobotKeyFile(key, {s.robot(r), s.key(r)});
+    testing::RobotFlags f;
+    f.id = s.robot(r);
+    f.key_file = key;
+    f.server = fmt::format("127.0.0.1:{}", s.port());
+    f.data = fmt::format("{}/fleet/robot-{:02d}", s.dir(), r);
+    f.state_dir = fmt::format("{}/{}", s.dir(), s.robot(r));
+    f.local_epochs = 1;
+    f.batch = 16;
+    f.rounds = 1;
     StatusOr<testing::DaemonProcess> p = testing::DaemonProcess::Start(
-        s.robot(r), kBin + "/robot/fedec-robot",
-        {"--id", s.robot(r), "--key-file", key, "--server", fmt::format("127.0.0.1:{}", s.port()),
-         "--data", fmt::format("{}/fleet/robot-{:02d}", s.dir(), r), "--state-dir",
-         fmt::format("{}/{}", s.dir(), s.robot(r)), "--model", "badgr-lite", "--local-epochs", "1",
-         "--batch", "16", "--rounds", "1"},
-        s.dir());
+        s.robot(r), kBin + "/robot/fedec-robot", testing::RobotArgv(f), s.dir());
     if (!report.Check(p.ok(), "C7: start robot")) return;
     robots.push_back(std::move(*p));
   }

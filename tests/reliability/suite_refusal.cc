@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "proto_bin/key_files.h"
+#include "tests/support/daemon_args.h"
 #include "tests/support/live_server.h"
 #include "tests/reliability/suites.h"
 
@@ -75,29 +76,18 @@ void RunRefusalSuite(const RunOptions& options, Report& report) {
   if (!report.Check(s.Start().ok(), "refusal backoff: server starts")) return;
   const std::string key = fmt::format("{}/{}.key", s.dir(), s.robot(1));
   (void)proto::WriteRobotKeyFile(key, {s.robot(1), s.key(1)});
-  StatusOr<testing::DaemonProcess> robot =
-      testing::DaemonProcess::Start(s.robot(1), kBin + "/robot/fedec-robot",
-                                    {"--id",
-                                     s.robot(1),
-                                     "--key-file",
-                                     key,
-                                     "--server",
-                                     fmt::format("127.0.0.1:{}", s.port()),
-                                     "--data",
-                                     s.dir() + "/fleet/robot-01",
-                                     "--state-dir",
-                                     s.dir() + "/" + s.robot(1),
-                                     "--model",
-                                     "badgr-lite",
-                                     "--local-epochs",
-                                     "1",
-                                     "--batch",
-                                     "16",
-                                     "--upload-mbps",
-                                     "1000",
-                                     "--refused-retry-initial-s",
-                                     fmt::format("{}", kInitialS)},
-                                    s.dir());
+  testing::RobotFlags f;
+  f.id = s.robot(1);
+  f.key_file = key;
+  f.server = fmt::format("127.0.0.1:{}", s.port());
+  f.data = s.dir() + "/fleet/robot-01";
+  f.state_dir = s.dir() + "/" + s.robot(1);
+  f.local_epochs = 1;
+  f.batch = 16;
+  f.upload_mbps = 1000;
+  f.extra = {"--refused-retry-initial-s", fmt::format("{}", kInitialS)};
+  StatusOr<testing::DaemonProcess> robot = testing::DaemonProcess::Start(
+      s.robot(1), kBin + "/robot/fedec-robot", testing::RobotArgv(f), s.dir());
   if (!report.Check(robot.ok(), "refusal backoff: robot starts")) return;
   const double window_s = options.Count(12, 40);
   const auto t0 = std::chrono::steady_clock::now();

@@ -7,6 +7,7 @@
 #include "common/base/descriptors.h"
 #include "tests/support/process_sample.h"
 #include "fmt/format.h"
+#include "tests/support/daemon_args.h"
 
 namespace fedec::testing {
 namespace {
@@ -40,17 +41,19 @@ Status LiveServer::SaveKeys() { return keys_.Save(dir_ + "/keys.toml"); }
 std::string LiveServer::robot(int i) const { return fmt::format("r{:03d}", i); }
 
 std::vector<std::string> LiveServer::Args(const std::vector<std::string>& more) const {
-  std::vector<std::string> args = {
-      "--listen", fmt::format("{}:{}", setup_.listen_host, port_), "--state-dir", state_dir(), "--keys",
-      dir_ + "/keys.toml", "--model", "badgr-lite", "--expected-robots",
-      std::to_string(setup_.expected_robots), "--min-robots", std::to_string(setup_.min_robots),
-      "--round-deadline-s", fmt::format("{}", setup_.round_deadline_s), "--embedding-dim",
-      std::to_string(setup_.embedding_dim), "--handshake-timeout-s",
-      fmt::format("{}", setup_.handshake_timeout_s), "--io-timeout-s",
-      fmt::format("{}", setup_.io_timeout_s)};
-  args.insert(args.end(), setup_.extra_args.begin(), setup_.extra_args.end());
-  args.insert(args.end(), more.begin(), more.end());
-  return args;
+  ServerFlags f;
+  f.listen = fmt::format("{}:{}", setup_.listen_host, port_);
+  f.state_dir = state_dir();
+  f.keys = dir_ + "/keys.toml";
+  f.expected_robots = setup_.expected_robots;
+  f.min_robots = setup_.min_robots;
+  f.round_deadline_s = setup_.round_deadline_s;
+  f.embedding_dim = setup_.embedding_dim;
+  f.handshake_timeout_s = setup_.handshake_timeout_s;
+  f.io_timeout_s = setup_.io_timeout_s;
+  f.extra = setup_.extra_args;
+  f.extra.insert(f.extra.end(), more.begin(), more.end());
+  return ServerArgv(f);
 }
 
 Status LiveServer::Launch(const std::vector<std::string>& env,

@@ -79,9 +79,4 @@ std::optional<double> MetricValue(std::string_view text, std::string_view name) 
   return std::strtod(padded.c_str() + at + needle.size(), nullptr);
 }
 
-StatusOr<uint16_t> FreeLoopbackPort() {
-  ASSIGN_OR_RETURN(net::Listener l, net::Listener::Bind({"127.0.0.1", 0}));
-  return l.port();
-}
-
 }  // namespace fedec::testing

@@ -57,9 +57,6 @@ class ServerProcess {
 // Prometheus text exposition; nullopt when absent.
 std::optional<double> MetricValue(std::string_view text, std::string_view name);
 
-// A TCP port on 127.0.0.1 that was free a moment ago.
-StatusOr<uint16_t> FreeLoopbackPort();
-
 }  // namespace fedec::testing
 
 #endif  // FEDEC_TESTS_SUPPORT_SERVER_PROCESS_H_

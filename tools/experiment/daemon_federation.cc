@@ -4,19 +4,21 @@
 #include <map>
 #include <optional>
 #include <regex>
-#include <sstream>
 #include <thread>
 #include <variant>
 
 #include "common/base/stats.h"
 #include "tests/support/child_process.h"
 #include "common/base/files.h"
-#include "common/net/socket.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
 #include "proto_bin/key_files.h"
 #include "proto_bin/session.h"
 #include "robot/robot_state.h"
+#include "tests/support/child_process.h"
+#include "tests/support/daemon_args.h"
+#include "tests/support/daemon_process.h"
+#include "tests/support/logged_daemon.h"
 #include "tools/experiment/subset_folder.h"
 
 namespace fedec::experiment {
@@ -31,17 +33,8 @@ constexpr milliseconds kServerStopGrace(10000);
 constexpr double kUnthrottledMbps = 100000;
 
 using testing::ChildProcess;
-
-// A daemon the experiment runs beside itself, its output appended to `log_path`. It gets
-// SIGTERM (a clean shutdown) if the experiment dies of a signal, destructors or not.
-StatusOr<ChildProcess> StartDaemon(std::vector<std::string> argv, const std::string& log_path) {
-  testing::ChildOptions options;
-  options.argv = std::move(argv);
-  options.stdout_to = testing::ChildOutput::AppendToFile(log_path);
-  options.stderr_to = testing::ChildOutput::LikeStdout();
-  options.death_signal = SIGTERM;
-  return ChildProcess::Start(std::move(options));
-}
+using testing::LogFileTail;
+using testing::StartLoggedDaemon;
 
 // `name` found as testing::FindSiblingBinary finds it in the build tree's `subdir`, or the
 // flag that names it instead (--server-binary, --robot-binary: the subdir is its stem).
@@ -49,24 +42,6 @@ StatusOr<std::string> FindDaemonBinary(const std::string& name, const std::strin
   StatusOr<std::string> found = testing::FindSiblingBinary(name, subdir);
   if (found.ok()) return found;
   return NotFoundError(fmt::format("{}; give --{}-binary", found.status().message(), subdir));
-}
-
-// The last `max_lines` lines of a log file ("" when unreadable), for error messages.
-std::string LogTail(const std::string& path, int max_lines = 5) {
-  StatusOr<std::string> text = base::ReadFile(path);
-  if (!text.ok()) return "";
-  std::vector<std::string> lines;
-  std::istringstream in(*text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  std::string tail;
-  const size_t from = lines.size() > static_cast<size_t>(max_lines) ? lines.size() - max_lines : 0;
-  for (size_t i = from; i < lines.size(); ++i) tail += lines[i] + "\n";
-  return tail;
-}
-
-StatusOr<uint16_t> FreeLoopbackPort() {
-  ASSIGN_OR_RETURN(net::Listener listener, net::Listener::Bind({"127.0.0.1", 0}));
-  return listener.port();
 }
 
 // What one robot daemon needs on disk.
@@ -124,29 +99,35 @@ class DaemonFederation {
   }
 
   Status StartServer() {
-    ASSIGN_OR_RETURN(uint16_t port, FreeLoopbackPort());
+    ASSIGN_OR_RETURN(uint16_t port, testing::PickFreeLoopbackPort());
     address_ = base::HostPort{"127.0.0.1", port};
     const server::ServerConfig& c = options_.server;
     RETURN_IF_ERROR(base::MakeDirectories(c.state_dir));
-    std::vector<std::string> args = {
-        server_binary_, "--listen", address_.ToString(), "--state-dir", c.state_dir,
-        "--keys", server_keys_, "--model", c.model,
-        "--expected-robots", std::to_string(c.expected_robots),
-        "--min-robots", std::to_string(c.min_robots),
-        "--round-deadline-s", fmt::format("{}", c.round_deadline_s),
-        "--clustering", c.clustering, "--eps", c.eps,
-        "--min-pts", std::to_string(c.min_pts),
-        "--embedding-dim", std::to_string(c.embedding_dim),
-        "--metrics-listen", "", "--log-level", "info"};
+    testing::ServerFlags flags;
+    flags.listen = address_.ToString();
+    flags.state_dir = c.state_dir;
+    flags.keys = server_keys_;
+    flags.model = c.model;
+    flags.expected_robots = c.expected_robots;
+    flags.min_robots = c.min_robots;
+    flags.round_deadline_s = c.round_deadline_s;
+    flags.clustering = c.clustering;
+    flags.eps = c.eps;
+    flags.min_pts = c.min_pts;
+    flags.embedding_dim = c.embedding_dim;
+    flags.metrics_listen = "";
+    flags.log_level = "info";
+    std::vector<std::string> args = testing::ServerArgv(flags);
+    args.insert(args.begin(), server_binary_);
     const std::string log = base::JoinPath(options_.work_dir, "logs/server.log");
-    ASSIGN_OR_RETURN(ChildProcess server, StartDaemon(args, log));
+    ASSIGN_OR_RETURN(ChildProcess server, StartLoggedDaemon(args, log));
     server_.emplace(std::move(server));
     // The server is up once a robot's handshake succeeds (the session is dropped).
     Status last;
     for (int attempt = 0; attempt < 100; ++attempt) {
       if (!server_->running()) {
         return UnavailableError(fmt::format("fedec-server ended with {}: {}",
-                                            server_->exit_status()->ToString(), LogTail(log)));
+                                            server_->exit_status()->ToString(), LogFileTail(log)));
       }
       StatusOr<proto::ClientSession> s = Connect(robots_.front());
       if (s.ok()) return OkStatus();
@@ -163,7 +144,7 @@ class DaemonFederation {
     std::vector<ChildProcess> children;
     for (const RobotFiles& f : robots_) {
       ASSIGN_OR_RETURN(ChildProcess child,
-                       StartDaemon(RobotArgs(f, fmt::format("{}", round), false), f.log));
+                       StartLoggedDaemon(RobotArgs(f, round, false), f.log));
       children.push_back(std::move(child));
     }
     const auto deadline = std::chrono::steady_clock::now() + options_.round_timeout;
@@ -195,7 +176,7 @@ class DaemonFederation {
 
   Status JoinAll(FederatedResult* result) {
     for (const RobotFiles& f : joiners_) {
-      ASSIGN_OR_RETURN(ChildProcess child, StartDaemon(RobotArgs(f, "0", true), f.log));
+      ASSIGN_OR_RETURN(ChildProcess child, StartLoggedDaemon(RobotArgs(f, 0, true), f.log));
       RETURN_IF_ERROR(CheckExit(child, f,
                                 std::chrono::duration_cast<milliseconds>(options_.round_timeout),
                                 "joining"));
@@ -223,25 +204,28 @@ class DaemonFederation {
   size_t robot_count() const { return robots_.size(); }
 
  private:
-  std::vector<std::string> RobotArgs(const RobotFiles& f, const std::string& rounds,
-                                     bool join) const {
-    const double mbps = options_.upload_mbps > 0 ? options_.upload_mbps : kUnthrottledMbps;
-    std::vector<std::string> args = {
-        robot_binary_, "--id", f.data->member.id, "--key-file", f.key_file,
-        "--server", address_.ToString(), "--data", f.data_dir, "--state-dir", f.state_dir,
-        "--model", preset_.name, "--embedder", options_.embedder,
-        "--local-epochs", std::to_string(fl_.local_epochs),
-        "--batch", std::to_string(fl_.train.batch),
-        "--learning-rate", fmt::format("{}", fl_.train.learning_rate),
-        "--init-seed", std::to_string(fl_.init_seed),
-        "--val-fraction", fmt::format("{}", kRobotValFraction),
-        "--codec", fl_.codec.codec, "--topk-density", fmt::format("{}", fl_.codec.topk_density),
-        "--upload-mbps", fmt::format("{}", mbps), "--log-level", "info"};
-    if (join) {
-      args.push_back("--join");
-    } else {
-      args.insert(args.end(), {"--rounds", rounds});
-    }
+  std::vector<std::string> RobotArgs(const RobotFiles& f, int64_t rounds, bool join) const {
+    testing::RobotFlags flags;
+    flags.id = f.data->member.id;
+    flags.key_file = f.key_file;
+    flags.server = address_.ToString();
+    flags.data = f.data_dir;
+    flags.state_dir = f.state_dir;
+    flags.model = preset_.name;
+    flags.embedder = options_.embedder;
+    flags.local_epochs = fl_.local_epochs;
+    flags.batch = fl_.train.batch;
+    flags.learning_rate = fl_.train.learning_rate;
+    flags.init_seed = fl_.init_seed;
+    flags.val_fraction = kRobotValFraction;
+    flags.codec = fl_.codec.codec;
+    flags.topk_density = fl_.codec.topk_density;
+    flags.upload_mbps = options_.upload_mbps > 0 ? options_.upload_mbps : kUnthrottledMbps;
+    flags.log_level = "info";
+    flags.rounds = rounds;
+    flags.join = join;
+    std::vector<std::string> args = testing::RobotArgv(flags);
+    args.insert(args.begin(), robot_binary_);
     return args;
   }
 
@@ -250,7 +234,7 @@ class DaemonFederation {
     Status ran = child.WaitForSuccess(std::max(timeout, milliseconds(1)));
     if (ran.ok()) return OkStatus();
     return ran.WithContext(fmt::format("fedec-robot {} in {}; its log {} ends:\n{}",
-                                       f.data->member.id, what, f.log, LogTail(f.log)));
+                                       f.data->member.id, what, f.log, LogFileTail(f.log)));
   }
 
   StatusOr<proto::ClientSession> Connect(const RobotFiles& f) const {

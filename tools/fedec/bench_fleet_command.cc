@@ -14,14 +14,16 @@
 #include <string>
 #include <vector>
 
-#include "tests/support/child_process.h"
 #include "common/base/config.h"
 #include "common/base/files.h"
 #include "common/base/stats.h"
 #include "fmt/format.h"
 #include "nlohmann/json.hpp"
-#include "tools/bench_fleet/fleet_sim.h"
+#include "tests/support/child_process.h"
+#include "tests/support/daemon_args.h"
+#include "tests/support/daemon_process.h"
 #include "tests/support/server_process.h"
+#include "tools/bench_fleet/fleet_sim.h"
 #include "tools/fedec/commands.h"
 #include "tools/fedec/json_command.h"
 
@@ -102,39 +104,24 @@ Status RaiseFileLimit(int robots) {
 
 std::vector<std::string> ServerArgs(const Flags& f, const std::string& dir, uint16_t port,
                                     uint16_t metrics_port) {
-  const std::string n = std::to_string(f.fleet.robots);
-  return {"--listen",
-          fmt::format("127.0.0.1:{}", port),
-          "--state-dir",
-          dir + "/state",
-          "--keys",
-          dir + "/keys.toml",
-          "--model",
-          f.fleet.model,
-          "--expected-robots",
-          n,
-          "--min-robots",
-          std::to_string(std::max(1, f.fleet.robots / 2)),
-          "--round-deadline-s",
-          fmt::format("{}", f.round_deadline_s),
-          "--embedding-dim",
-          std::to_string(f.fleet.embedding_dim),
-          "--max-connections",
-          std::to_string(f.fleet.robots + 64),
-          "--io-timeout-s",
-          "600",
-          "--handshake-timeout-s",
-          "10",
-          "--max-model-sends",
-          std::to_string(f.max_model_sends),
-          "--worker-threads",
-          std::to_string(f.worker_threads),
-          "--aggregation-threads",
-          std::to_string(f.aggregation_threads),
-          "--metrics-listen",
-          fmt::format("127.0.0.1:{}", metrics_port),
-          "--log-level",
-          f.server_log_level};
+  testing::ServerFlags s;
+  s.listen = fmt::format("127.0.0.1:{}", port);
+  s.state_dir = dir + "/state";
+  s.keys = dir + "/keys.toml";
+  s.model = f.fleet.model;
+  s.expected_robots = f.fleet.robots;
+  s.min_robots = std::max(1, f.fleet.robots / 2);
+  s.round_deadline_s = f.round_deadline_s;
+  s.embedding_dim = f.fleet.embedding_dim;
+  s.io_timeout_s = 600;
+  s.handshake_timeout_s = 10;
+  s.metrics_listen = fmt::format("127.0.0.1:{}", metrics_port);
+  s.log_level = f.server_log_level;
+  s.extra = {"--max-connections", std::to_string(f.fleet.robots + 64), "--max-model-sends",
+             std::to_string(f.max_model_sends), "--worker-threads",
+             std::to_string(f.worker_threads), "--aggregation-threads",
+             std::to_string(f.aggregation_threads)};
+  return testing::ServerArgv(s);
 }
 
 // The 1-minute load average of the machine (the benchmark shares it).
@@ -276,8 +263,8 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
   ASSIGN_OR_RETURN(std::unique_ptr<bench::SimulatedFleet> fleet,
                    bench::SimulatedFleet::Create(fleet_options, &keys));
   RETURN_IF_ERROR(keys.Save(dir + "/keys.toml"));
-  ASSIGN_OR_RETURN(uint16_t port, testing::FreeLoopbackPort());
-  ASSIGN_OR_RETURN(uint16_t metrics_port, testing::FreeLoopbackPort());
+  ASSIGN_OR_RETURN(uint16_t port, testing::PickFreeLoopbackPort());
+  ASSIGN_OR_RETURN(uint16_t metrics_port, testing::PickFreeLoopbackPort());
   ASSIGN_OR_RETURN(
       testing::ServerProcess server,
       testing::ServerProcess::Start(binary, ServerArgs(f, dir, port, metrics_port),
