@@ -42,9 +42,7 @@
 namespace fedec::tools {
 namespace {
 
-namespace nav = robot::nav;
-
-constexpr nav::GeodeticPoint kDatum{40.1106, -88.2073, 220.0};
+constexpr robot::nav::GeodeticPoint kDatum{40.1106, -88.2073, 220.0};
 
 struct AdaptFlags {
   std::string fleet, models, robot, update = "round", json_path, png_dir;
@@ -131,7 +129,7 @@ models::TrainOptions TrainOptionsOf(const AdaptFlags& flags) {
 // The Fed-EC round as the update; what it did goes to *log.
 nav::ModelUpdate RoundUpdate(const AdaptFlags& flags, const FleetData& fleet, nlohmann::json* log) {
   return [&flags, &fleet, log](const data::SampleSource& with_run,
-                               nav::NavModel* model) -> StatusOr<double> {
+                               robot::nav::NavModel* model) -> StatusOr<double> {
     std::vector<nav::RoundMember> members;
     for (size_t i = 0; i < fleet.robots.size(); ++i) {
       const experiment::RobotData& r = fleet.robots[i];
@@ -243,7 +241,7 @@ StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
   std::unique_ptr<sim::World> world = sim::BuildWorld(sim::Environment::kForest, rng);
   nav::NavTrialOptions options;
   options.predict_every_steps = flags.predict_every;
-  ASSIGN_OR_RETURN(nav::LocalFrame frame, nav::LocalFrame::Create(kDatum));
+  ASSIGN_OR_RETURN(robot::nav::LocalFrame frame, robot::nav::LocalFrame::Create(kDatum));
   nav::TrialSpec spec;
   spec.start = {static_cast<float>(-flags.distance_m / 2), 0, 0};
   spec.goal = frame.ToGeodetic({flags.distance_m / 2, 0, 0});
@@ -253,7 +251,7 @@ StatusOr<nlohmann::json> Adapt(const AdaptFlags& flags) {
       nav::PlaceLowBranch(spec.start, {flags.distance_m / 2, 0}, nav::BranchScene{}, world.get());
   ASSIGN_OR_RETURN(FleetData fleet, LoadFleetData(flags));
   const std::string model_path = ModelPath(flags, flags.robot);
-  ASSIGN_OR_RETURN(nav::NavModel model, nav::LoadNavModel(model_path));
+  ASSIGN_OR_RETURN(robot::nav::NavModel model, robot::nav::LoadNavModel(model_path));
   if (model.preset.kind != models::ModelKind::kWayfast) {
     return InvalidArgumentError("fedec nav adapt: " + model_path + " is a " + model.preset.name +
                                 " model; the scenario needs a WayFAST one");

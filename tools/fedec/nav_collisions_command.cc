@@ -26,8 +26,6 @@
 namespace fedec::tools {
 namespace {
 
-namespace nav = robot::nav;
-
 struct CollisionFlags {
   std::string model;
   std::string preset;
@@ -38,7 +36,7 @@ struct CollisionFlags {
 };
 
 StatusOr<nlohmann::json> Evaluate(const CollisionFlags& flags) {
-  ASSIGN_OR_RETURN(nav::NavModel model, nav::LoadNavModel(flags.model, flags.preset));
+  ASSIGN_OR_RETURN(robot::nav::NavModel model, robot::nav::LoadNavModel(flags.model, flags.preset));
   if (model.preset.kind != models::ModelKind::kBadgr) {
     return InvalidArgumentError("evaluating collisions: " + flags.model + " is a " +
                                 model.preset.name + " model, not BADGR");

@@ -43,10 +43,8 @@
 namespace fedec::tools {
 namespace {
 
-namespace nav = robot::nav;
-
 // The GPS position of every synthetic world's origin (the paper's robots ran at Urbana, IL).
-constexpr nav::GeodeticPoint kDatum{40.1106, -88.2073, 220.0};
+constexpr robot::nav::GeodeticPoint kDatum{40.1106, -88.2073, 220.0};
 
 struct NavFlags {
   std::string world = "forest";
@@ -63,7 +61,7 @@ struct NavFlags {
   bool no_recovery = false;         // The MPC loop without its stall recovery.
   std::string badgr_drive = "cheapest";
   double badgr_temperature = 1.0;
-  // < 0: the rules for the scorer (nav::WithLearntScorerRules for a model, the planner's
+  // < 0: the rules for the scorer (robot::nav::WithLearntScorerRules for a model, the planner's
   // defaults for the collision oracle).
   int badgr_risk_neighbours = -1;
   double badgr_memory_p = -1;
@@ -96,7 +94,7 @@ StatusOr<nav::TrialSpec> MakeTrial(const sim::World& world, const nav::NavTrialO
     const double sx = -half + rng.Uniform(-2, 2), sy = rng.Uniform(-lateral, lateral);
     const double gx = half + rng.Uniform(-2, 2), gy = rng.Uniform(-lateral, lateral);
     if (!clear(sx, sy) || !clear(gx, gy)) continue;
-    ASSIGN_OR_RETURN(nav::LocalFrame frame, nav::LocalFrame::Create(kDatum));
+    ASSIGN_OR_RETURN(robot::nav::LocalFrame frame, robot::nav::LocalFrame::Create(kDatum));
     nav::TrialSpec t;
     t.start = {static_cast<float>(sx), static_cast<float>(sy),
                static_cast<float>(std::atan2(gy - sy, gx - sx))};
@@ -119,8 +117,8 @@ nav::TrialDriverOptions DriverOptions(const NavFlags& flags) {
   d.preset = flags.preset;
   d.sampling.random_samples = flags.badgr_random_samples;
   d.sampling.use_memory = !flags.sampling_no_memory;
-  d.sampling.drive =
-      flags.badgr_drive == "mean" ? nav::SamplingDrive::kMppiMean : nav::SamplingDrive::kCheapest;
+  d.sampling.drive = flags.badgr_drive == "mean" ? robot::nav::SamplingDrive::kMppiMean
+                                                 : robot::nav::SamplingDrive::kCheapest;
   d.sampling.temperature = flags.badgr_temperature;
   d.sampling.collision_weight = flags.badgr_collision_weight;
   d.risk_neighbours = flags.badgr_risk_neighbours;
@@ -139,8 +137,8 @@ nav::NavTrialOptions TrialOptions(const NavFlags& flags) {
   options.recovery.enabled = !flags.no_recovery;
   if (flags.obstacle_mu >= 0) options.mpc.weights.obstacle_mu = flags.obstacle_mu;
   if (flags.blocked_mu >= 0) options.cost_to_go.blocked_mu = flags.blocked_mu;
-  options.cost_to_go.metric = flags.guide_metric == "time" ? nav::GuideMetric::kTravelTime
-                                                           : nav::GuideMetric::kWeightedLength;
+  options.cost_to_go.metric = flags.guide_metric == "time" ? robot::nav::GuideMetric::kTravelTime
+                                                           : robot::nav::GuideMetric::kWeightedLength;
   return options;
 }
 

@@ -9,7 +9,7 @@
 #include "robot/nav/wayfast_predictor.h"
 #include "tools/nav/sim_camera_frame.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 // The robot's dataset followed by the run's samples `repeat` times.
@@ -59,11 +59,11 @@ StatusOr<BranchPrediction> PredictBranch(const RunFrames& run,
                                          const std::vector<data::Sample>& samples,
                                          const std::vector<sim::Frame>& held_out, int branch,
                                          const NavTrialOptions& options, double obstacle_mu,
-                                         NavModel* model) {
+                                         robot::nav::NavModel* model) {
   CHECK_EQ(run.frames.size(), samples.size());
   const ObstaclePrediction empty(branch, options.camera.max_range_m, obstacle_mu);
   BranchPrediction out{empty, empty, empty};
-  WayfastPredictor predictor(model);
+  robot::nav::WayfastPredictor predictor(model);
   for (size_t i = 0; i < run.frames.size() + held_out.size(); ++i) {
     const bool own = i < run.frames.size();
     const sim::Frame& f = own ? run.frames[i] : held_out[i - run.frames.size()];
@@ -81,8 +81,8 @@ StatusOr<BranchPrediction> PredictBranch(const RunFrames& run,
 
 // One run with the model; *hit: it ended on the branch.
 Status Drive(const sim::World& world, const TrialSpec& spec, const NavTrialOptions& options,
-             int branch, uint64_t seed, NavModel* model, TrialResult* out, bool* hit) {
-  WayfastPredictor predictor(model);
+             int branch, uint64_t seed, robot::nav::NavModel* model, TrialResult* out, bool* hit) {
+  robot::nav::WayfastPredictor predictor(model);
   const TraversabilityPredictor predict = [&](const sim::Frame& f) {
     return predictor.Predict(ToCameraFrame(f));
   };
@@ -94,11 +94,12 @@ Status Drive(const sim::World& world, const TrialSpec& spec, const NavTrialOptio
 }  // namespace
 
 ModelUpdate LocalUpdate(const models::TrainOptions& train) {
-  return [train](const data::SampleSource& with_run, NavModel* model) -> StatusOr<double> {
-    models::Trainer trainer(model->model.get(), model->preset, train);
-    ASSIGN_OR_RETURN(models::TrainReport report, trainer.Train(with_run));
-    return report.epochs.empty() ? 0.0 : report.epochs.back().train_loss;
-  };
+  return
+      [train](const data::SampleSource& with_run, robot::nav::NavModel* model) -> StatusOr<double> {
+        models::Trainer trainer(model->model.get(), model->preset, train);
+        ASSIGN_OR_RETURN(models::TrainReport report, trainer.Train(with_run));
+        return report.epochs.empty() ? 0.0 : report.epochs.back().train_loss;
+      };
 }
 
 int PlaceLowBranch(const sim::Pose2D& start, const Eigen::Vector2d& goal_m,
@@ -126,8 +127,8 @@ int PlaceLowBranch(const sim::Pose2D& start, const Eigen::Vector2d& goal_m,
 StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, const TrialSpec& spec,
                                          const NavTrialOptions& options,
                                          const data::SampleSource& dataset,
-                                         const AdaptationOptions& adaptation, NavModel* model,
-                                         uint64_t seed) {
+                                         const AdaptationOptions& adaptation,
+                                         robot::nav::NavModel* model, uint64_t seed) {
   CHECK(model->preset.kind == models::ModelKind::kWayfast) << model->preset.name;
   AdaptationReport report;
   report.branch = branch;
@@ -168,4 +169,4 @@ StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, co
   return report;
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -39,7 +39,7 @@
 #include "tools/nav/obstacle_prediction.h"
 #include "tools/nav/run_samples.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 struct BranchScene {
   double corridor_half_m = 3.0;
@@ -54,8 +54,8 @@ int PlaceLowBranch(const sim::Pose2D& start, const Eigen::Vector2d& goal_m,
 
 // Updates *model from `with_run` (the robot's data followed by the run's samples); returns
 // the loss of its last training epoch.
-using ModelUpdate =
-    std::function<StatusOr<double>(const data::SampleSource& with_run, NavModel* model)>;
+using ModelUpdate = std::function<StatusOr<double>(const data::SampleSource& with_run,
+                                                   robot::nav::NavModel* model)>;
 
 // The update as the robot's own training alone: `train.epochs` epochs on `with_run`.
 ModelUpdate LocalUpdate(const models::TrainOptions& train);
@@ -108,9 +108,9 @@ struct AdaptationReport {
 StatusOr<AdaptationReport> RunAdaptation(const sim::World& world, int branch, const TrialSpec& spec,
                                          const NavTrialOptions& options,
                                          const data::SampleSource& dataset,
-                                         const AdaptationOptions& adaptation, NavModel* model,
-                                         uint64_t seed);
+                                         const AdaptationOptions& adaptation,
+                                         robot::nav::NavModel* model, uint64_t seed);
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_ADAPTATION_H_

@@ -14,7 +14,7 @@
 #include "server/server_daemon.h"
 #include "server/state_store.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 constexpr uint32_t kChunkBytes = 256 * 1024;  // robot_config.h chunk_kib = 256.
@@ -52,7 +52,7 @@ StatusOr<uint64_t> TrainAndUpload(const models::PresetInfo& preset,
   member->model = model->ToModelState();
   std::optional<tensor::ModelState> residual;
   ASSIGN_OR_RETURN(std::string blob,
-                   EncodeUpdate(member->model, std::nullopt, 0, options.codec, &residual));
+                   robot::EncodeUpdate(member->model, std::nullopt, 0, options.codec, &residual));
   const proto::UploadBegin begin = proto::MakeUploadBegin(kRound, member->id, member->data->size(),
                                                           member->embedding, blob, kChunkBytes);
   return server::UploadInProcess(*federation, begin, blob);
@@ -103,4 +103,4 @@ StatusOr<ClusterRoundResult> RunClusterRound(const models::PresetInfo& preset,
   return result;
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -28,7 +28,7 @@
 #include "common/tensor/model_state.h"
 #include "robot/update_encoder.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 struct RoundMember {
   std::string id;                            // A valid robot id ("robot-01").
@@ -39,7 +39,7 @@ struct RoundMember {
 
 struct ClusterRoundOptions {
   models::TrainOptions train;  // epochs, batch, learning rate, seed (per member: + index).
-  UpdateCodecOptions codec;
+  robot::UpdateCodecOptions codec;
   std::string eps = "auto";  // The server's DBSCAN eps and minPts (server_config.h).
   int min_pts = 2;
   std::string state_dir;  // The federation's durable state (created; must be new).
@@ -60,6 +60,6 @@ StatusOr<ClusterRoundResult> RunClusterRound(const models::PresetInfo& preset,
                                              const ClusterRoundOptions& options,
                                              std::vector<RoundMember>* members);
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_CLUSTER_ROUND_H_

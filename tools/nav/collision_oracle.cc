@@ -5,10 +5,10 @@
 
 #include "common/base/check.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 void CollisionSteps(const sim::World& world, const sim::RobotSpec& robot, double action_dt_s,
-                    const State& start, const ControlSequence& controls,
+                    const robot::nav::State& start, const robot::nav::ControlSequence& controls,
                     std::span<double> collided) {
   CHECK(!controls.empty());
   sim::RobotState s;
@@ -17,7 +17,7 @@ void CollisionSteps(const sim::World& world, const sim::RobotSpec& robot, double
   const int substeps = static_cast<int>(std::lround(action_dt_s / robot.dt_s));
   CHECK_GE(substeps, 1);
   for (size_t t = 0; t < collided.size(); ++t) {
-    const Control& u = controls[std::min(t, controls.size() - 1)];
+    const robot::nav::Control& u = controls[std::min(t, controls.size() - 1)];
     for (int k = 0; k < substeps && !s.collided; ++k) {
       s = sim::StepRobot(world, robot, s, static_cast<float>(u.v_m_per_s),
                          static_cast<float>(u.omega_rad_per_s));
@@ -26,4 +26,4 @@ void CollisionSteps(const sim::World& world, const sim::RobotSpec& robot, double
   }
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -13,15 +13,15 @@
 #include "tools/sim/world.h"
 #include "robot/nav/control_sequence.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 // collided[t] = 1 from the action step of `controls` (each held for action_dt_s, the last
 // held beyond its end) in which the sim robot driving them from `start` hits an obstacle,
 // else 0. REQUIRES: !controls.empty(), action_dt_s a whole multiple of robot.dt_s.
 void CollisionSteps(const sim::World& world, const sim::RobotSpec& robot, double action_dt_s,
-                    const State& start, const ControlSequence& controls,
+                    const robot::nav::State& start, const robot::nav::ControlSequence& controls,
                     std::span<double> collided);
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_COLLISION_ORACLE_H_

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -81,4 +81,4 @@ nlohmann::json CollisionQuality::ToJson() const {
           {"mean_p_free", OrNull(MeanP(false))}};
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -14,7 +14,7 @@
 
 #include "nlohmann/json.hpp"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 class CollisionQuality {
  public:
@@ -39,6 +39,6 @@ class CollisionQuality {
   int64_t positives_ = 0;
 };
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_COLLISION_QUALITY_H_

@@ -13,20 +13,20 @@
 #include "tools/nav/oracle_traversability.h"
 #include "robot/nav/traversability_map.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-State ToState(const sim::Pose2D& p) { return {p.x, p.y, p.yaw}; }
+robot::nav::State ToState(const sim::Pose2D& p) { return {p.x, p.y, p.yaw}; }
 
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-TraversabilityMap WorldGrid(const sim::World& world, double resolution_m) {
+robot::nav::TraversabilityMap WorldGrid(const sim::World& world, double resolution_m) {
   const int cells = static_cast<int>(std::ceil(2 * world.half_size_m() / resolution_m));
-  return TraversabilityMap(
+  return robot::nav::TraversabilityMap(
       {-world.half_size_m(), -world.half_size_m(), resolution_m, cells, cells});
 }
 
@@ -52,15 +52,15 @@ class TrialLoop {
   }
 
   // Applies `u` for one planning step; false on a collision (the outcome set).
-  bool Drive(const Control& u) {
+  bool Drive(const robot::nav::Control& u) {
     return DriveSubsteps([&u](int) { return u; });
   }
 
   // One planning step, the control of each of its sim substeps from `u(substep)`.
-  bool DriveSubsteps(const std::function<Control(int)>& u) {
+  bool DriveSubsteps(const std::function<robot::nav::Control(int)>& u) {
     const sim::Pose2D before = robot_.pose;
     for (int i = 0; i < substeps_ && !robot_.collided; ++i) {
-      const Control c = u(i);
+      const robot::nav::Control c = u(i);
       robot_ = sim::StepRobot(world_, options_.robot, robot_, static_cast<float>(c.v_m_per_s),
                               static_cast<float>(c.omega_rad_per_s));
     }
@@ -79,7 +79,7 @@ class TrialLoop {
   double sim_dt_s() const { return options_.robot.dt_s; }
   int substeps() const { return substeps_; }
   const sim::Pose2D& pose() const { return robot_.pose; }
-  State state() const { return ToState(robot_.pose); }
+  robot::nav::State state() const { return ToState(robot_.pose); }
 
   TrialResult result;
 
@@ -111,30 +111,30 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
                                const TraversabilityPredictor& predict, uint64_t render_seed) {
   CHECK_GE(options.predict_every_steps, 1);
   TrialLoop loop(world, spec, options, options.mpc.dt_s);
-  ASSIGN_OR_RETURN(LocalFrame frame, LocalFrame::Create(spec.datum));
+  ASSIGN_OR_RETURN(robot::nav::LocalFrame frame, robot::nav::LocalFrame::Create(spec.datum));
   ASSIGN_OR_RETURN(loop.result.goal_m, frame.ToPlanar(spec.goal));
-  TraversabilityMap map = WorldGrid(world, options.map_resolution_m);
+  robot::nav::TraversabilityMap map = WorldGrid(world, options.map_resolution_m);
   const sim::Camera camera(options.camera);
-  const PinholeCamera pinhole = CameraOf(camera);
-  const CameraMount mount = MountOf(options.camera);
-  ProjectionOptions projection;
+  const robot::nav::PinholeCamera pinhole = CameraOf(camera);
+  const robot::nav::CameraMount mount = MountOf(options.camera);
+  robot::nav::ProjectionOptions projection;
   projection.max_depth_m = options.camera.max_range_m;
   projection.max_point_height_m = options.robot.height_m + 0.05;  // What the body can touch.
-  Mpc mpc(options.mpc);
-  StallRecovery recovery(options.recovery, options.mpc.limits, options.mpc.dt_s);
+  robot::nav::Mpc mpc(options.mpc);
+  robot::nav::StallRecovery recovery(options.recovery, options.mpc.limits, options.mpc.dt_s);
   recovery.Observe(loop.state());
   sim::Rng rng(render_seed);
-  Control current;
-  std::optional<CostToGo> guide;
-  std::optional<TraversabilityMap> view;  // Cut and inflated when the map changes.
+  robot::nav::Control current;
+  std::optional<robot::nav::CostToGo> guide;
+  std::optional<robot::nav::TraversabilityMap> view;  // Cut and inflated when the map changes.
   while (loop.Continue()) {
-    const State s = loop.state();
+    const robot::nav::State s = loop.state();
     if (loop.PredictNow()) {
       const auto t0 = Clock::now();
       const sim::Frame f = sim::Render(world, camera, loop.pose(), rng);
       ASSIGN_OR_RETURN(std::vector<float> mu, predict(f));
       loop.result.predict_ms.push_back(MsSince(t0));
-      ProjectToGround(mu, DepthMetres(f), pinhole, mount, s, projection, &map);
+      robot::nav::ProjectToGround(mu, DepthMetres(f), pinhole, mount, s, projection, &map);
       view.emplace(map.Crop(s.x_m, s.y_m, options.window_half_m)
                        .Inflated(options.inflate_m, options.blur_m));
     }
@@ -148,9 +148,9 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
           recovery.Start(s, loop.result.goal_m, options.reached_m, map.Inflated(clear_m, 0))) {
         mpc.Reset();
       }
-      const TraversabilityMap clearance =
+      const robot::nav::TraversabilityMap clearance =
           map.Crop(s.x_m, s.y_m, options.recovery.window_half_m).Inflated(clear_m, 0);
-      if (const std::optional<Control> u = recovery.Next(s, clearance, *guide)) {
+      if (const std::optional<robot::nav::Control> u = recovery.Next(s, clearance, *guide)) {
         current = *u;
         if (!loop.Drive(current)) break;
         recovery.Observe(loop.state());
@@ -158,7 +158,8 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
       }
     }
     const auto t0 = Clock::now();
-    ASSIGN_OR_RETURN(MpcPlan plan, mpc.Plan({s, current, loop.result.goal_m, &*view, &*guide}));
+    ASSIGN_OR_RETURN(robot::nav::MpcPlan plan,
+                     mpc.Plan({s, current, loop.result.goal_m, &*view, &*guide}));
     loop.result.plan_ms.push_back(MsSince(t0));
     loop.result.plan_iterations.push_back(plan.stats.iterations);
     current = plan.first;
@@ -171,17 +172,17 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
 
 StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec& spec,
                                        const NavTrialOptions& options,
-                                       const SamplingOptions& sampling,
+                                       const robot::nav::SamplingOptions& sampling,
                                        const FrameCollisionScorer& score, uint64_t render_seed) {
   CHECK_GE(options.predict_every_steps, 1);
   TrialLoop loop(world, spec, options, options.mpc.dt_s);
-  ASSIGN_OR_RETURN(LocalFrame frame, LocalFrame::Create(spec.datum));
+  ASSIGN_OR_RETURN(robot::nav::LocalFrame frame, robot::nav::LocalFrame::Create(spec.datum));
   ASSIGN_OR_RETURN(loop.result.goal_m, frame.ToPlanar(spec.goal));
   const sim::Camera camera(options.camera);
-  SamplingPlanner planner(sampling);
+  robot::nav::SamplingPlanner planner(sampling);
   sim::Rng rng(render_seed);
-  Control current;
-  ControlSequence plan_controls;
+  robot::nav::Control current;
+  robot::nav::ControlSequence plan_controls;
   int since_plan = 0;  // Sim substeps driven since the plan.
   // The plan's control at a sim substep: its action steps are sampling.dt_s long, not
   // necessarily a multiple of the loop's step, so the switch can fall inside a step.
@@ -195,10 +196,11 @@ StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec&
     if (loop.PredictNow() || since_plan * loop.sim_dt_s() >= plan_length_s - 1e-9) {
       const auto t0 = Clock::now();
       const sim::Frame f = sim::Render(world, camera, loop.pose(), rng);
-      const CollisionScorer scorer =
-          [&](const State& start, std::span<const ControlSequence> candidates,
+      const robot::nav::CollisionScorer scorer =
+          [&](const robot::nav::State& start,
+              std::span<const robot::nav::ControlSequence> candidates,
               std::span<double> p) { return score(f, start, candidates, p); };
-      ASSIGN_OR_RETURN(SamplingPlan plan,
+      ASSIGN_OR_RETURN(robot::nav::SamplingPlan plan,
                        planner.Plan(loop.state(), current, loop.result.goal_m, scorer));
       loop.result.plan_ms.push_back(MsSince(t0));
       loop.result.plan_iterations.push_back(plan.candidates);
@@ -214,4 +216,4 @@ StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec&
   return std::move(loop.result);
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -38,20 +38,20 @@
 #include "robot/nav/sampling_planner.h"
 #include "robot/nav/stall_recovery.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 enum class TrialOutcome { kReached, kCollision, kTimeout };
 const char* TrialOutcomeName(TrialOutcome outcome);
 
 struct TrialSpec {
   sim::Pose2D start;
-  GeodeticPoint goal;   // The GPS goal.
-  GeodeticPoint datum;  // The GPS position of the world's origin (x east, y north).
+  robot::nav::GeodeticPoint goal;   // The GPS goal.
+  robot::nav::GeodeticPoint datum;  // The GPS position of the world's origin (x east, y north).
   double timeout_s = 120;
 };
 
 struct NavTrialOptions {
-  MpcOptions mpc;
+  robot::nav::MpcOptions mpc;
   sim::CameraSpec camera;
   sim::RobotSpec robot;
   double reached_m = 1.5;
@@ -59,10 +59,11 @@ struct NavTrialOptions {
   double window_half_m = 6.0;  // Of the map window the planner reads around the robot.
   double inflate_m = 0.3;      // The robot's radius.
   double blur_m = 0.3;
-  CostToGoOptions cost_to_go;     // The global guidance, over everything seen so far.
+  robot::nav::CostToGoOptions cost_to_go;  // The global guidance, over everything seen so far.
   int guide_every_steps = 5;      // Recomputed this often (0.5 s).
   int predict_every_steps = 1;    // Render and predict this often.
-  StallRecoveryOptions recovery;  // RunTrial only: what it does when the MPC stands still.
+  robot::nav::StallRecoveryOptions
+      recovery;  // RunTrial only: what it does when the MPC stands still.
 };
 
 // Per-pixel traversability (row-major, the frame's size, NaN = no prediction) of a frame.
@@ -70,8 +71,8 @@ using TraversabilityPredictor = std::function<StatusOr<std::vector<float>>(const
 
 // A sequence the sampling planner chose, from the state it was planned at.
 struct DrivenPlan {
-  State start;
-  ControlSequence controls;
+  robot::nav::State start;
+  robot::nav::ControlSequence controls;
   double p_collision = 0;  // The planner's (SamplingPlan::p_collision).
 };
 
@@ -98,18 +99,18 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
 
 // p_collision[i * H + t], the probability that candidates[i] (H controls) collides at or
 // before step t, seen from `frame` (the latest rendered) at `start`.
-using FrameCollisionScorer = std::function<Status(const sim::Frame& frame, const State& start,
-                                                  std::span<const ControlSequence> candidates,
-                                                  std::span<double> p_collision)>;
+using FrameCollisionScorer = std::function<Status(
+    const sim::Frame& frame, const robot::nav::State& start,
+    std::span<const robot::nav::ControlSequence> candidates, std::span<double> p_collision)>;
 
 // The BADGR loop: the loop steps options.mpc.dt_s (predict_every_steps counts them); the
 // rest of options.mpc is unused (the sampler's limits and traction are in `sampling`).
 // REQUIRES: options.mpc.dt_s and sampling.dt_s are whole multiples of options.robot.dt_s.
 StatusOr<TrialResult> RunSamplingTrial(const sim::World& world, const TrialSpec& spec,
                                        const NavTrialOptions& options,
-                                       const SamplingOptions& sampling,
+                                       const robot::nav::SamplingOptions& sampling,
                                        const FrameCollisionScorer& score, uint64_t render_seed);
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_NAV_TRIAL_H_

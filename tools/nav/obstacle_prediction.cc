@@ -6,7 +6,7 @@
 
 #include "common/base/check.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 void ObstaclePrediction::Add(const sim::Frame& frame, std::span<const float> predicted,
                              const cv::Mat& mask) {
@@ -43,4 +43,4 @@ double ObstaclePrediction::share_below_obstacle_mu() const {
                  : std::numeric_limits<double>::quiet_NaN();
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -21,7 +21,7 @@
 
 #include "tools/sim/renderer.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 class ObstaclePrediction {
  public:
@@ -48,6 +48,6 @@ class ObstaclePrediction {
   double sum_ = 0;
 };
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_OBSTACLE_PREDICTION_H_

@@ -7,7 +7,7 @@
 #include "common/base/check.h"
 #include "tools/sim/terrain.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 std::vector<float> OracleTraversability(const sim::World& world, const sim::Frame& frame) {
   const int h = frame.hit_kind.rows, w = frame.hit_kind.cols;
@@ -38,8 +38,8 @@ std::vector<float> DepthMetres(const sim::Frame& frame) {
   return depth;
 }
 
-PinholeCamera CameraOf(const sim::Camera& camera) {
-  PinholeCamera p;
+robot::nav::PinholeCamera CameraOf(const sim::Camera& camera) {
+  robot::nav::PinholeCamera p;
   p.width = camera.spec().width;
   p.height = camera.spec().height;
   p.fx = p.fy = camera.focal_px();
@@ -48,12 +48,12 @@ PinholeCamera CameraOf(const sim::Camera& camera) {
   return p;
 }
 
-CameraMount MountOf(const sim::CameraSpec& spec) {
-  CameraMount m;
+robot::nav::CameraMount MountOf(const sim::CameraSpec& spec) {
+  robot::nav::CameraMount m;
   m.forward_m = spec.forward_offset_m;
   m.height_m = spec.height_m;
   m.pitch_down_rad = spec.pitch_deg * std::numbers::pi / 180;
   return m;
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

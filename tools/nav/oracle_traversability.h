@@ -18,7 +18,7 @@
 #include "tools/sim/world.h"
 #include "robot/nav/ground_projection.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 // Row-major, frame size.
 std::vector<float> OracleTraversability(const sim::World& world, const sim::Frame& frame);
@@ -28,9 +28,9 @@ std::vector<float> DepthMetres(const sim::Frame& frame);
 
 // The sim's pixel (row r, col c) looks through (c + 0.5, r + 0.5) of an image whose
 // principal point is its centre: here, integer pixel coordinates with cx = (W - 1) / 2.
-PinholeCamera CameraOf(const sim::Camera& camera);
-CameraMount MountOf(const sim::CameraSpec& spec);
+robot::nav::PinholeCamera CameraOf(const sim::Camera& camera);
+robot::nav::CameraMount MountOf(const sim::CameraSpec& spec);
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_ORACLE_TRAVERSABILITY_H_

@@ -5,7 +5,7 @@
 #include "common/base/check.h"
 #include "tools/sim/world.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 void PredictionAudit::Add(const sim::Frame& frame, std::span<const float> predicted,
                           std::span<const float> oracle) {
@@ -35,4 +35,4 @@ void PredictionAudit::Add(const sim::Frame& frame, std::span<const float> predic
   }
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

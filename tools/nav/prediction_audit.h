@@ -17,7 +17,7 @@
 
 #include "tools/sim/renderer.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 class PredictionAudit {
  public:
@@ -45,6 +45,6 @@ class PredictionAudit {
   double ground_abs_ = 0, ground_signed_ = 0, obstacle_sum_ = 0;
 };
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_PREDICTION_AUDIT_H_

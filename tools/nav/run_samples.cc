@@ -7,7 +7,7 @@
 #include "tools/sim/labels.h"
 #include "tools/sim/rng.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 RunFrames RenderRunFrames(const sim::World& world, const TrialSpec& spec,
                           const NavTrialOptions& options, const TrialResult& run,
@@ -62,4 +62,4 @@ std::vector<data::Sample> SamplesOfRun(const sim::World& world, const TrialSpec&
                         sample_options);
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

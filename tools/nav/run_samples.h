@@ -24,7 +24,7 @@
 #include "tools/sim/world.h"
 #include "tools/nav/nav_trial.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 struct RunSampleOptions {
   int every_steps = 2;    // One frame per 0.2 s of the run.
@@ -56,6 +56,6 @@ std::vector<data::Sample> SamplesOfRun(const sim::World& world, const TrialSpec&
                                        const RunSampleOptions& sample_options,
                                        uint64_t render_seed);
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_RUN_SAMPLES_H_

@@ -8,12 +8,12 @@
 #include "robot/nav/camera_frame.h"
 #include "tools/sim/renderer.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
-inline CameraFrame ToCameraFrame(const sim::Frame& frame) {
-  return CameraFrame{frame.color, frame.depth};
+inline robot::nav::CameraFrame ToCameraFrame(const sim::Frame& frame) {
+  return robot::nav::CameraFrame{frame.color, frame.depth};
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_SIM_CAMERA_FRAME_H_

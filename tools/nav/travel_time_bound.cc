@@ -10,7 +10,7 @@
 #include "tools/sim/terrain.h"
 #include "robot/nav/grid_dijkstra.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -73,8 +73,9 @@ double TravelTimeBound(const sim::World& world, const sim::RobotSpec& robot,
     reached_s = t;
     return true;
   };
-  GridDijkstra(g.cols, g.rows, std::span<const int>(&start, 1), through, settled, &time);
+  robot::nav::GridDijkstra(g.cols, g.rows, std::span<const int>(&start, 1), through, settled,
+                           &time);
   return reached_s;
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

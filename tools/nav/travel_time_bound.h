@@ -18,7 +18,7 @@
 #include "tools/sim/robot.h"
 #include "tools/sim/world.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 struct TravelTimeOptions {
   double v_max_m_per_s = 1.0;
@@ -32,6 +32,6 @@ double TravelTimeBound(const sim::World& world, const sim::RobotSpec& robot,
                        const Eigen::Vector2d& start_m, const Eigen::Vector2d& goal_m,
                        const TravelTimeOptions& options);
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_TRAVEL_TIME_BOUND_H_

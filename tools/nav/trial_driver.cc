@@ -7,7 +7,7 @@
 #include "tools/nav/oracle_traversability.h"
 #include "tools/nav/sim_camera_frame.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 StatusOr<std::unique_ptr<TrialDriver>> TrialDriver::Create(const TrialDriverOptions& options,
                                                            const NavTrialOptions& trial_options) {
@@ -21,13 +21,15 @@ StatusOr<std::unique_ptr<TrialDriver>> TrialDriver::Create(const TrialDriverOpti
     d->SetSampling(options, trial_options);
     return d;
   }
-  ASSIGN_OR_RETURN(NavModel model, LoadNavModel(options.model_path, options.preset));
-  d->model_ = std::make_unique<NavModel>(std::move(model));
+  ASSIGN_OR_RETURN(robot::nav::NavModel model,
+                   robot::nav::LoadNavModel(options.model_path, options.preset));
+  d->model_ = std::make_unique<robot::nav::NavModel>(std::move(model));
   if (d->model_->preset.kind == models::ModelKind::kWayfast) {
-    d->wayfast_ = std::make_unique<WayfastPredictor>(d->model_.get());
+    d->wayfast_ = std::make_unique<robot::nav::WayfastPredictor>(d->model_.get());
   } else {
     d->SetSampling(options, trial_options);
-    d->badgr_ = std::make_unique<BadgrScorer>(d->model_.get(), d->sampling_.dt_s, options.scorer);
+    d->badgr_ = std::make_unique<robot::nav::BadgrScorer>(d->model_.get(), d->sampling_.dt_s,
+                                                          options.scorer);
   }
   return d;
 }
@@ -41,8 +43,8 @@ StatusOr<TrialResult> TrialDriver::Run(const sim::World& world, const TrialSpec&
   const size_t h = static_cast<size_t>(sampling_.horizon_steps);
   if (collision_oracle_) {
     sampling_.seed = seed;
-    const FrameCollisionScorer score = [&](const sim::Frame&, const State& start,
-                                           std::span<const ControlSequence> c,
+    const FrameCollisionScorer score = [&](const sim::Frame&, const robot::nav::State& start,
+                                           std::span<const robot::nav::ControlSequence> c,
                                            std::span<double> p) {
       for (size_t i = 0; i < c.size(); ++i) {
         CollisionSteps(world, options.robot, sampling_.dt_s, start, c[i], p.subspan(i * h, h));
@@ -54,8 +56,8 @@ StatusOr<TrialResult> TrialDriver::Run(const sim::World& world, const TrialSpec&
   if (badgr_) {
     sampling_.seed = seed;
     // The model's scores, and what the collision oracle says of the same candidates.
-    const FrameCollisionScorer score = [&](const sim::Frame& f, const State& start,
-                                           std::span<const ControlSequence> c,
+    const FrameCollisionScorer score = [&](const sim::Frame& f, const robot::nav::State& start,
+                                           std::span<const robot::nav::ControlSequence> c,
                                            std::span<double> p) {
       RETURN_IF_ERROR(badgr_->Score(ToCameraFrame(f), c, p));
       std::vector<double> truth(h);
@@ -110,10 +112,10 @@ void TrialDriver::SetSampling(const TrialDriverOptions& options,
                               const NavTrialOptions& trial_options) {
   sampling_ = options.sampling;
   sampling_.limits = trial_options.mpc.limits;
-  if (!collision_oracle_) sampling_ = WithLearntScorerRules(sampling_);
+  if (!collision_oracle_) sampling_ = robot::nav::WithLearntScorerRules(sampling_);
   if (options.risk_neighbours >= 0) sampling_.risk_neighbours = options.risk_neighbours;
   if (options.memory_p >= 0) sampling_.memory_p = options.memory_p;
   if (options.memory_hits >= 0) sampling_.memory.hits_to_block = options.memory_hits;
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -24,7 +24,7 @@
 #include "robot/nav/sampling_planner.h"
 #include "robot/nav/wayfast_predictor.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 struct TrialDriverOptions {
   bool oracle = false;           // The world's truth instead of a model.
@@ -33,11 +33,11 @@ struct TrialDriverOptions {
   std::string preset;            // Empty: inferred from the blob's layout.
   // The sampling planner's settings (BADGR and the collision oracle; horizon and step stay
   // BADGR's). With a model, WithLearntScorerRules() is applied on top, then the overrides.
-  SamplingOptions sampling;
+  robot::nav::SamplingOptions sampling;
   int risk_neighbours = -1;  // >= 0: overrides the rules' neighbourhood.
   double memory_p = -1;      // >= 0: overrides the memory's threshold.
   int memory_hits = -1;      // >= 0: overrides the plans needed to block a cell.
-  BadgrScorerOptions scorer;
+  robot::nav::BadgrScorerOptions scorer;
 };
 
 class TrialDriver {
@@ -69,14 +69,14 @@ class TrialDriver {
                    const std::vector<DrivenPlan>& driven);
 
   bool collision_oracle_ = false;
-  std::unique_ptr<NavModel> model_;
-  std::unique_ptr<WayfastPredictor> wayfast_;
-  std::unique_ptr<BadgrScorer> badgr_;
-  SamplingOptions sampling_;
+  std::unique_ptr<robot::nav::NavModel> model_;
+  std::unique_ptr<robot::nav::WayfastPredictor> wayfast_;
+  std::unique_ptr<robot::nav::BadgrScorer> badgr_;
+  robot::nav::SamplingOptions sampling_;
   CollisionQuality in_loop_, driven_;
   PredictionAudit audit_{0, 0};  // Set by Create.
 };
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_TRIAL_DRIVER_H_

@@ -8,7 +8,7 @@
 #include "opencv2/imgcodecs.hpp"
 #include "opencv2/imgproc.hpp"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 cv::Vec3b ToBgr(const cv::Vec3f& albedo, float gain) {
@@ -69,4 +69,4 @@ Status WritePng(const std::string& path, const cv::Mat& image) {
   return InternalError("writing PNG " + path + ": OpenCV could not write it");
 }
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

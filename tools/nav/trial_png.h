@@ -14,7 +14,7 @@
 #include "opencv2/core.hpp"
 #include "tools/nav/nav_trial.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 
 // CV_8UC3 BGR, world.cells() square.
 cv::Mat DrawTrial(const sim::World& world, const sim::Pose2D& start, const TrialResult& trial,
@@ -23,6 +23,6 @@ cv::Mat DrawTrial(const sim::World& world, const sim::Pose2D& start, const Trial
 // Writes a PNG; kInternal naming the path if OpenCV cannot.
 [[nodiscard]] Status WritePng(const std::string& path, const cv::Mat& image);
 
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
 
 #endif  // FEDEC_TOOLS_NAV_TRIAL_PNG_H_

@@ -9,10 +9,10 @@
 #include "gtest/gtest.h"
 #include "tools/nav/run_samples.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
-constexpr GeodeticPoint kDatum{40.1106, -88.2073, 220};
+constexpr robot::nav::GeodeticPoint kDatum{40.1106, -88.2073, 220};
 
 struct Scene {
   std::unique_ptr<sim::World> world;
@@ -24,7 +24,7 @@ Scene BranchAcrossTheLine(double timeout_s) {
   Scene s;
   sim::Rng rng(21);
   s.world = sim::BuildWorld(sim::Environment::kForest, rng);
-  StatusOr<LocalFrame> frame = LocalFrame::Create(kDatum);
+  StatusOr<robot::nav::LocalFrame> frame = robot::nav::LocalFrame::Create(kDatum);
   CHECK(frame.ok());
   s.spec.start = {-5, 0, 0};
   s.spec.goal = frame->ToGeodetic({5, 0, 0});
@@ -93,8 +93,8 @@ class TinyDataset : public data::SampleSource {
 };
 
 struct TinySetup {
-  StatusOr<NavModel> model =
-      NavModelFromState((*models::MakeModel("wayfast-lite", 1))->ToModelState());
+  StatusOr<robot::nav::NavModel> model =
+      robot::nav::NavModelFromState((*models::MakeModel("wayfast-lite", 1))->ToModelState());
   NavTrialOptions options;
   AdaptationOptions adaptation;
   TinyDataset dataset;
@@ -162,4 +162,4 @@ TEST(RunAdaptation, EachConditionStartsFromTheSameModelAndDrivesAgain) {
 }
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -8,7 +8,7 @@
 #include "proto_bin/message.h"
 #include "tests/tools/nav/generated_frames.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 using Frames = testing::GeneratedFrames;
@@ -73,4 +73,4 @@ TEST(RunClusterRound, AnUpdateOfTheWrongLayoutIsRefusedAndNamed) {
 }
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -4,7 +4,7 @@
 
 #include "gtest/gtest.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 TEST(CollisionQuality, PerfectSeparationHasAucOneAndReversedZero) {
@@ -61,4 +61,4 @@ TEST(CollisionQuality, UndefinedFiguresAreNaNAndNullInJson) {
 }
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

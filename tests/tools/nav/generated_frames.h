@@ -12,7 +12,7 @@
 #include "common/data/sample.h"
 #include "tools/sim/robot_data.h"
 
-namespace fedec::robot::nav::testing {
+namespace fedec::nav::testing {
 
 class GeneratedFrames final : public data::SampleSource {
  public:
@@ -30,6 +30,6 @@ class GeneratedFrames final : public data::SampleSource {
   std::vector<data::Sample> samples_;
 };
 
-}  // namespace fedec::robot::nav::testing
+}  // namespace fedec::nav::testing
 
 #endif  // FEDEC_TESTS_TOOLS_NAV_GENERATED_FRAMES_H_

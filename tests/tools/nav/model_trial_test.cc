@@ -14,13 +14,13 @@
 #include "tools/nav/sim_camera_frame.h"
 #include "tests/tools/nav/generated_frames.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
-constexpr GeodeticPoint kDatum{40.1106, -88.2073, 220};
+constexpr robot::nav::GeodeticPoint kDatum{40.1106, -88.2073, 220};
 
 // Trains `preset` for a few steps, saves it, and loads it as the nav command does.
-NavModel TrainedAndReloaded(const std::string& preset) {
+robot::nav::NavModel TrainedAndReloaded(const std::string& preset) {
   StatusOr<std::unique_ptr<models::Model>> model = models::MakeModel(preset, 1);
   CHECK(model.ok());
   models::TrainOptions o;
@@ -36,14 +36,14 @@ NavModel TrainedAndReloaded(const std::string& preset) {
   const std::string path =
       (std::filesystem::path(::testing::TempDir()) / ("model_trial_" + preset + ".blob")).string();
   CHECK(proto::WriteBlobFile(path, (*model)->ToModelState()).ok());
-  StatusOr<NavModel> loaded = LoadNavModel(path);
+  StatusOr<robot::nav::NavModel> loaded = robot::nav::LoadNavModel(path);
   CHECK(loaded.ok()) << loaded.status().ToString();
   CHECK_EQ(loaded->preset.name, preset);
   return std::move(*loaded);
 }
 
 TrialSpec ShortTrial(double timeout_s) {
-  StatusOr<LocalFrame> frame = LocalFrame::Create(kDatum);
+  StatusOr<robot::nav::LocalFrame> frame = robot::nav::LocalFrame::Create(kDatum);
   CHECK(frame.ok());
   TrialSpec spec;
   spec.start = {-10, 0, 0};
@@ -59,8 +59,8 @@ std::unique_ptr<sim::World> Forest() {
 }
 
 TEST(ModelTrial, ATrainedWayfastDrivesTheMpcLoopFromItsBlob) {
-  NavModel model = TrainedAndReloaded("wayfast-lite");
-  WayfastPredictor predictor(&model);
+  robot::nav::NavModel model = TrainedAndReloaded("wayfast-lite");
+  robot::nav::WayfastPredictor predictor(&model);
   const TraversabilityPredictor predict = [&](const sim::Frame& f) {
     return predictor.Predict(ToCameraFrame(f));
   };
@@ -79,17 +79,18 @@ TEST(ModelTrial, ATrainedWayfastDrivesTheMpcLoopFromItsBlob) {
 }
 
 TEST(ModelTrial, ATrainedBadgrDrivesTheSamplingLoopFromItsBlob) {
-  NavModel model = TrainedAndReloaded("badgr-lite");
-  SamplingOptions sampling;
+  robot::nav::NavModel model = TrainedAndReloaded("badgr-lite");
+  robot::nav::SamplingOptions sampling;
   sampling.random_samples = 8;
   // A model trained for a few steps sees collisions everywhere; with its p read at the
   // distance driven (the default) standing still would win, and nothing would be driven.
-  BadgrScorerOptions scorer_options;
+  robot::nav::BadgrScorerOptions scorer_options;
   scorer_options.match_distance = false;
-  BadgrScorer scorer(&model, sampling.dt_s, scorer_options);
+  robot::nav::BadgrScorer scorer(&model, sampling.dt_s, scorer_options);
   int frames = 0;
-  const FrameCollisionScorer score = [&](const sim::Frame& f, const State&,
-                                         std::span<const ControlSequence> c, std::span<double> p) {
+  const FrameCollisionScorer score = [&](const sim::Frame& f, const robot::nav::State&,
+                                         std::span<const robot::nav::ControlSequence> c,
+                                         std::span<double> p) {
     ++frames;
     return scorer.Score(ToCameraFrame(f), c, p);
   };
@@ -105,4 +106,4 @@ TEST(ModelTrial, ATrainedBadgrDrivesTheSamplingLoopFromItsBlob) {
 }
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -8,10 +8,10 @@
 #include "tools/nav/oracle_traversability.h"
 #include "tests/tools/nav/test_worlds.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
-constexpr GeodeticPoint kDatum{40.1106, -88.2073, 220};
+constexpr robot::nav::GeodeticPoint kDatum{40.1106, -88.2073, 220};
 
 using testing::LawnWithATree;
 
@@ -49,7 +49,7 @@ TEST(OracleTraversability, ObstaclePixelsAreZeroGroundIsTheTerrainsMuSkyIsNan) {
 
 TEST(NavTrial, OracleReachesAGpsGoalAroundATreeOnTheLine) {
   const auto world = LawnWithATree();
-  StatusOr<LocalFrame> frame = LocalFrame::Create(kDatum);
+  StatusOr<robot::nav::LocalFrame> frame = robot::nav::LocalFrame::Create(kDatum);
   ASSERT_TRUE(frame.ok());
   TrialSpec spec;
   spec.start = {-6, 0, 0};
@@ -72,7 +72,7 @@ TEST(NavTrial, OracleReachesAGpsGoalAroundATreeOnTheLine) {
 
 TEST(NavTrial, StopsAtTheFirstCollisionWhenThePredictorSeesNothing) {
   const auto world = LawnWithATree();
-  StatusOr<LocalFrame> frame = LocalFrame::Create(kDatum);
+  StatusOr<robot::nav::LocalFrame> frame = robot::nav::LocalFrame::Create(kDatum);
   ASSERT_TRUE(frame.ok());
   TrialSpec spec;
   spec.start = {-3, 0.2f, 0};
@@ -103,4 +103,4 @@ TEST(NavTrial, PassesThePredictorsErrorOn) {
 }
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

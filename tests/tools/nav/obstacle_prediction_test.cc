@@ -7,7 +7,7 @@
 
 #include "gtest/gtest.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 constexpr int kBranch = 7;
@@ -97,4 +97,4 @@ INSTANTIATE_TEST_SUITE_P(
     [](const testing::TestParamInfo<NoPixelCase>& info) { return info.param.name; });
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

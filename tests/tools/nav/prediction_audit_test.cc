@@ -5,7 +5,7 @@
 #include "gtest/gtest.h"
 #include "tools/nav/oracle_traversability.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 TEST(PredictionAudit, ThePerfectPredictionHasNoErrorAndABlindOneIsOffByTheTruth) {
@@ -44,4 +44,4 @@ TEST(PredictionAudit, ThePerfectPredictionHasNoErrorAndABlindOneIsOffByTheTruth)
 }
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

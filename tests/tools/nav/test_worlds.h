@@ -12,10 +12,10 @@
 #include "robot/nav/geodesy.h"
 #include "tools/nav/nav_trial.h"
 
-namespace fedec::robot::nav::testing {
+namespace fedec::nav::testing {
 
 // The datum of the synthetic worlds (`fedec nav`'s).
-inline constexpr GeodeticPoint kTestDatum{40.1106, -88.2073, 220};
+inline constexpr robot::nav::GeodeticPoint kTestDatum{40.1106, -88.2073, 220};
 
 // A 24 x 24 m lawn with one tree trunk (radius 0.4 m) at (0, 0.2).
 inline std::unique_ptr<sim::World> LawnWithATree() {
@@ -34,7 +34,7 @@ inline std::unique_ptr<sim::World> LawnWithATree() {
 
 // From (-6, 0) facing east to a GPS goal at (6, 0), past the lawn's tree.
 inline TrialSpec AcrossTheLawn(double timeout_s) {
-  StatusOr<LocalFrame> frame = LocalFrame::Create(kTestDatum);
+  StatusOr<robot::nav::LocalFrame> frame = robot::nav::LocalFrame::Create(kTestDatum);
   CHECK(frame.ok());
   TrialSpec spec;
   spec.start = {-6, 0, 0};
@@ -44,6 +44,6 @@ inline TrialSpec AcrossTheLawn(double timeout_s) {
   return spec;
 }
 
-}  // namespace fedec::robot::nav::testing
+}  // namespace fedec::nav::testing
 
 #endif  // FEDEC_TESTS_TOOLS_NAV_TEST_WORLDS_H_

@@ -5,7 +5,7 @@
 #include "tools/sim/terrain.h"
 #include "gtest/gtest.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 // A 24 x 24 m world of one terrain (the default cell terrain, grass).
@@ -64,4 +64,4 @@ TEST(TravelTimeBound, AWallOfTrunksIsGoneRoundAndAClosedOneIsInfinite) {
 }
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav

@@ -6,7 +6,7 @@
 #include "gtest/gtest.h"
 #include "tests/tools/nav/test_worlds.h"
 
-namespace fedec::robot::nav {
+namespace fedec::nav {
 namespace {
 
 using testing::AcrossTheLawn;
@@ -63,4 +63,4 @@ TEST(TrialDriver, AModelFileThatIsMissingOrNotABlobIsNamed) {
 }
 
 }  // namespace
-}  // namespace fedec::robot::nav
+}  // namespace fedec::nav
