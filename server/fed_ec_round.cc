@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 
+#include "common/base/stats.h"
 #include "common/fl/cluster_identity.h"
 #include "common/fl/dbscan.h"
 #include "common/fl/eps_auto.h"
@@ -110,93 +111,129 @@ StatusOr<RoundClustering> ClusterRobots(const std::vector<RobotRoundInput>& robo
   return clustering;
 }
 
+namespace {
+
+// The averaging phase of a round: every clustered robot's upload loaded, validated and
+// added to its cluster's aggregator, in windows of 2 x `threads` uploads. A window is
+// loaded and validated in parallel, then averaged in parallel over clusters and tensor
+// slices, in the window's order (cluster_aggregator.h), so that at most a window of
+// decoded uploads is held besides the clusters' sums.
+class RoundAveraging {
+ public:
+  RoundAveraging(const std::vector<RobotRoundInput>& robots, const ModelLoader& load,
+                 const FedEcOptions& options, const RoundClustering& clustering,
+                 std::vector<RobotOutcome>* outcomes)
+      : robots_(robots),
+        load_(load),
+        options_(options),
+        clustering_(clustering),
+        outcomes_(*outcomes),
+        aggregation_{options.aggregation, options.trim_fraction, options.clip_delta_l2_norm} {
+    for (size_t v = 0; v < clustering.robot_index.size(); ++v) {
+      if (clustering.dbscan.labels[v] != fl::kNoise) members_.push_back(v);
+    }
+  }
+
+  Status AddAll() {
+    const size_t window = 2 * static_cast<size_t>(std::max(1, options_.threads));
+    for (size_t w = 0; w < members_.size(); w += window) {
+      RETURN_IF_ERROR(AddWindow(w, std::min(window, members_.size() - w)));
+    }
+    return OkStatus();
+  }
+
+  // The clusters' models, by label.
+  StatusOr<std::vector<ClusterResult>> Finish() {
+    std::vector<ClusterResult> out;
+    for (auto& [label, c] : clusters_) {
+      const auto& averager = averagers_.at(label);
+      ASSIGN_OR_RETURN(c.model, averager->Result());
+      c.clipped_updates = averager->clipped_count();
+      out.push_back(std::move(c));
+    }
+    return out;
+  }
+
+ private:
+  size_t Input(size_t m) const { return clustering_.robot_index[members_[m]]; }
+  int Label(size_t m) const { return clustering_.dbscan.labels[members_[m]]; }
+
+  // Members [w, w + n).
+  Status AddWindow(size_t w, size_t n) {
+    std::vector<StatusOr<LoadedModel>> loaded(n, InternalError("not loaded"));
+    std::vector<Status> checks(n);
+    ParallelFor(options_.threads, n, [&](size_t k) {
+      const size_t i = Input(w + k);
+      loaded[k] = load_(i);
+      if (!loaded[k].ok()) return;
+      const tensor::ModelState& base = loaded[k]->base ? *loaded[k]->base : loaded[k]->model;
+      checks[k] = fl::ValidateUpdate(robots_[i].robot_id, loaded[k]->model, robots_[i].num_samples,
+                                     base, options_.update_limits);
+    });
+    std::vector<MeanInput> means;
+    std::vector<size_t> mean_members;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t i = Input(w + k);
+      if (!loaded[k].ok()) return loaded[k].status();
+      Status s = checks[k];
+      auto& averager = averagers_[Label(w + k)];
+      if (s.ok() && averager == nullptr) {
+        const tensor::ModelState& base = loaded[k]->base ? *loaded[k]->base : loaded[k]->model;
+        averager = std::make_unique<ClusterAggregator>(base, aggregation_);
+      }
+      if (s.ok() && averager->is_mean()) {
+        means.push_back(
+            {averager.get(), &loaded[k]->model, static_cast<double>(robots_[i].num_samples)});
+        mean_members.push_back(w + k);
+        continue;
+      }
+      if (s.ok()) {
+        s = averager->Add(std::move(loaded[k]->model), static_cast<double>(robots_[i].num_samples));
+      }
+      Admit(robots_[i], Label(w + k), s, outcomes_[i], clusters_);
+    }
+    std::vector<Status> added = AccumulateMeans(means, options_.threads);
+    for (size_t j = 0; j < means.size(); ++j) {
+      const size_t m = mean_members[j];
+      Admit(robots_[Input(m)], Label(m), added[j], outcomes_[Input(m)], clusters_);
+    }
+    return OkStatus();
+  }
+
+  const std::vector<RobotRoundInput>& robots_;
+  const ModelLoader& load_;
+  const FedEcOptions& options_;
+  const RoundClustering& clustering_;
+  std::vector<RobotOutcome>& outcomes_;
+  const AggregationOptions aggregation_;
+  std::vector<size_t> members_;  // Indices into robot_index of the clustered robots, in order.
+  std::map<int, std::unique_ptr<ClusterAggregator>> averagers_;
+  std::map<int, ClusterResult> clusters_;
+};
+
+}  // namespace
+
 StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& robots,
-                                         const ModelLoader& load,
-                                         const FedEcOptions& options) {
-  using SteadyClock = std::chrono::steady_clock;
-  auto seconds_since = [](SteadyClock::time_point t) {
-    return std::chrono::duration<double>(SteadyClock::now() - t).count();
-  };
+                                         const ModelLoader& load, const FedEcOptions& options) {
   if (!(options.trim_fraction >= 0 && options.trim_fraction < 0.5)) {
     return InvalidArgumentError(
         fmt::format("trim_fraction = {} is not in [0, 0.5)", options.trim_fraction));
   }
   FedEcRoundResult result;
   std::vector<Status> rejections;
-  const auto cluster_start = SteadyClock::now();
+  const auto cluster_start = std::chrono::steady_clock::now();
   ASSIGN_OR_RETURN(result.clustering, ClusterRobots(robots, options, &rejections));
-  result.cluster_seconds = seconds_since(cluster_start);
-  const auto average_start = SteadyClock::now();
-  const RoundClustering& clustering = result.clustering;
+  result.cluster_seconds = base::SecondsSince(cluster_start);
+  const auto average_start = std::chrono::steady_clock::now();
   result.robots.resize(robots.size());
   for (size_t i = 0; i < robots.size(); ++i) {
     result.robots[i].robot_id = robots[i].robot_id;
     result.robots[i].rejection = rejections[i];
   }
-  const std::vector<size_t>& valid = clustering.robot_index;
-
-  std::map<int, std::unique_ptr<ClusterAggregator>> averagers;
-  const AggregationOptions aggregation{options.aggregation, options.trim_fraction,
-                                       options.clip_delta_l2_norm};
-  std::map<int, ClusterResult> clusters;
-  std::vector<size_t> members;  // Indices into `valid` of the clustered robots, in order.
-  for (size_t v = 0; v < valid.size(); ++v) {
-    if (clustering.dbscan.labels[v] != fl::kNoise) members.push_back(v);
-  }
-  // Windows of 2 x `threads` uploads: loaded and validated in parallel, then averaged in
-  // parallel over clusters and tensor slices, in the window's order (cluster_aggregator.h),
-  // so that at most a window of decoded uploads is held besides the clusters' sums.
-  const size_t window = 2 * static_cast<size_t>(std::max(1, options.threads));
-  for (size_t w = 0; w < members.size(); w += window) {
-    const size_t n = std::min(window, members.size() - w);
-    std::vector<StatusOr<LoadedModel>> loaded(n, InternalError("not loaded"));
-    std::vector<Status> checks(n);
-    ParallelFor(options.threads, n, [&](size_t k) {
-      const size_t i = valid[members[w + k]];
-      loaded[k] = load(i);
-      if (!loaded[k].ok()) return;
-      const tensor::ModelState& base = loaded[k]->base ? *loaded[k]->base : loaded[k]->model;
-      checks[k] = fl::ValidateUpdate(robots[i].robot_id, loaded[k]->model,
-                                     robots[i].num_samples, base, options.update_limits);
-    });
-    std::vector<MeanInput> means;
-    std::vector<size_t> mean_robots;
-    for (size_t k = 0; k < n; ++k) {
-      const size_t i = valid[members[w + k]];
-      const int label = clustering.dbscan.labels[members[w + k]];
-      if (!loaded[k].ok()) return loaded[k].status();
-      Status s = checks[k];
-      auto& averager = averagers[label];
-      if (s.ok() && averager == nullptr) {
-        const tensor::ModelState& base = loaded[k]->base ? *loaded[k]->base : loaded[k]->model;
-        averager = std::make_unique<ClusterAggregator>(base, aggregation);
-      }
-      if (s.ok() && averager->is_mean()) {
-        means.push_back({averager.get(), &loaded[k]->model,
-                         static_cast<double>(robots[i].num_samples)});
-        mean_robots.push_back(k);
-        continue;
-      }
-      if (s.ok()) {
-        s = averager->Add(std::move(loaded[k]->model), static_cast<double>(robots[i].num_samples));
-      }
-      Admit(robots[i], label, s, result.robots[i], clusters);
-    }
-    std::vector<Status> added = AccumulateMeans(means, options.threads);
-    for (size_t m = 0; m < means.size(); ++m) {
-      const size_t k = mean_robots[m];
-      const size_t i = valid[members[w + k]];
-      Admit(robots[i], clustering.dbscan.labels[members[w + k]], added[m], result.robots[i],
-            clusters);
-    }
-  }
-  for (auto& [label, c] : clusters) {
-    const auto& averager = averagers.at(label);
-    ASSIGN_OR_RETURN(c.model, averager->Result());
-    c.clipped_updates = averager->clipped_count();
-    result.clusters.push_back(std::move(c));
-  }
-  result.average_seconds = seconds_since(average_start);
+  RoundAveraging averaging(robots, load, options, result.clustering, &result.robots);
+  RETURN_IF_ERROR(averaging.AddAll());
+  ASSIGN_OR_RETURN(result.clusters, averaging.Finish());
+  result.average_seconds = base::SecondsSince(average_start);
   return result;
 }
 
@@ -230,13 +267,13 @@ StatusOr<JoinDecision> DecideJoin(const RoundClustering& clustering,
   if (clustering.robot_index.empty()) return d;
   const int64_t rows = static_cast<int64_t>(clustering.robot_index.size());
   fl::PointMatrix points{clustering.points.data(), rows, clustering.dim};
-  ASSIGN_OR_RETURN(int label, fl::AssignJoin(embedding, points, clustering.dbscan,
-                                             clustering.eps));
+  ASSIGN_OR_RETURN(int label, fl::AssignJoin(embedding, points, clustering.dbscan, clustering.eps));
   int64_t nearest = 0;
   for (int64_t i = 0; i < rows; ++i) {
     const double dist = Distance(embedding.data(), points.Row(i), clustering.dim);
     if (dist < d.nearest_distance) d.nearest_distance = dist, nearest = i;
-    if (clustering.dbscan.is_core[i]) d.nearest_core_distance = std::min(d.nearest_core_distance, dist);
+    if (clustering.dbscan.is_core[i])
+      d.nearest_core_distance = std::min(d.nearest_core_distance, dist);
   }
   if (clustering.single_cluster) {
     d.label = 0;

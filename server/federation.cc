@@ -11,7 +11,9 @@
 namespace fedec::server {
 
 Federation::Federation(StateStore* store, FederationOptions options, base::Clock* clock)
-    : store_(store), options_(std::move(options)), clock_(clock),
+    : store_(store),
+      options_(std::move(options)),
+      clock_(clock),
       log_(base::Logger().With("component", "federation")),
       model_send_slots_(std::max(1, options_.max_model_sends)),
       validation_slots_(std::max(1, options_.max_concurrent_validations)) {}
@@ -34,17 +36,16 @@ StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
                                           const proto::UploadBegin& begin) {
   if (begin.robot_id != robot) {
     Count(UploadRejection::kBadManifest);
-    return InvalidArgumentError(fmt::format(
-        "robot {} sent an upload manifest for robot {}", robot, begin.robot_id));
+    return InvalidArgumentError(
+        fmt::format("robot {} sent an upload manifest for robot {}", robot, begin.robot_id));
   }
   if (begin.total_bytes == 0 || begin.total_bytes > options_.max_blob_bytes) {
     Count(UploadRejection::kBadManifest);
     return InvalidArgumentError(fmt::format("upload from {}: blob of {} bytes outside [1, {}]",
-                                            robot, begin.total_bytes,
-                                            options_.max_blob_bytes));
+                                            robot, begin.total_bytes, options_.max_blob_bytes));
   }
-  Status embedding = fl::ValidateEmbedding(robot, begin.embedding,
-                                           options_.fed_ec.embedding_limits);
+  Status embedding =
+      fl::ValidateEmbedding(robot, begin.embedding, options_.fed_ec.embedding_limits);
   if (!embedding.ok()) {
     Count(UploadRejection::kBadManifest);
     return embedding;
@@ -52,27 +53,31 @@ StatusOr<int64_t> Federation::BeginUpload(const std::string& robot,
   const int64_t cap = options_.fed_ec.update_limits.max_num_samples;
   if (begin.num_samples < 1 || static_cast<int64_t>(begin.num_samples) > cap) {
     Count(UploadRejection::kBadManifest);
-    return InvalidArgumentError(fmt::format("upload from {}: num_samples {} outside [1, {}]",
-                                            robot, begin.num_samples, cap));
+    return InvalidArgumentError(fmt::format("upload from {}: num_samples {} outside [1, {}]", robot,
+                                            begin.num_samples, cap));
   }
   std::unique_lock<std::mutex> lock(mu_);
   const int64_t round = static_cast<int64_t>(begin.round);
   UploadVerdict verdict = coordinator_->Classify(robot, round);
   if (verdict == UploadVerdict::kStaleRound || verdict == UploadVerdict::kFutureRound) {
     Count(UploadRejection::kStaleRound);
-    return OutOfRangeError(fmt::format("upload from {} for round {}, but round {} is open",
-                                       robot, round, coordinator_->open_round()));
+    return OutOfRangeError(fmt::format("upload from {} for round {}, but round {} is open", robot,
+                                       round, coordinator_->open_round()));
   }
-  UploadManifest manifest{round, robot, begin.embedding,
+  UploadManifest manifest{round,
+                          robot,
+                          begin.embedding,
                           static_cast<int64_t>(begin.num_samples),
-                          static_cast<int64_t>(begin.total_bytes), begin.blob_sha256};
+                          static_cast<int64_t>(begin.total_bytes),
+                          begin.blob_sha256};
   lock.unlock();
   // Durable before the reply, in a batch with the other uploads' steps (group_commit.h).
   ASSIGN_OR_RETURN(int64_t offset, committer_.Begin(manifest));
   lock.lock();
   stats_[robot].last_round = std::max(stats_[robot].last_round, round);
   if (round == coordinator_->open_round()) StartUploadCheck(robot, manifest, offset);
-  log_.With("robot", robot).With("round", round)
+  log_.With("robot", robot)
+      .With("round", round)
       .Info("upload of {} bytes {} at byte {}", begin.total_bytes,
             offset == 0 ? "starts" : "resumes", offset);
   return offset;
@@ -87,16 +92,16 @@ StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
     std::lock_guard<std::mutex> lock(mu_);
     if (round != coordinator_->open_round()) {
       Count(UploadRejection::kStaleRound);
-      return OutOfRangeError(fmt::format("chunk from {} for round {}, but round {} is open",
-                                         robot, round, coordinator_->open_round()));
+      return OutOfRangeError(fmt::format("chunk from {} for round {}, but round {} is open", robot,
+                                         round, coordinator_->open_round()));
     }
     auto it = upload_checks_.find(robot);
     if (it != upload_checks_.end() && it->second->round() == round) check = it->second;
   }
   // Durable before the reply, in a batch with the other uploads' chunks (group_commit.h).
-  ASSIGN_OR_RETURN(int64_t durable, committer_.Append(round, robot,
-                                                      static_cast<int64_t>(chunk.offset),
-                                                      chunk.bytes));
+  ASSIGN_OR_RETURN(
+      int64_t durable,
+      committer_.Append(round, robot, static_cast<int64_t>(chunk.offset), chunk.bytes));
   {
     std::lock_guard<std::mutex> store_lock(store_mu_);
     ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
@@ -116,63 +121,25 @@ StatusOr<int64_t> Federation::AppendChunk(const std::string& robot,
 
 StatusOr<int64_t> Federation::CommitAndCount(const std::string& robot, int64_t round,
                                              std::shared_ptr<UploadCheck> check) {
-  std::string blob;
-  UploadRecord record;
-  std::optional<GenerationInfo> latest;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    auto it = upload_checks_.find(robot);
-    if (it != upload_checks_.end() && it->second == check) upload_checks_.erase(it);
-    if (round != coordinator_->open_round()) {
-      Count(UploadRejection::kStaleRound);
-      return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
-                                         robot, round));
-    }
-    latest = latest_;
-  }
+  ASSIGN_OR_RETURN(const std::optional<GenerationInfo> latest, EndUploadCheck(robot, round, check));
   // Durable before it counts, in a batch with the other uploads' commits. The store
   // refuses it if the round closed meanwhile (FAILED_PRECONDITION: the round is closed).
   if (Status commit = committer_.Commit(round, robot); !commit.ok()) {
     if (commit.code() == StatusCode::kInvalidArgument) Count(UploadRejection::kChecksum);
     if (commit.code() == StatusCode::kFailedPrecondition && round != open_round()) {
       Count(UploadRejection::kStaleRound);
-      return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
-                                         robot, round));
+      return StaleUpload(robot, round);
     }
     return commit;
   }
-  {
-    std::lock_guard<std::mutex> store_lock(store_mu_);
-    ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
-    if (!found) return InternalError(fmt::format("upload of {} vanished", robot));
-    record = *found;
-    if (check && check->fed_bytes() != record.manifest.total_bytes) check.reset();
-    if (!check) {
-      ASSIGN_OR_RETURN(blob, store_->ReadUploadBlob(round, robot));
-    }
-  }
-  Status valid;
-  if (check) {
-    valid = check->Finish();  // The blob was checked as it arrived: only the end is left.
-  } else {
-    // Decoding and validating a large model takes a while: do it without the state lock,
-    // and a few uploads at a time (each holds the blob, the model and its base).
-    validation_slots_.acquire();
-    StatusOr<LoadedModel> loaded = LoadUpload(robot, blob, latest);
-    blob = std::string();
-    valid = loaded.status();
-    if (valid.ok()) {
-      valid = fl::ValidateUpdate(robot, loaded->model, record.manifest.num_samples,
-                                 loaded->base ? *loaded->base : loaded->model,
-                                 options_.fed_ec.update_limits);
-    }
-    validation_slots_.release();
-  }
+  UploadRecord record;
+  const Status valid = ValidateCommitted(robot, round, latest, &record, &check);
   std::lock_guard<std::mutex> lock(mu_);
-  base::Logger log = log_.With("robot", robot).With("round", round);
   if (!valid.ok()) {
     Count(UploadRejection::kInvalidUpdate);
-    log.Warning("upload rejected, not counted: {}", valid.message());
+    log_.With("robot", robot)
+        .With("round", round)
+        .Warning("upload rejected, not counted: {}", valid.message());
     // Forget it in the store too, or a restart would count it (recovery lists committed
     // uploads) and the robot could never replace it.
     std::lock_guard<std::mutex> store_lock(store_mu_);
@@ -180,30 +147,88 @@ StatusOr<int64_t> Federation::CommitAndCount(const std::string& robot, int64_t r
                         .WithContext(fmt::format("discarding the rejected upload of {}", robot)));
     return InvalidArgumentError(valid.message());
   }
-  UploadVerdict verdict = coordinator_->OnUpload(robot, round);
+  RETURN_IF_ERROR(CountUpload(robot, round));
+  log_.With("robot", robot)
+      .With("round", round)
+      .Info("upload committed ({} bytes, {} samples{}); {}/{} robots in",
+            record.manifest.total_bytes, record.manifest.num_samples,
+            check ? ", checked as it arrived" : "", coordinator_->uploads(),
+            options_.policy.expected_robots);
+  changed_.notify_all();
+  return record.manifest.total_bytes;
+}
+
+Status Federation::StaleUpload(const std::string& robot, int64_t round) {
+  return OutOfRangeError(
+      fmt::format("upload from {} completed after round {} closed", robot, round));
+}
+
+// The upload's last byte is in: its check (if it is the one running) ends, and the round
+// must still be open. Returns the generation its deltas are against.
+StatusOr<std::optional<GenerationInfo>> Federation::EndUploadCheck(
+    const std::string& robot, int64_t round, const std::shared_ptr<UploadCheck>& check) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = upload_checks_.find(robot);
+  if (it != upload_checks_.end() && it->second == check) upload_checks_.erase(it);
+  if (round != coordinator_->open_round()) {
+    Count(UploadRejection::kStaleRound);
+    return StaleUpload(robot, round);
+  }
+  return latest_;
+}
+
+// The committed upload's record, and whether its update is valid: the end of the check
+// that saw every byte as it arrived, or else a decode and validation of the whole blob.
+// Drops `check` when it did not see every byte.
+Status Federation::ValidateCommitted(const std::string& robot, int64_t round,
+                                     const std::optional<GenerationInfo>& latest,
+                                     UploadRecord* record, std::shared_ptr<UploadCheck>* check) {
+  std::string blob;
+  {
+    std::lock_guard<std::mutex> store_lock(store_mu_);
+    ASSIGN_OR_RETURN(std::optional<UploadRecord> found, store_->FindUpload(round, robot));
+    if (!found) return InternalError(fmt::format("upload of {} vanished", robot));
+    *record = *found;
+    if (*check && (*check)->fed_bytes() != record->manifest.total_bytes) check->reset();
+    if (!*check) {
+      ASSIGN_OR_RETURN(blob, store_->ReadUploadBlob(round, robot));
+    }
+  }
+  if (*check) return (*check)->Finish();  // Checked as it arrived: only the end is left.
+  // Decoding and validating a large model takes a while: do it without the state lock,
+  // and a few uploads at a time (each holds the blob, the model and its base).
+  validation_slots_.acquire();
+  StatusOr<LoadedModel> loaded = LoadUpload(robot, blob, latest);
+  blob = std::string();
+  Status valid = loaded.status();
+  if (valid.ok()) {
+    valid = fl::ValidateUpdate(robot, loaded->model, record->manifest.num_samples,
+                               loaded->base ? *loaded->base : loaded->model,
+                               options_.fed_ec.update_limits);
+  }
+  validation_slots_.release();
+  return valid;
+}
+
+// A valid upload counts for the round. REQUIRES: mu_ held.
+Status Federation::CountUpload(const std::string& robot, int64_t round) {
+  const UploadVerdict verdict = coordinator_->OnUpload(robot, round);
   if (verdict == UploadVerdict::kAccepted) {
     if (!first_upload_at_) first_upload_at_ = clock_->Now();
     if (options_.metrics) options_.metrics->UploadAccepted();
   }
   if (verdict == UploadVerdict::kStaleRound) {
     Count(UploadRejection::kStaleRound);
-    return OutOfRangeError(fmt::format("upload from {} completed after round {} closed",
-                                       robot, round));
+    return StaleUpload(robot, round);
   }
-  log.Info("upload committed ({} bytes, {} samples{}); {}/{} robots in",
-           record.manifest.total_bytes, record.manifest.num_samples,
-           check ? ", checked as it arrived" : "", coordinator_->uploads(),
-           options_.policy.expected_robots);
-  changed_.notify_all();
-  return record.manifest.total_bytes;
+  return OkStatus();
 }
 
 void Federation::StartUploadCheck(const std::string& robot, const UploadManifest& manifest,
                                   int64_t offset) {
   auto it = upload_checks_.find(robot);
   if (it != upload_checks_.end()) {
-    if (it->second->round() == manifest.round && it->second->fed_bytes() == offset &&
-        offset > 0) {
+    if (it->second->round() == manifest.round && it->second->fed_bytes() == offset && offset > 0) {
       return;  // A reconnect that resumes exactly where the check is.
     }
     upload_checks_.erase(it);
@@ -228,15 +253,14 @@ StatusOr<std::shared_ptr<const tensor::ModelState>> Federation::DeltaBaseFor(
   StatusOr<std::shared_ptr<const tensor::ModelState>> base =
       ClusterModelFor(base_round, robot, latest);
   if (!base.ok()) {
-    return InvalidArgumentError(fmt::format(
-        "update from {} is a delta against round {}: {}; send a full model", robot, base_round,
-        base.status().message()));
+    return InvalidArgumentError(
+        fmt::format("update from {} is a delta against round {}: {}; send a full model", robot,
+                    base_round, base.status().message()));
   }
   return base;
 }
 
-StatusOr<LoadedModel> Federation::LoadUpload(const std::string& robot,
-                                             const std::string& bytes,
+StatusOr<LoadedModel> Federation::LoadUpload(const std::string& robot, const std::string& bytes,
                                              const std::optional<GenerationInfo>& latest) {
   proto::BlobDecodeOptions caps;
   caps.max_raw_body_bytes = 2 * options_.max_blob_bytes + (1 << 20);

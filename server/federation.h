@@ -46,6 +46,7 @@
 #include "common/base/clock.h"
 #include "common/base/log.h"
 #include "common/base/statusor.h"
+#include "common/fl/cluster_identity.h"
 #include "common/tensor/model_state.h"
 #include "proto_bin/message.h"
 #include "server/fed_ec_round.h"
@@ -76,7 +77,8 @@ struct FederationOptions {
 class ModelSendPermit {
  public:
   ModelSendPermit() = default;
-  ModelSendPermit(ModelSendPermit&& other) noexcept : slots_(std::exchange(other.slots_, nullptr)) {}
+  ModelSendPermit(ModelSendPermit&& other) noexcept
+      : slots_(std::exchange(other.slots_, nullptr)) {}
   ModelSendPermit& operator=(ModelSendPermit&& other) noexcept {
     if (this != &other) {
       Release();
@@ -107,8 +109,7 @@ class Federation {
  public:
   // Recovers from `store` (the open round and its committed uploads, the latest
   // generation) and is ready to serve. `store` and `clock` must outlive it.
-  static StatusOr<std::unique_ptr<Federation>> Create(StateStore* store,
-                                                      FederationOptions options,
+  static StatusOr<std::unique_ptr<Federation>> Create(StateStore* store, FederationOptions options,
                                                       base::Clock* clock);
 
   int64_t open_round() const;
@@ -150,7 +151,16 @@ class Federation {
  private:
   Federation(StateStore* store, FederationOptions options, base::Clock* clock);
   Status Recover();
+  // A closed round's steps: its committed uploads, Fed-EC over them, the stable ids, the
+  // generation recorded and published, the next round opened. REQUIRES: mu_ held.
   StatusOr<bool> AggregateRound(const RoundClose& close);
+  StatusOr<std::vector<UploadRecord>> CommittedUploads(const RoundClose& close);
+  StatusOr<fl::ClusterIdMapping> StableClusterIds(const FedEcRoundResult& result);
+  RoundResult StoredRoundResult(int64_t round, const FedEcRoundResult& result,
+                                const fl::ClusterIdMapping& ids);
+  Status PublishGeneration(RoundResult* stored, FedEcRoundResult* result);
+  Status OpenNextRound(RoundFigures* figures);
+  void LogAggregation(const RoundResult& stored, double eps);
   // Decodes an uploaded blob into a full model and its base (for deltas, the robot's
   // cluster model of `latest`). Takes store_mu_ for the base; callers must not hold it.
   StatusOr<LoadedModel> LoadUpload(const std::string& robot, const std::string& bytes,
@@ -168,6 +178,14 @@ class Federation {
   // upload's check when it saw every byte), count.
   StatusOr<int64_t> CommitAndCount(const std::string& robot, int64_t round,
                                    std::shared_ptr<UploadCheck> check);
+  // CommitAndCount's steps (federation.cc says which locks each takes).
+  StatusOr<std::optional<GenerationInfo>> EndUploadCheck(const std::string& robot, int64_t round,
+                                                         const std::shared_ptr<UploadCheck>& check);
+  Status ValidateCommitted(const std::string& robot, int64_t round,
+                           const std::optional<GenerationInfo>& latest, UploadRecord* record,
+                           std::shared_ptr<UploadCheck>* check);
+  Status CountUpload(const std::string& robot, int64_t round);
+  static Status StaleUpload(const std::string& robot, int64_t round);
   // The encoded and the decoded cluster model `cluster_id` of `generation`, read once per
   // generation. REQUIRES: store_mu_ held.
   StatusOr<std::shared_ptr<const std::string>> CachedClusterBlob(int64_t generation,
@@ -202,9 +220,9 @@ class Federation {
   GroupCommitter committer_{store_, &store_mu_};
   std::condition_variable changed_;
   std::unique_ptr<RoundCoordinator> coordinator_;
-  std::optional<GenerationInfo> latest_;        // The newest aggregated generation.
-  int64_t latest_closed_round_ = 0;             // Aggregated or skipped.
-  std::map<std::string, int> robot_cluster_;    // Stable ids of the latest generation.
+  std::optional<GenerationInfo> latest_;      // The newest aggregated generation.
+  int64_t latest_closed_round_ = 0;           // Aggregated or skipped.
+  std::map<std::string, int> robot_cluster_;  // Stable ids of the latest generation.
   std::map<std::string, RobotStats> stats_;
   int next_cluster_id_ = 0;
   // The latest generation's clustering and the robot of each clustered point.

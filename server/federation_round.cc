@@ -57,12 +57,11 @@ Status Federation::Recover() {
     // the ones that counted: aggregate them again.
     log_.Warning("round {} was closed but not aggregated before a restart; aggregating it",
                  unfinished);
-    return AggregateRound(RoundClose{unfinished, CloseReason::kDeadlineQuorum, robots})
-        .status();
+    return AggregateRound(RoundClose{unfinished, CloseReason::kDeadlineQuorum, robots}).status();
   }
   if (latest) RETURN_IF_ERROR(RebuildJoinIndex(latest->round));
-  log_.Info("recovered: round {} open with {} committed uploads; latest closed round {}",
-            round, robots.size(), latest_closed_round_);
+  log_.Info("recovered: round {} open with {} committed uploads; latest closed round {}", round,
+            robots.size(), latest_closed_round_);
   return OkStatus();
 }
 
@@ -93,8 +92,7 @@ Status Federation::RebuildJoinIndex(int64_t round) {
   join_robots_.clear();
   if (inputs.empty()) return OkStatus();
   std::vector<Status> rejections;
-  ASSIGN_OR_RETURN(RoundClustering clustering,
-                   ClusterRobots(inputs, options_.fed_ec, &rejections));
+  ASSIGN_OR_RETURN(RoundClustering clustering, ClusterRobots(inputs, options_.fed_ec, &rejections));
   for (size_t i : clustering.robot_index) join_robots_.push_back(inputs[i].robot_id);
   join_clustering_ = std::move(clustering);
   return OkStatus();
@@ -106,8 +104,10 @@ StatusOr<bool> Federation::CloseRoundIfDue() {
   if (!close) return false;
   base::Logger log = log_.With("round", close->round);
   if (!close->aggregate()) {
-    log.Warning("deadline passed with {} of the {} uploads the quorum needs: round skipped, "
-                "robots keep their models", close->robots.size(), options_.policy.min_robots);
+    log.Warning(
+        "deadline passed with {} of the {} uploads the quorum needs: round skipped, "
+        "robots keep their models",
+        close->robots.size(), options_.policy.min_robots);
     std::lock_guard<std::mutex> store_lock(store_mu_);
     RETURN_IF_ERROR(store_->SetRoundStatus(close->round, RoundStatus::kSkipped));
     latest_closed_round_ = close->round;
@@ -134,15 +134,8 @@ StatusOr<bool> Federation::CloseRoundIfDue() {
 // REQUIRES: mu_ held, store_mu_ not held.
 StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
   const int64_t round = close.round;
-  std::vector<UploadRecord> records;
-  std::optional<GenerationInfo> latest = latest_;
-  {
-    std::lock_guard<std::mutex> store_lock(store_mu_);
-    for (const std::string& robot : close.robots) {
-      ASSIGN_OR_RETURN(std::optional<UploadRecord> r, store_->FindUpload(round, robot));
-      if (r && r->committed) records.push_back(*r);
-    }
-  }
+  const std::optional<GenerationInfo> latest = latest_;
+  ASSIGN_OR_RETURN(const std::vector<UploadRecord> records, CommittedUploads(close));
   std::vector<RobotRoundInput> inputs;
   for (const auto& r : records) {
     inputs.push_back({r.manifest.robot_id, r.manifest.embedding, r.manifest.num_samples});
@@ -154,46 +147,84 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
     return LoadUpload(inputs[i].robot_id, bytes, latest);
   };
   ASSIGN_OR_RETURN(FedEcRoundResult result, RunFedEcRound(inputs, load, options_.fed_ec));
+  ASSIGN_OR_RETURN(const fl::ClusterIdMapping ids, StableClusterIds(result));
+  RoundResult stored = StoredRoundResult(round, result, ids);
+  RETURN_IF_ERROR(PublishGeneration(&stored, &result));
+  next_cluster_id_ = std::max(next_cluster_id_, ids.next_id);
+  join_clustering_ = result.clustering;
+  join_robots_.clear();
+  for (size_t i : result.clustering.robot_index) join_robots_.push_back(inputs[i].robot_id);
   RoundFigures figures;
   figures.dbscan_s = result.cluster_seconds;
   figures.aggregation_s = result.average_seconds;
   figures.robots = static_cast<int64_t>(inputs.size());
   figures.clusters = static_cast<int64_t>(result.clusters.size());
+  RETURN_IF_ERROR(OpenNextRound(&figures));
+  LogAggregation(stored, result.clustering.eps);
+  changed_.notify_all();
+  return true;
+}
 
+// REQUIRES: store_mu_ not held.
+StatusOr<std::vector<UploadRecord>> Federation::CommittedUploads(const RoundClose& close) {
+  std::vector<UploadRecord> records;
+  std::lock_guard<std::mutex> store_lock(store_mu_);
+  for (const std::string& robot : close.robots) {
+    ASSIGN_OR_RETURN(std::optional<UploadRecord> r, store_->FindUpload(close.round, robot));
+    if (r && r->committed) records.push_back(*r);
+  }
+  return records;
+}
+
+// The round's DBSCAN labels mapped onto the previous generation's stable cluster ids.
+// REQUIRES: mu_ held.
+StatusOr<fl::ClusterIdMapping> Federation::StableClusterIds(const FedEcRoundResult& result) {
   std::vector<std::string> robots;
   std::vector<int> labels;
   for (const auto& r : result.robots) {
     robots.push_back(r.robot_id);
     labels.push_back(r.cluster);
   }
-  ASSIGN_OR_RETURN(fl::ClusterIdMapping ids,
-                   fl::MatchClusters(robot_cluster_, robots, labels,
-                                     std::max(1, result.clustering.dbscan.num_clusters),
-                                     next_cluster_id_));
+  return fl::MatchClusters(robot_cluster_, robots, labels,
+                           std::max(1, result.clustering.dbscan.num_clusters), next_cluster_id_);
+}
+
+// What the store records of the round: each cluster's model as the blob robots are sent,
+// and every robot's stable cluster (none for noise or a rejected upload, which is logged
+// and counted here).
+RoundResult Federation::StoredRoundResult(int64_t round, const FedEcRoundResult& result,
+                                          const fl::ClusterIdMapping& ids) {
   RoundResult stored;
   stored.round = round;
   for (const ClusterResult& c : result.clusters) {
-    stored.clusters.push_back({ids.stable_id[c.cluster],
-                               proto::EncodeBlob(c.model, proto::BlobKind::kFull, 0,
-                                                 ClusterModelEncoding())});
+    stored.clusters.push_back(
+        {ids.stable_id[c.cluster],
+         proto::EncodeBlob(c.model, proto::BlobKind::kFull, 0, ClusterModelEncoding())});
   }
   for (const auto& r : result.robots) {
     std::optional<int> cluster;
     if (r.cluster != kNoCluster) cluster = ids.stable_id[r.cluster];
     stored.assignments.push_back({r.robot_id, cluster});
-    base::Logger log = log_.With("robot", r.robot_id).With("round", round);
     if (!r.rejection.ok()) {
       Count(UploadRejection::kAggregation);
-      log.Warning("upload not aggregated: {}", r.rejection.message());
+      log_.With("robot", r.robot_id)
+          .With("round", round)
+          .Warning("upload not aggregated: {}", r.rejection.message());
     }
   }
+  return stored;
+}
+
+// Records the generation durably, then makes it the one robots are sent. Moves the
+// clusters' blobs and models into the cache. REQUIRES: mu_ held, store_mu_ not held.
+Status Federation::PublishGeneration(RoundResult* stored, FedEcRoundResult* result) {
   GenerationInfo generation;
   {
     std::lock_guard<std::mutex> store_lock(store_mu_);
-    ASSIGN_OR_RETURN(generation.generation, store_->RecordGeneration(stored));
+    ASSIGN_OR_RETURN(generation.generation, store_->RecordGeneration(*stored));
   }
-  generation.round = round;
-  for (const auto& c : stored.clusters) generation.cluster_ids.push_back(c.cluster_id);
+  generation.round = stored->round;
+  for (const auto& c : stored->clusters) generation.cluster_ids.push_back(c.cluster_id);
   {
     // The new models are the next round's download and the base of its delta uploads:
     // keep them as the cache would after reading and decoding them back (fp32 is lossless),
@@ -202,20 +233,21 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
     cached_blobs_.clear();
     cached_models_.clear();
     cache_generation_ = generation.generation;
-    for (size_t i = 0; i < stored.clusters.size(); ++i) {
-      const int id = stored.clusters[i].cluster_id;
+    for (size_t i = 0; i < stored->clusters.size(); ++i) {
+      const int id = stored->clusters[i].cluster_id;
       cached_blobs_[id] =
-          std::make_shared<const std::string>(std::move(stored.clusters[i].model_blob));
+          std::make_shared<const std::string>(std::move(stored->clusters[i].model_blob));
       cached_models_[id] =
-          std::make_shared<const tensor::ModelState>(std::move(result.clusters[i].model));
+          std::make_shared<const tensor::ModelState>(std::move(result->clusters[i].model));
     }
   }
-  generation.assignments = stored.assignments;
+  generation.assignments = stored->assignments;
   InstallGeneration(generation);
-  next_cluster_id_ = std::max(next_cluster_id_, ids.next_id);
-  join_clustering_ = result.clustering;
-  join_robots_.clear();
-  for (size_t i : result.clustering.robot_index) join_robots_.push_back(inputs[i].robot_id);
+  return OkStatus();
+}
+
+// REQUIRES: mu_ held, store_mu_ not held.
+Status Federation::OpenNextRound(RoundFigures* figures) {
   coordinator_->AdvanceToNextRound();
   {
     std::lock_guard<std::mutex> store_lock(store_mu_);
@@ -223,24 +255,26 @@ StatusOr<bool> Federation::AggregateRound(const RoundClose& close) {
   }
   if (options_.metrics) {
     if (first_upload_at_) {
-      figures.duration_s = std::chrono::duration<double>(clock_->Now() - *first_upload_at_).count();
+      figures->duration_s =
+          std::chrono::duration<double>(clock_->Now() - *first_upload_at_).count();
     }
-    options_.metrics->RoundClosed(figures);
+    options_.metrics->RoundClosed(*figures);
   }
   OnRoundOpened();
+  return OkStatus();
+}
+
+void Federation::LogAggregation(const RoundResult& stored, double eps) {
   std::string summary;
   for (const auto& c : stored.clusters) {
     int members = 0;
     for (const auto& a : stored.assignments) members += a.cluster_id == c.cluster_id;
     summary += fmt::format(" cluster {}: {} robots;", c.cluster_id, members);
   }
-  log_.With("round", round).Info("aggregated (eps {:.4f}):{} {} noise or rejected",
-                                 result.clustering.eps, summary,
-                                 std::count_if(stored.assignments.begin(),
-                                               stored.assignments.end(),
-                                               [](const auto& a) { return !a.cluster_id; }));
-  changed_.notify_all();
-  return true;
+  const auto noise = std::count_if(stored.assignments.begin(), stored.assignments.end(),
+                                   [](const auto& a) { return !a.cluster_id; });
+  log_.With("round", stored.round)
+      .Info("aggregated (eps {:.4f}):{} {} noise or rejected", eps, summary, noise);
 }
 
 void Federation::OnRoundOpened() {
@@ -268,8 +302,8 @@ Status Federation::AttachBlob(std::shared_ptr<const std::string> blob, ModelSend
   if (blob == nullptr) return OkStatus();
   if (permit != nullptr && !permit->held()) {
     if (!model_send_slots_.try_acquire_for(max_wait)) {
-      return DeadlineExceededError(fmt::format(
-          "all {} model sends busy", options_.max_model_sends));
+      return DeadlineExceededError(
+          fmt::format("all {} model sends busy", options_.max_model_sends));
     }
     *permit = ModelSendPermit(&model_send_slots_);
   }
@@ -277,8 +311,7 @@ Status Federation::AttachBlob(std::shared_ptr<const std::string> blob, ModelSend
   return OkStatus();
 }
 
-StatusOr<proto::ModelMsg> Federation::WaitForModel(const std::string& robot,
-                                                   uint64_t have_round,
+StatusOr<proto::ModelMsg> Federation::WaitForModel(const std::string& robot, uint64_t have_round,
                                                    std::chrono::milliseconds max_wait,
                                                    ModelSendPermit* permit) {
   const auto start = std::chrono::steady_clock::now();
@@ -290,9 +323,8 @@ StatusOr<proto::ModelMsg> Federation::WaitForModel(const std::string& robot,
   // A robot with nothing in the open round has nothing to wait for: it hears the newest
   // closed round (round 0 when none) and uploads for the next one.
   if (latest_closed_round_ <= have && !coordinator_->HasUploaded(robot)) return msg;
-  bool news = changed_.wait_for(lock, max_wait, [&] {
-    return shutdown_ || latest_closed_round_ > have;
-  });
+  bool news =
+      changed_.wait_for(lock, max_wait, [&] { return shutdown_ || latest_closed_round_ > have; });
   if (shutdown_) return UnavailableError("the server is shutting down");
   if (!news) {
     return DeadlineExceededError(fmt::format("round {} still open", coordinator_->open_round()));
@@ -303,16 +335,15 @@ StatusOr<proto::ModelMsg> Federation::WaitForModel(const std::string& robot,
   // Copying the blob and sending it happen outside the lock, a bounded number at a time.
   auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
       max_wait - (std::chrono::steady_clock::now() - start));
-  RETURN_IF_ERROR(AttachBlob(std::move(blob), permit,
-                             std::max(left, std::chrono::milliseconds(1)), &msg));
+  RETURN_IF_ERROR(
+      AttachBlob(std::move(blob), permit, std::max(left, std::chrono::milliseconds(1)), &msg));
   return msg;
 }
 
 StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto::Join& join,
                                            ModelSendPermit* permit,
                                            std::chrono::milliseconds max_wait) {
-  RETURN_IF_ERROR(fl::ValidateEmbedding(robot, join.embedding,
-                                        options_.fed_ec.embedding_limits));
+  RETURN_IF_ERROR(fl::ValidateEmbedding(robot, join.embedding, options_.fed_ec.embedding_limits));
   std::unique_lock<std::mutex> lock(mu_);
   if (!join_clustering_ || !latest_) {
     return NotFoundError("no round has been aggregated yet: nothing to join");
@@ -335,12 +366,13 @@ StatusOr<proto::ModelMsg> Federation::Join(const std::string& robot, const proto
     break;
   }
   log_.With("robot", robot)
-      .Info("joined: {} (nearest robot at {:.4g}, nearest core point at {:.4g}, eps {:.4g}, "
-            "join radius {:.4g})",
-            msg.cluster_id == proto::kNoiseCluster ? std::string("no cluster near (noise)")
-                                                   : fmt::format("cluster {}", msg.cluster_id),
-            decision.nearest_distance, decision.nearest_core_distance, decision.eps,
-            decision.join_radius);
+      .Info(
+          "joined: {} (nearest robot at {:.4g}, nearest core point at {:.4g}, eps {:.4g}, "
+          "join radius {:.4g})",
+          msg.cluster_id == proto::kNoiseCluster ? std::string("no cluster near (noise)")
+                                                 : fmt::format("cluster {}", msg.cluster_id),
+          decision.nearest_distance, decision.nearest_core_distance, decision.eps,
+          decision.join_radius);
   lock.unlock();
   Status attached = AttachBlob(std::move(blob), permit, max_wait, &msg);
   if (!attached.ok()) return UnavailableError(attached.message());

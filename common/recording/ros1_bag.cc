@@ -59,80 +59,108 @@ boost::shared_ptr<T> Instantiate(const rosbag::MessageInstance& m) {
   return msg;
 }
 
+// One decoder a message type fedec reads; each throws what Instantiate throws.
+BagMessage DecodeImage(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<sensor_msgs::Image>(m);
+  RawImage out;
+  out.stamp_ns = Nanoseconds(msg->header.stamp);
+  out.frame_id = msg->header.frame_id;
+  out.height = msg->height;
+  out.width = msg->width;
+  out.encoding = msg->encoding;
+  out.is_bigendian = msg->is_bigendian;
+  out.step = msg->step;
+  out.data = std::move(msg->data);
+  return BagMessage(std::move(out));
+}
+
+BagMessage DecodeCompressedImage(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<sensor_msgs::CompressedImage>(m);
+  CompressedImage out;
+  out.stamp_ns = Nanoseconds(msg->header.stamp);
+  out.frame_id = msg->header.frame_id;
+  out.format = msg->format;
+  out.data = std::move(msg->data);
+  return BagMessage(std::move(out));
+}
+
+BagMessage DecodeOdometry(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<nav_msgs::Odometry>(m);
+  PoseSample out = FromPose(msg->header, msg->pose.pose);
+  out.child_frame_id = msg->child_frame_id;
+  out.vx_m_per_s = msg->twist.twist.linear.x;
+  out.vy_m_per_s = msg->twist.twist.linear.y;
+  out.wz_rad_per_s = msg->twist.twist.angular.z;
+  return BagMessage(std::move(out));
+}
+
+BagMessage DecodePoseStamped(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<geometry_msgs::PoseStamped>(m);
+  return BagMessage(FromPose(msg->header, msg->pose));
+}
+
+BagMessage DecodePoseWithCovarianceStamped(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<geometry_msgs::PoseWithCovarianceStamped>(m);
+  return BagMessage(FromPose(msg->header, msg->pose.pose));
+}
+
+// An unstamped command is stamped with its bag time, the only time it has.
+BagMessage DecodeTwist(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<geometry_msgs::Twist>(m);
+  return BagMessage(VelocityCommand{Nanoseconds(m.getTime()), msg->linear.x, msg->angular.z});
+}
+
+BagMessage DecodeTwistStamped(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<geometry_msgs::TwistStamped>(m);
+  return BagMessage(
+      VelocityCommand{Nanoseconds(msg->header.stamp), msg->twist.linear.x, msg->twist.angular.z});
+}
+
+BagMessage DecodeImu(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<sensor_msgs::Imu>(m);
+  ImuSample out;
+  out.stamp_ns = Nanoseconds(msg->header.stamp);
+  out.frame_id = msg->header.frame_id;
+  out.qx = msg->orientation.x, out.qy = msg->orientation.y;
+  out.qz = msg->orientation.z, out.qw = msg->orientation.w;
+  out.wx = msg->angular_velocity.x, out.wy = msg->angular_velocity.y;
+  out.wz = msg->angular_velocity.z;
+  out.ax = msg->linear_acceleration.x, out.ay = msg->linear_acceleration.y;
+  out.az = msg->linear_acceleration.z;
+  return BagMessage(std::move(out));
+}
+
+BagMessage DecodeBool(const rosbag::MessageInstance& m) {
+  auto msg = Instantiate<std_msgs::Bool>(m);
+  return BagMessage(Flag{Nanoseconds(m.getTime()), msg->data != 0});
+}
+
+struct TypeDecoder {
+  const char* type;
+  BagMessage (*decode)(const rosbag::MessageInstance&);
+};
+constexpr TypeDecoder kDecoders[] = {
+    {"sensor_msgs/Image", DecodeImage},
+    {"sensor_msgs/CompressedImage", DecodeCompressedImage},
+    {"nav_msgs/Odometry", DecodeOdometry},
+    {"geometry_msgs/PoseStamped", DecodePoseStamped},
+    {"geometry_msgs/PoseWithCovarianceStamped", DecodePoseWithCovarianceStamped},
+    {"geometry_msgs/Twist", DecodeTwist},
+    {"geometry_msgs/TwistStamped", DecodeTwistStamped},
+    {"std_msgs/Bool", DecodeBool},
+    {"sensor_msgs/Imu", DecodeImu},
+};
+
 // The message as fedec's struct; UNIMPLEMENTED for a type fedec does not read. Throws
 // what Instantiate throws.
 StatusOr<BagMessage> Decode(const rosbag::MessageInstance& m) {
   const std::string& type = m.getDataType();
-  if (type == "sensor_msgs/Image") {
-    auto msg = Instantiate<sensor_msgs::Image>(m);
-    RawImage out;
-    out.stamp_ns = Nanoseconds(msg->header.stamp);
-    out.frame_id = msg->header.frame_id;
-    out.height = msg->height;
-    out.width = msg->width;
-    out.encoding = msg->encoding;
-    out.is_bigendian = msg->is_bigendian;
-    out.step = msg->step;
-    out.data = std::move(msg->data);
-    return BagMessage(std::move(out));
+  std::string known;
+  for (const TypeDecoder& d : kDecoders) {
+    if (type == d.type) return d.decode(m);
+    known += fmt::format("{}{}", known.empty() ? "" : ", ", d.type);
   }
-  if (type == "sensor_msgs/CompressedImage") {
-    auto msg = Instantiate<sensor_msgs::CompressedImage>(m);
-    CompressedImage out;
-    out.stamp_ns = Nanoseconds(msg->header.stamp);
-    out.frame_id = msg->header.frame_id;
-    out.format = msg->format;
-    out.data = std::move(msg->data);
-    return BagMessage(std::move(out));
-  }
-  if (type == "nav_msgs/Odometry") {
-    auto msg = Instantiate<nav_msgs::Odometry>(m);
-    PoseSample out = FromPose(msg->header, msg->pose.pose);
-    out.child_frame_id = msg->child_frame_id;
-    out.vx_m_per_s = msg->twist.twist.linear.x;
-    out.vy_m_per_s = msg->twist.twist.linear.y;
-    out.wz_rad_per_s = msg->twist.twist.angular.z;
-    return BagMessage(std::move(out));
-  }
-  if (type == "geometry_msgs/PoseStamped") {
-    auto msg = Instantiate<geometry_msgs::PoseStamped>(m);
-    return BagMessage(FromPose(msg->header, msg->pose));
-  }
-  if (type == "geometry_msgs/PoseWithCovarianceStamped") {
-    auto msg = Instantiate<geometry_msgs::PoseWithCovarianceStamped>(m);
-    return BagMessage(FromPose(msg->header, msg->pose.pose));
-  }
-  if (type == "geometry_msgs/Twist") {
-    auto msg = Instantiate<geometry_msgs::Twist>(m);
-    return BagMessage(VelocityCommand{Nanoseconds(m.getTime()), msg->linear.x, msg->angular.z});
-  }
-  if (type == "geometry_msgs/TwistStamped") {
-    auto msg = Instantiate<geometry_msgs::TwistStamped>(m);
-    return BagMessage(
-        VelocityCommand{Nanoseconds(msg->header.stamp), msg->twist.linear.x, msg->twist.angular.z});
-  }
-  if (type == "sensor_msgs/Imu") {
-    auto msg = Instantiate<sensor_msgs::Imu>(m);
-    ImuSample out;
-    out.stamp_ns = Nanoseconds(msg->header.stamp);
-    out.frame_id = msg->header.frame_id;
-    out.qx = msg->orientation.x, out.qy = msg->orientation.y;
-    out.qz = msg->orientation.z, out.qw = msg->orientation.w;
-    out.wx = msg->angular_velocity.x, out.wy = msg->angular_velocity.y;
-    out.wz = msg->angular_velocity.z;
-    out.ax = msg->linear_acceleration.x, out.ay = msg->linear_acceleration.y;
-    out.az = msg->linear_acceleration.z;
-    return BagMessage(std::move(out));
-  }
-  if (type == "std_msgs/Bool") {
-    auto msg = Instantiate<std_msgs::Bool>(m);
-    return BagMessage(Flag{Nanoseconds(m.getTime()), msg->data != 0});
-  }
-  return UnimplementedError(fmt::format(
-      "type {} is not one fedec reads (sensor_msgs/Image, sensor_msgs/CompressedImage, "
-      "nav_msgs/Odometry, geometry_msgs/PoseStamped, geometry_msgs/PoseWithCovarianceStamped, "
-      "geometry_msgs/Twist, geometry_msgs/TwistStamped, std_msgs/Bool, sensor_msgs/Imu)",
-      type));
+  return UnimplementedError(fmt::format("type {} is not one fedec reads ({})", type, known));
 }
 
 std_msgs::Header Header(int64_t stamp_ns, const std::string& frame_id) {

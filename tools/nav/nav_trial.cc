@@ -7,11 +7,11 @@
 #include <optional>
 
 #include "common/base/check.h"
-#include "tools/sim/rng.h"
 #include "robot/nav/cost_to_go.h"
 #include "robot/nav/ground_projection.h"
-#include "tools/nav/oracle_traversability.h"
 #include "robot/nav/traversability_map.h"
+#include "tools/nav/oracle_traversability.h"
+#include "tools/sim/rng.h"
 
 namespace fedec::nav {
 namespace {
@@ -106,6 +106,28 @@ const char* TrialOutcomeName(TrialOutcome outcome) {
   return "?";
 }
 
+namespace {
+
+// While the robot is stalled or recovering: the recovery's control for this step, or
+// nullopt when the MPC plans it. Resets the MPC when a recovery starts.
+std::optional<robot::nav::Control> RecoveryControl(
+    const NavTrialOptions& options, const robot::nav::State& s, const Eigen::Vector2d& goal_m,
+    const robot::nav::TraversabilityMap& map, const robot::nav::CostToGo& guide,
+    robot::nav::StallRecovery& recovery, robot::nav::Mpc& mpc) {
+  if (!recovery.Stalled() && !recovery.active()) return std::nullopt;
+  // The raw map's clearance: the recovery must not touch what the robot has seen.
+  const double clear_m = options.robot.radius_m + options.recovery.clearance_margin_m;
+  if (!recovery.active() &&
+      recovery.Start(s, goal_m, options.reached_m, map.Inflated(clear_m, 0))) {
+    mpc.Reset();
+  }
+  const robot::nav::TraversabilityMap clearance =
+      map.Crop(s.x_m, s.y_m, options.recovery.window_half_m).Inflated(clear_m, 0);
+  return recovery.Next(s, clearance, guide);
+}
+
+}  // namespace
+
 StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
                                const NavTrialOptions& options,
                                const TraversabilityPredictor& predict, uint64_t render_seed) {
@@ -141,21 +163,12 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
     if (loop.result.steps % options.guide_every_steps == 0) {
       guide.emplace(map, loop.result.goal_m, options.cost_to_go);
     }
-    if (recovery.Stalled() || recovery.active()) {
-      // The raw map's clearance: the recovery must not touch what the robot has seen.
-      const double clear_m = options.robot.radius_m + options.recovery.clearance_margin_m;
-      if (!recovery.active() &&
-          recovery.Start(s, loop.result.goal_m, options.reached_m, map.Inflated(clear_m, 0))) {
-        mpc.Reset();
-      }
-      const robot::nav::TraversabilityMap clearance =
-          map.Crop(s.x_m, s.y_m, options.recovery.window_half_m).Inflated(clear_m, 0);
-      if (const std::optional<robot::nav::Control> u = recovery.Next(s, clearance, *guide)) {
-        current = *u;
-        if (!loop.Drive(current)) break;
-        recovery.Observe(loop.state());
-        continue;
-      }
+    if (const std::optional<robot::nav::Control> u =
+            RecoveryControl(options, s, loop.result.goal_m, map, *guide, recovery, mpc)) {
+      current = *u;
+      if (!loop.Drive(current)) break;
+      recovery.Observe(loop.state());
+      continue;
     }
     const auto t0 = Clock::now();
     ASSIGN_OR_RETURN(robot::nav::MpcPlan plan,

@@ -27,6 +27,62 @@ bool NearAny(const cv::Point2f& p, const std::vector<Segment>& segments, float r
   return false;
 }
 
+// The robot's future path as segments on the ground: where it moves, and where it stops
+// against an obstacle (the stopped robot and the space up to that obstacle), with a box
+// around all of them.
+struct FuturePath {
+  std::vector<Segment> moving, stopped;
+  int hit_obstacle = -1;
+  cv::Point2f lo{1e30f, 1e30f}, hi{-1e30f, -1e30f};
+};
+
+FuturePath TraceFuture(const RobotSpec& robot, std::span<const RobotState> future) {
+  FuturePath path;
+  for (size_t i = 0; i + 1 < future.size(); ++i) {
+    const Pose2D& a = future[i].pose;
+    if (future[i + 1].collided) {
+      const float reach = robot.radius_m + 0.35f;
+      path.stopped.push_back(
+          {{a.x, a.y}, {a.x + reach * std::cos(a.yaw), a.y + reach * std::sin(a.yaw)}});
+      path.hit_obstacle = future[i + 1].obstacle;
+      break;
+    }
+    const Pose2D& b = future[i + 1].pose;
+    path.moving.push_back({{a.x, a.y}, {b.x, b.y}});
+  }
+  for (const auto* list : {&path.moving, &path.stopped}) {
+    for (const Segment& s : *list) {
+      for (const cv::Point2f& e : {s.a, s.b}) {
+        path.lo = cv::Point2f(std::min(path.lo.x, e.x), std::min(path.lo.y, e.y));
+        path.hi = cv::Point2f(std::max(path.hi.x, e.x), std::max(path.hi.y, e.y));
+      }
+    }
+  }
+  return path;
+}
+
+enum class PixelLabel { kNone, kZero, kOnPath };
+
+// A pixel's label: kZero for what stops the robot (the obstacle it hits, obstacles within
+// reach of its path, the ground under it once stopped), kOnPath for ground it drives over.
+PixelLabel LabelPixel(const RobotSpec& robot, const Frame& frame, const FuturePath& path,
+                      const WayfastLabelOptions& options, int r, int c) {
+  const float half_track = 0.5f * robot.track_width_m;
+  const auto kind = static_cast<Hit::Kind>(frame.hit_kind.at<uint8_t>(r, c));
+  const cv::Vec3f& q = frame.point.at<cv::Vec3f>(r, c);
+  const cv::Point2f p(q[0], q[1]);
+  if (kind == Hit::Kind::kObstacle) {
+    if (q[2] > robot.height_m + 0.1f) return PixelLabel::kNone;
+    const bool zero = (frame.obstacle.at<int32_t>(r, c) == path.hit_obstacle &&
+                       NearAny(p, path.stopped, half_track + 0.1f)) ||
+                      NearAny(p, path.moving, options.obstacle_reach_m) ||
+                      NearAny(p, path.stopped, options.obstacle_reach_m);
+    return zero ? PixelLabel::kZero : PixelLabel::kNone;
+  }
+  if (NearAny(p, path.stopped, half_track)) return PixelLabel::kZero;
+  return NearAny(p, path.moving, half_track) ? PixelLabel::kOnPath : PixelLabel::kNone;
+}
+
 }  // namespace
 
 WayfastLabels PaintWayfastLabels(const World& world, const RobotSpec& robot, const Frame& frame,
@@ -35,58 +91,22 @@ WayfastLabels PaintWayfastLabels(const World& world, const RobotSpec& robot, con
   const cv::Size size = frame.color.size();
   WayfastLabels out{cv::Mat::zeros(size, CV_8UC1), cv::Mat::zeros(size, CV_8UC1),
                     cv::Mat::zeros(size, CV_8UC1)};
-  std::vector<Segment> moving;
-  std::vector<Segment> stopped;  // The stopped robot and the space up to the obstacle.
-  int hit_obstacle = -1;
-  for (size_t i = 0; i + 1 < future.size(); ++i) {
-    const Pose2D& a = future[i].pose;
-    if (future[i + 1].collided) {
-      const float reach = robot.radius_m + 0.35f;
-      stopped.push_back(
-          {{a.x, a.y}, {a.x + reach * std::cos(a.yaw), a.y + reach * std::sin(a.yaw)}});
-      hit_obstacle = future[i + 1].obstacle;
-      break;
-    }
-    const Pose2D& b = future[i + 1].pose;
-    moving.push_back({{a.x, a.y}, {b.x, b.y}});
-  }
-  const float half_track = 0.5f * robot.track_width_m;
-  // A box around every segment, grown by the widest reach, skips most pixels cheaply.
-  cv::Point2f lo(1e30f, 1e30f), hi(-1e30f, -1e30f);
-  for (const auto* list : {&moving, &stopped}) {
-    for (const Segment& s : *list) {
-      for (const cv::Point2f& e : {s.a, s.b}) {
-        lo = cv::Point2f(std::min(lo.x, e.x), std::min(lo.y, e.y));
-        hi = cv::Point2f(std::max(hi.x, e.x), std::max(hi.y, e.y));
-      }
-    }
-  }
-  const float grow = std::max(half_track + 0.1f, options.obstacle_reach_m);
+  const FuturePath path = TraceFuture(robot, future);
+  // The box around the path, grown by the widest reach, skips most pixels cheaply.
+  const float grow = std::max(0.5f * robot.track_width_m + 0.1f, options.obstacle_reach_m);
   for (int r = 0; r < size.height; ++r) {
     for (int c = 0; c < size.width; ++c) {
-      const auto kind = static_cast<Hit::Kind>(frame.hit_kind.at<uint8_t>(r, c));
-      if (kind == Hit::Kind::kSky) continue;
+      if (static_cast<Hit::Kind>(frame.hit_kind.at<uint8_t>(r, c)) == Hit::Kind::kSky) continue;
       const cv::Vec3f& q = frame.point.at<cv::Vec3f>(r, c);
-      const cv::Point2f p(q[0], q[1]);
-      if (p.x < lo.x - grow || p.x > hi.x + grow || p.y < lo.y - grow || p.y > hi.y + grow) {
+      if (q[0] < path.lo.x - grow || q[0] > path.hi.x + grow || q[1] < path.lo.y - grow ||
+          q[1] > path.hi.y + grow) {
         continue;
       }
-      bool zero = false, on_path = false;
-      if (kind == Hit::Kind::kObstacle) {
-        if (q[2] > robot.height_m + 0.1f) continue;
-        zero = (frame.obstacle.at<int32_t>(r, c) == hit_obstacle &&
-                NearAny(p, stopped, half_track + 0.1f)) ||
-               NearAny(p, moving, options.obstacle_reach_m) ||
-               NearAny(p, stopped, options.obstacle_reach_m);
-      } else {
-        zero = NearAny(p, stopped, half_track);
-        on_path = !zero && NearAny(p, moving, half_track);
-      }
-      if (zero) {
-        out.path.at<uint8_t>(r, c) = 255;
-      } else if (on_path) {
-        const TerrainSpec& t = Terrain(world.TerrainAt(p.x, p.y));
-        out.path.at<uint8_t>(r, c) = 255;
+      const PixelLabel label = LabelPixel(robot, frame, path, options, r, c);
+      if (label == PixelLabel::kNone) continue;
+      out.path.at<uint8_t>(r, c) = 255;
+      if (label == PixelLabel::kOnPath) {
+        const TerrainSpec& t = Terrain(world.TerrainAt(q[0], q[1]));
         out.mu.at<uint8_t>(r, c) = TractionByte(t.mu);
         out.nu.at<uint8_t>(r, c) = TractionByte(t.nu);
       }
