@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/nn/optimizer.h"
+#include "fmt/format.h"
 
 namespace fedec::models {
 
@@ -36,6 +37,12 @@ tensor::ModelState Model::ToModelState() const {
     state.tensors.push_back(std::move(t));
   }
   return state;
+}
+
+Status Model::SetLossWeights(const std::vector<float>& weights) {
+  if (weights.empty()) return OkStatus();
+  return InvalidArgumentError(
+      fmt::format("{} has no loss weights; got {}", preset(), weights.size()));
 }
 
 Status Model::LoadModelState(const tensor::ModelState& state) {

@@ -48,6 +48,14 @@ class Model {
   // Training (batch statistics) or evaluation (running statistics) batch norm.
   virtual void SetTraining(bool training) = 0;
 
+  // Loss weights fixed over a data set, not per batch (WayFAST: one per mu bin, MODELS.md;
+  // BADGR: none). Trainer::Train sets them from its training split before the first
+  // epoch (ComputeLossWeights); a caller may set fixed ones so that models are scored
+  // alike. Empty: the model has none.
+  virtual std::vector<float> LossWeights() const { return {}; }
+  // INVALID_ARGUMENT for the wrong count or a negative or non-finite value.
+  virtual Status SetLossWeights(const std::vector<float>& weights);
+
   // Every tensor in state_dict order (parameters and statistics).
   const std::vector<Parameter*>& tensors() const { return tensors_; }
   // Only the trainable ones.

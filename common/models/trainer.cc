@@ -89,6 +89,9 @@ StatusOr<TrainReport> Trainer::Train(const data::SampleSource& source) {
   }
   std::vector<size_t> train, val;
   SplitIndices(source.size(), options_.validation_fraction, options_.seed, &train, &val);
+  StatusOr<std::vector<float>> weights = ComputeLossWeights(preset_, source, train);
+  if (!weights.ok()) return weights.status().WithContext("training " + preset_.name);
+  if (Status s = model_->SetLossWeights(*weights); !s.ok()) return s;
   TrainReport report;
   report.train_samples = static_cast<int64_t>(train.size());
   report.val_samples = static_cast<int64_t>(val.size());
@@ -137,6 +140,38 @@ StatusOr<TrainReport> Trainer::Train(const data::SampleSource& source) {
   }
   model_->SetTraining(true);
   return report;
+}
+
+StatusOr<std::array<double, nn::kWayfastBins>> WayfastPathBinCounts(
+    const PresetInfo& preset, const data::SampleSource& source, const std::vector<size_t>& indices) {
+  if (preset.kind != ModelKind::kWayfast) {
+    return Status(StatusCode::kInvalidArgument, preset.name + " has no mu bins");
+  }
+  const BatchBuilder builder(preset);
+  std::array<double, nn::kWayfastBins> counts{};
+  std::vector<data::Sample> samples;
+  Batch batch;
+  constexpr size_t kChunk = 16;
+  for (size_t begin = 0; begin < indices.size(); begin += kChunk) {
+    samples.clear();
+    for (size_t i = begin; i < std::min(indices.size(), begin + kChunk); ++i) {
+      StatusOr<data::Sample> s = source.Get(indices[i]);
+      if (!s.ok()) return s.status().WithContext("reading sample " + std::to_string(indices[i]));
+      samples.push_back(std::move(*s));
+    }
+    RETURN_IF_ERROR(builder.Build(samples, nullptr, &batch));
+    nn::CountWayfastPathBins(batch.label, batch.mask, &counts);
+  }
+  return counts;
+}
+
+StatusOr<std::vector<float>> ComputeLossWeights(const PresetInfo& preset,
+                                                const data::SampleSource& source,
+                                                const std::vector<size_t>& indices) {
+  if (preset.kind != ModelKind::kWayfast) return std::vector<float>{};
+  ASSIGN_OR_RETURN(auto counts, WayfastPathBinCounts(preset, source, indices));
+  const nn::WayfastBinWeights w = nn::WayfastBinWeightsFromCounts(counts);
+  return std::vector<float>(w.begin(), w.end());
 }
 
 StatusOr<double> Trainer::Evaluate(const data::SampleSource& source,

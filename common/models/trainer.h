@@ -1,6 +1,8 @@
 // Trainer: the on-board training loop. Epochs over a data::SampleSource with a batch
 // size, a seeded shuffle, the augmentations of MODELS.md (batch_builder.h), Adam with
-// weight decay, and a validation loss per epoch on a held-out split.
+// weight decay, and a validation loss per epoch on a held-out split. Before the first
+// epoch Train sets the model's dataset-level loss weights from its training split
+// (ComputeLossWeights: WayFAST's w_bin, once over the split as the reference does).
 //
 // Samples are resized to the preset's input size when theirs differs (BatchBuilder).
 // The split is random and seeded: `validation_fraction` of the indices (rounded down;
@@ -17,6 +19,7 @@
 #ifndef FEDEC_COMMON_MODELS_TRAINER_H_
 #define FEDEC_COMMON_MODELS_TRAINER_H_
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -28,6 +31,7 @@
 #include "common/models/batch_builder.h"
 #include "common/models/model.h"
 #include "common/models/presets.h"
+#include "common/nn/losses.h"
 
 namespace fedec::models {
 
@@ -85,6 +89,18 @@ class Trainer {
   std::vector<data::Sample> samples_;  // Reused per batch.
   Tensor grad_;
 };
+
+// The histogram of mu over the path pixels of `indices` of `source` (WayFAST presets), at
+// the preset's size as the trainer builds batches, without augmentation (a flip does not
+// change it). Errors as Train's for a bad sample; INVALID_ARGUMENT for a BADGR preset.
+StatusOr<std::array<double, nn::kWayfastBins>> WayfastPathBinCounts(
+    const PresetInfo& preset, const data::SampleSource& source, const std::vector<size_t>& indices);
+
+// The dataset-level loss weights of `preset` over `indices` of `source` (Model::
+// LossWeights): WayFAST's w_bin from WayfastPathBinCounts; empty for BADGR.
+StatusOr<std::vector<float>> ComputeLossWeights(const PresetInfo& preset,
+                                                const data::SampleSource& source,
+                                                const std::vector<size_t>& indices);
 
 // Splits [0, n) at random into (train, validation) indices; see the header comment.
 void SplitIndices(size_t n, double validation_fraction, uint64_t seed,

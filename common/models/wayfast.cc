@@ -1,9 +1,11 @@
 #include "common/models/wayfast.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/base/check.h"
 #include "common/nn/losses.h"
+#include "fmt/format.h"
 
 namespace fedec::models {
 // A named namespace, not an anonymous one: WayFast::Encoder (declared in the header) has
@@ -226,7 +228,26 @@ const Tensor& WayFast::Forward(const Batch& batch) {
 }
 
 float WayFast::Loss(const Batch& batch, const Tensor& output, Tensor* grad) const {
-  return nn::WayfastLoss(output, batch.label, batch.mask, grad);
+  return nn::WayfastLoss(output, batch.label, batch.mask, bin_weights_, grad);
+}
+
+std::vector<float> WayFast::LossWeights() const {
+  return {bin_weights_.begin(), bin_weights_.end()};
+}
+
+Status WayFast::SetLossWeights(const std::vector<float>& weights) {
+  if (weights.size() != bin_weights_.size()) {
+    return InvalidArgumentError(fmt::format("{}: {} loss weights, expected one per mu bin ({})",
+                                            preset_, weights.size(), bin_weights_.size()));
+  }
+  for (size_t b = 0; b < weights.size(); ++b) {
+    if (!std::isfinite(weights[b]) || weights[b] < 0) {
+      return InvalidArgumentError(
+          fmt::format("{}: loss weight of mu bin {} is {}", preset_, b, weights[b]));
+    }
+  }
+  std::copy(weights.begin(), weights.end(), bin_weights_.begin());
+  return OkStatus();
 }
 
 void WayFast::Backward(const Tensor& grad_output) {

@@ -19,6 +19,7 @@
 
 #include "common/models/blocks.h"
 #include "common/models/model.h"
+#include "common/nn/losses.h"
 #include "common/nn/max_pool2d.h"
 #include "common/nn/shape_ops.h"
 
@@ -36,6 +37,9 @@ class WayFast : public Model {
   float Loss(const Batch& batch, const Tensor& output, Tensor* grad) const override;
   void Backward(const Tensor& grad_output) override;
   void SetTraining(bool training) override;
+  // The mu bins' weights w_bin (nn::WayfastLoss); all 1 until set.
+  std::vector<float> LossWeights() const override;
+  Status SetLossWeights(const std::vector<float>& weights) override;
 
   int height() const { return height_; }
   int width() const { return width_; }
@@ -51,6 +55,7 @@ class WayFast : public Model {
   Tensor output_;
   Tensor dresize_;
   int out_hw_in_[2] = {0, 0};  // The decoder's output size before the resize.
+  nn::WayfastBinWeights bin_weights_ = {1, 1, 1, 1, 1};
 };
 
 }  // namespace fedec::models

@@ -19,27 +19,33 @@ float Sign(float x) { return x > 0.0f ? 1.0f : (x < 0.0f ? -1.0f : 0.0f); }
 
 }  // namespace
 
-std::array<float, 5> WayfastBinWeights(const Tensor& mu, const Tensor& path) {
-  CheckSameShape(mu, path, "wayfast bin weights");
-  std::array<double, 5> counts{};
-  double total = 0.0;
+void CountWayfastPathBins(const Tensor& mu, const Tensor& path,
+                          std::array<double, kWayfastBins>* counts) {
+  CheckSameShape(mu, path, "wayfast path bins");
   for (int64_t i = 0; i < mu.size(); ++i) {
-    if (path[i] > 0.5f) {
-      counts[static_cast<size_t>(Bin(mu[i]))] += 1.0;
-      total += 1.0;
-    }
+    if (path[i] > 0.5f) (*counts)[static_cast<size_t>(Bin(mu[i]))] += 1.0;
   }
-  std::array<float, 5> w{};
-  for (size_t b = 0; b < 5; ++b) {
-    w[b] = total > 0.0 ? static_cast<float>(1.0 - counts[b] / total) : 1.0f;
+}
+
+WayfastBinWeights WayfastBinWeightsFromCounts(const std::array<double, kWayfastBins>& counts) {
+  double total = 0.0;
+  for (double c : counts) total += c;
+  WayfastBinWeights w{};
+  for (size_t b = 0; b < w.size(); ++b) {
+    if (!(total > 0.0)) {
+      w[b] = 1.0f;
+    } else {
+      // 0.1 / (count / (total * 0.2)).
+      w[b] = counts[b] > 0.0 ? static_cast<float>(0.02 * total / counts[b]) : 0.0f;
+    }
   }
   return w;
 }
 
-float WayfastLoss(const Tensor& pred, const Tensor& mu, const Tensor& path, Tensor* grad) {
+float WayfastLoss(const Tensor& pred, const Tensor& mu, const Tensor& path,
+                  const WayfastBinWeights& w_bin, Tensor* grad) {
   CheckSameShape(pred, mu, "wayfast loss");
   CheckSameShape(pred, path, "wayfast loss");
-  const std::array<float, 5> w_bin = WayfastBinWeights(mu, path);
   grad->Resize(pred.shape());
   const float inv_count = 1.0f / static_cast<float>(pred.size());
   double sum = 0.0;

@@ -160,6 +160,7 @@ struct ExperimentResult {
   std::vector<double> extra_ipr;
   std::optional<int64_t> fleet_seed;  // fleet.json's seed.
   double untrained_loss = 0;          // The initial model's average validation loss.
+  std::vector<float> score_loss_weights;  // Every mode's score (RobotData); empty: none.
   std::vector<EpsRuleOutcome> eps_rules;
   double ari = 0;  // Fed-EC's last-round clusters (noise = its own label) vs environments.
   std::vector<std::array<double, 2>> robot_projection, joiner_projection;

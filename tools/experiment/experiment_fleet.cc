@@ -1,7 +1,11 @@
 // RunExperiment's fleet loading.
+#include <array>
 #include <chrono>
+#include <numeric>
 
 #include "common/embed/embedder.h"
+#include "common/models/trainer.h"
+#include "common/nn/losses.h"
 #include "fmt/format.h"
 #include "tools/experiment/experiment_internal.h"
 #include "tools/experiment/fleet_manifest.h"
@@ -16,6 +20,24 @@ std::function<void(const std::string&)> Prefixed(
     const std::function<void(const std::string&)>& progress, const std::string& what) {
   if (!progress) return nullptr;
   return [progress, what](const std::string& line) { progress("[" + what + "] " + line); };
+}
+
+// One weighting for every mode's score: WayFAST's w_bin over the union of the training
+// robots' training splits (Central's training set), as the reference computes it over its
+// training set (nn::WayfastBinWeightsFromCounts); nothing for BADGR.
+Status SetScoreLossWeights(Fleet* fleet, ExperimentResult* result) {
+  if (fleet->preset.kind != models::ModelKind::kWayfast) return OkStatus();
+  std::array<double, nn::kWayfastBins> total{};
+  for (const RobotData* r : fleet->robots) {
+    std::vector<size_t> rows(r->train_rows.size());
+    std::iota(rows.begin(), rows.end(), size_t{0});
+    ASSIGN_OR_RETURN(auto counts, models::WayfastPathBinCounts(fleet->preset, *r->train, rows));
+    for (size_t b = 0; b < total.size(); ++b) total[b] += counts[b];
+  }
+  const nn::WayfastBinWeights w = nn::WayfastBinWeightsFromCounts(total);
+  result->score_loss_weights.assign(w.begin(), w.end());
+  for (auto& r : fleet->data) r->score_loss_weights = result->score_loss_weights;
+  return OkStatus();
 }
 
 StatusOr<Fleet> LoadFleet(const ExperimentOptions& options, ExperimentResult* result) {
@@ -53,6 +75,7 @@ StatusOr<Fleet> LoadFleet(const ExperimentOptions& options, ExperimentResult* re
                                    d->validation_rows.size()));
     }
   }
+  RETURN_IF_ERROR(SetScoreLossWeights(&fleet, result).WithContext("the score's loss weights"));
   if (fleet.robots.size() < 2) {
     return InvalidArgumentError(
         fmt::format("fleet {} has {} robots that train from the start; federated learning needs 2",

@@ -4,7 +4,8 @@
 //
 // JSON fields (units in names):
 //   budget (paper | custom), fleet_seed (fleet.json's; null if absent), init_seed, eps,
-//   embedder, untrained_avg_val_loss (the initial model), model, params, data, transport, rounds, local_epochs, codec, seed, batch,
+//   embedder, untrained_avg_val_loss (the initial model), score_loss_weights (WayFAST's
+//   w_bin every mode is scored with; [] for BADGR), model, params, data, transport, rounds, local_epochs, codec, seed, batch,
 //   learning_rate, data_fraction, seconds, environments
 //   epoch_budget   {local, central, fedavg, fedec}: epochs each model trained in all
 //   modes.<local|central|fedavg|fedec|ifca|cfl>: {avg_val_loss, ipr (FL modes), local_epochs,

@@ -157,6 +157,7 @@ json ResultToJson(const ExperimentResult& r) {
             {"eps", o.eps},
             {"embedder", o.embedder},
             {"untrained_avg_val_loss", r.untrained_loss},
+            {"score_loss_weights", r.score_loss_weights},
             {"model", r.preset},
             {"params", r.parameters},
             {"data", o.data_dir},

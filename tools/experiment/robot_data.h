@@ -39,6 +39,10 @@ struct RobotData {
   std::unique_ptr<data::SubsetSource> train;  // The rows of train_rows.
   std::vector<float> embedding;               // Mean embedding over the kept rows.
   uint64_t dataset_bytes = 0;  // Bytes of the kept rows' files: what Central uploads.
+  // The loss weights every mode is scored with on this robot (Model::SetLossWeights): one
+  // fixed weighting for the whole experiment (WayFAST: w_bin over every training robot's
+  // training split, set by LoadFleet), so that the modes' losses compare. Empty: none.
+  std::vector<float> score_loss_weights;
 };
 
 struct RobotDataOptions {

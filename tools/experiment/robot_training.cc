@@ -17,6 +17,7 @@ StatusOr<models::TrainReport> TrainEpochs(models::Model* model, const models::Pr
 
 StatusOr<double> ValidationLoss(models::Model* model, const models::PresetInfo& preset,
                                 const RobotData& robot) {
+  RETURN_IF_ERROR(model->SetLossWeights(robot.score_loss_weights));
   models::Trainer trainer(model, preset, models::TrainOptions{});
   return trainer.Evaluate(*robot.dataset, robot.validation_rows);
 }

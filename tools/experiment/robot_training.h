@@ -32,7 +32,8 @@ StatusOr<models::TrainReport> TrainEpochs(models::Model* model, const models::Pr
                                           const data::SampleSource& source, int epochs,
                                           uint64_t seed, const TrainSettings& settings);
 
-// The mean loss of `model` over `robot`'s validation rows.
+// The mean loss of `model` over `robot`'s validation rows, with the experiment's fixed
+// loss weights (RobotData::score_loss_weights; training sets the robot's own again).
 StatusOr<double> ValidationLoss(models::Model* model, const models::PresetInfo& preset,
                                 const RobotData& robot);
 

@@ -1,5 +1,6 @@
 // Golden forward outputs, gradients and one Adam step of the lite presets against the
 // PyTorch peer (tests/data/nn/make_golden.py).
+#include <array>
 #include <cmath>
 
 #include "common/base/files.h"
@@ -7,6 +8,7 @@
 #include "common/nn/optimizer.h"
 #include "common/nn/random.h"
 #include "common/nn/safetensors.h"
+#include "common/nn/losses.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 #include "tests/common/models/golden_weights.h"
@@ -43,6 +45,17 @@ Golden Load(const std::string& preset) {
   CHECK_OK(parsed.status());
   g.file = std::move(*parsed);
   return g;
+}
+
+// make_golden.py's per-batch weights: 1 - the bin's share of the batch's path pixels.
+std::vector<float> OneMinusShareWeights(const Batch& batch) {
+  std::array<double, nn::kWayfastBins> counts{};
+  nn::CountWayfastPathBins(batch.label, batch.mask, &counts);
+  double total = 0;
+  for (double c : counts) total += c;
+  std::vector<float> w;
+  for (double c : counts) w.push_back(total > 0 ? static_cast<float>(1.0 - c / total) : 1.0f);
+  return w;
 }
 
 Batch Inputs(const Golden& g, bool wayfast) {
@@ -105,6 +118,13 @@ TEST_P(GoldenTest, ForwardGradientsAndOneAdamStepMatchPytorch) {
   ASSERT_TRUE(model.LoadModelState(state).ok());
   const Batch batch = Inputs(g, wayfast);
 
+  if (wayfast) {
+    // tests/data/nn/make_golden.py's wayfast_loss weighs each mu bin by 1 - its share of
+    // the batch's path pixels; the golden file checks the network's arithmetic under
+    // given weights, so the model gets those weights (fedec's own come from a training
+    // set: Trainer::Train, nn::WayfastBinWeightsFromCounts).
+    ASSERT_TRUE(model.SetLossWeights(OneMinusShareWeights(batch)).ok());
+  }
   model.SetTraining(true);
   model.ZeroGrad();
   const Tensor& out = model.Forward(batch);

@@ -1,5 +1,6 @@
 #include "common/models/trainer.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -81,6 +82,34 @@ TEST(Trainer, WayfastLiteTrainsAnEpochWithAugmentation) {
   EXPECT_EQ(r->epochs[0].steps, 2);  // 4 training samples.
   EXPECT_TRUE(std::isfinite(r->epochs[1].train_loss));
   EXPECT_TRUE(r->epochs[1].val_loss.has_value());
+}
+
+// WayFAST's w_bin come from the training split once (the reference's prepare_weights),
+// not from each batch: after Train the model holds the split's weights.
+TEST(Trainer, WayfastLossWeightsComeFromTheWholeTrainingSplit) {
+  StatusOr<std::unique_ptr<Model>> m = MakeModel("wayfast-lite", 2);
+  ASSERT_TRUE(m.ok());
+  testing::MemorySource src;
+  for (int i = 0; i < 4; ++i) src.samples.push_back(testing::WayfastSample(96, 128, i % 2 == 0));
+  EXPECT_EQ((*m)->LossWeights(), std::vector<float>(5, 1.0f));  // Until trained.
+  Trainer trainer(m->get(), Preset("wayfast-lite"), Options(1, 2, 1e-3f, 1, /*val=*/0));
+  ASSERT_TRUE(trainer.Train(src).ok());
+  StatusOr<std::vector<float>> want =
+      ComputeLossWeights(Preset("wayfast-lite"), src, {0, 1, 2, 3});
+  ASSERT_TRUE(want.ok()) << want.status();
+  EXPECT_EQ((*m)->LossWeights(), *want);  // The same arithmetic on the same pixels.
+  double weighted = 0;  // sum_b w_b * share_b = 5 * 0.02 over the non-empty bins.
+  StatusOr<std::array<double, nn::kWayfastBins>> counts =
+      WayfastPathBinCounts(Preset("wayfast-lite"), src, {0, 1, 2, 3});
+  ASSERT_TRUE(counts.ok());
+  double total = 0;
+  int nonempty = 0;
+  for (double c : *counts) total += c, nonempty += c > 0;
+  for (size_t b = 0; b < 5; ++b) weighted += (*want)[b] * (*counts)[b] / total;
+  EXPECT_NEAR(weighted, 0.02 * nonempty, 1e-5);
+  EXPECT_TRUE(ComputeLossWeights(Preset("badgr-lite"), BadgrSource(2), {0, 1})->empty());
+  EXPECT_FALSE((*m)->SetLossWeights({1, 2}).ok());
+  EXPECT_FALSE((*m)->SetLossWeights({1, 1, -1, 1, 1}).ok());
 }
 
 TEST(Trainer, NonFiniteLossIsAClearErrorAndNeverReachesTheWeights) {

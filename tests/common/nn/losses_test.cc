@@ -2,6 +2,7 @@
 
 #include "common/nn/random.h"
 
+#include <array>
 #include <cmath>
 
 
@@ -26,18 +27,33 @@ struct WayfastBatch {
   }
 };
 
-TEST(WayfastLoss, WeightsBinsByOneMinusTheirShareOfPathPixels) {
-  Tensor mu({1, 1, 1, 4}), path({1, 1, 1, 4});
-  const float m[] = {0.1f, 0.15f, 0.9f, 1.0f};
-  for (int i = 0; i < 4; ++i) {
+TEST(WayfastLoss, BinWeightsAreTheReferencesPointOneOverDensity) {
+  Tensor mu({1, 1, 1, 5}), path({1, 1, 1, 5});
+  const float m[] = {0.1f, 0.15f, 0.9f, 1.0f, 0.5f};
+  for (int i = 0; i < 5; ++i) {
     mu[i] = m[i];
-    path[i] = 1.0f;
+    path[i] = i < 4 ? 1.0f : 0.0f;  // The last pixel is off the path.
   }
-  const auto w = WayfastBinWeights(mu, path);
-  // FLOAT_EQ holds on every CPU: each weight is 1 - (pixels in its bin) / 4, exact (all three).
-  EXPECT_FLOAT_EQ(w[0], 0.5f);
-  EXPECT_FLOAT_EQ(w[1], 1.0f);
-  EXPECT_FLOAT_EQ(w[4], 0.5f);  // mu = 1.0 falls in the last bin.
+  std::array<double, kWayfastBins> counts{};
+  CountWayfastPathBins(mu, path, &counts);
+  // Exact on every CPU: the counts are small integers, summed exactly in a double.
+  EXPECT_EQ(counts[0], 2.0);
+  EXPECT_EQ(counts[2], 0.0);
+  EXPECT_EQ(counts[4], 2.0);  // mu = 1.0 falls in the last bin.
+  // np.histogram(density=True): 2 / (4 * 0.2) = 2.5 per bin; 0.1 / 2.5 = 0.04.
+  const WayfastBinWeights w = WayfastBinWeightsFromCounts(counts);
+  EXPECT_NEAR(w[0], 0.04f, 1e-7);
+  EXPECT_NEAR(w[4], 0.04f, 1e-7);
+  // Exact: an empty bin's weight is assigned 0 and a missing histogram's 1, not computed.
+  EXPECT_EQ(w[2], 0.0f);  // An empty bin: no label to weigh (the reference divides by 0).
+  const WayfastBinWeights none = WayfastBinWeightsFromCounts({});
+  EXPECT_EQ(none[0], 1.0f);
+}
+
+TEST(WayfastLoss, RarerBinsWeighMoreInverselyToTheirShare) {
+  const WayfastBinWeights w = WayfastBinWeightsFromCounts({30, 0, 10, 0, 60});
+  EXPECT_NEAR(w[0] / w[4], 2.0, 1e-6);
+  EXPECT_NEAR(w[2] / w[4], 6.0, 1e-6);
 }
 
 TEST(WayfastLoss, ValueIsTheWeightedMeanOverAllPixels) {
@@ -47,26 +63,38 @@ TEST(WayfastLoss, ValueIsTheWeightedMeanOverAllPixels) {
   path[0] = 1.0f;
   mu[1] = 0.9f;
   path[1] = 1.0f;
-  // Two bins, each with half of the path: w = 0.5 for both.
-  const float loss = WayfastLoss(pred, mu, path, &grad);
-  EXPECT_NEAR(loss, (0.5 * 0.4 + 0.5 * 0.4) / 4.0, 1e-6);
-  EXPECT_NEAR(grad[0], 0.5 / 4.0, 1e-6);
-  EXPECT_NEAR(grad[1], -0.5 / 4.0, 1e-6);
+  const WayfastBinWeights w = {0.25f, 1, 1, 1, 0.75f};
+  const float loss = WayfastLoss(pred, mu, path, w, &grad);
+  EXPECT_NEAR(loss, (0.25 * 0.4 + 0.75 * 0.4) / 4.0, 1e-6);
+  EXPECT_NEAR(grad[0], 0.25 / 4.0, 1e-6);
+  EXPECT_NEAR(grad[1], -0.75 / 4.0, 1e-6);
   EXPECT_EQ(grad[2], 0.0f);
 }
 
+// The bug the dataset-level weights fix: under the per-batch rule a batch whose path is
+// one terrain (every mu in one bin) weighed that bin 1 - 1 = 0 and had loss 0 whatever
+// the prediction. With fixed weights the same batch has a loss.
+TEST(WayfastLoss, ABatchOfOneTerrainStillHasALoss) {
+  Tensor pred({1, 1, 1, 4}), mu({1, 1, 1, 4}), path({1, 1, 1, 4}), grad;
+  pred.Fill(0.0f);
+  for (int i = 0; i < 4; ++i) mu[i] = 0.9f, path[i] = 1.0f;
+  const WayfastBinWeights w = WayfastBinWeightsFromCounts({50, 0, 0, 0, 50});
+  EXPECT_GT(WayfastLoss(pred, mu, path, w, &grad), 0.0f);
+}
+
 TEST(WayfastLoss, GradientsMatchNumerical) {
+  const WayfastBinWeights kWeights = {0.3f, 0.5f, 0.7f, 0.9f, 1.1f};
   WayfastBatch b;
   Tensor grad, out({1});
   testing::GradCheckOptions o;
   o.eps = 1e-3f;
   EXPECT_EQ(CheckGradients([&]() -> const Tensor& {
                              Tensor g;
-                             out[0] = WayfastLoss(b.pred, b.mu, b.path, &g);
+                             out[0] = WayfastLoss(b.pred, b.mu, b.path, kWeights, &g);
                              return out;
                            },
                            [&](const Tensor& dy) {
-                             WayfastLoss(b.pred, b.mu, b.path, &grad);
+                             WayfastLoss(b.pred, b.mu, b.path, kWeights, &grad);
                              for (int64_t i = 0; i < grad.size(); ++i) grad[i] *= dy[0];
                            },
                            {{"pred", &b.pred, [&] { return grad; }}}, o),
