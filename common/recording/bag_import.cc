@@ -115,7 +115,8 @@ class FrameLabeller {
     s.depth = depth->image;
     if (s.depth.size() != out) cv::resize(depth->image, s.depth, out, 0, 0, cv::INTER_NEAREST);
     PathLabelImages labels =
-        PaintPathLabels(camera_, track_.FuturePath(*segment, t, o_.horizon_s), s.depth, o_.path);
+        PaintPathLabels(camera_, track_.FuturePath(*segment, t, o_.horizon_s, StopReachM()),
+                        s.depth, o_.path);
     s.path = labels.path;
     s.mu = labels.mu;
     s.nu = labels.nu;
@@ -136,6 +137,9 @@ class FrameLabeller {
   }
 
  private:
+  // Without a collision signal nothing marks where the robot stopped against something.
+  double StopReachM() const { return o_.topics.collision.empty() ? 0 : o_.collision_reach_m; }
+
   const ImportOptions& o_;
   const TractionTrack& track_;
   const MotionLog& motion_;

@@ -49,6 +49,10 @@ struct ImportOptions {
   CameraExtrinsics extrinsics;
   int out_width = 0, out_height = 0;  // 0 = the recorded size.
   double horizon_s = 3.0;             // Future path painted into each image.
+  // With a collision topic: where the signal fires the future path ends, and the robot's
+  // pose there plus this stretch ahead of it are painted mu = nu = 0 (traction_track.h);
+  // the default is the synthetic world's (a 0.3 m robot radius plus 0.35 m).
+  double collision_reach_m = 0.65;
   double min_frame_interval_s = 0;    // Skip images closer than this to the last one kept.
   double depth_sync_tolerance_s = 0.02;
   bool center_window = true;  // traction_track.h.

@@ -38,8 +38,32 @@ const TractionEstimate& TractionTrack::EstimateAt(const TrajectorySegment& segme
   return segments_.front().estimates.front();
 }
 
+namespace {
+
+bool CollidedAt(const TrajectorySegment& segment, double t_s) {
+  if (segment.collided.empty()) return false;
+  const auto k = static_cast<int64_t>(std::llround((t_s - segment.t0_s) / segment.dt_s));
+  const int64_t last = static_cast<int64_t>(segment.collided.size()) - 1;
+  return segment.collided[static_cast<size_t>(std::clamp<int64_t>(k, 0, last))] != 0;
+}
+
+// The stopped robot's reach: `stop` and points every 5 cm up to reach_m ahead of it along
+// `yaw_rad` (both in the path's frame), untraversable.
+void AppendStop(const PathPoint& stop, double yaw_rad, double reach_m,
+                std::vector<PathPoint>* out) {
+  constexpr double kStepM = 0.05;
+  const int steps = static_cast<int>(std::ceil(reach_m / kStepM));
+  for (int i = 0; i <= steps; ++i) {
+    const double d = std::min(reach_m, i * kStepM);
+    out->push_back(
+        {stop.x_m + d * std::cos(yaw_rad), stop.y_m + d * std::sin(yaw_rad), 0.0, 0.0});
+  }
+}
+
+}  // namespace
+
 std::vector<PathPoint> TractionTrack::FuturePath(const TrajectorySegment& segment, double t_s,
-                                                 double horizon_s) const {
+                                                 double horizon_s, double stop_reach_m) const {
   const TimedPose here = segment.PoseAt(t_s);
   const double c = std::cos(here.yaw_rad), s = std::sin(here.yaw_rad);
   const double end = std::min(t_s + horizon_s, segment.t_end_s());
@@ -48,8 +72,13 @@ std::vector<PathPoint> TractionTrack::FuturePath(const TrajectorySegment& segmen
     const double at = std::min(t, end);
     const TimedPose p = segment.PoseAt(at);
     const double dx = p.x_m - here.x_m, dy = p.y_m - here.y_m;
+    const PathPoint point{c * dx + s * dy, -s * dx + c * dy, 0, 0};
+    if (stop_reach_m > 0 && CollidedAt(segment, at)) {
+      AppendStop(point, p.yaw_rad - here.yaw_rad, stop_reach_m, &out);
+      break;
+    }
     const TractionEstimate& e = EstimateAt(segment, at);
-    out.push_back({c * dx + s * dy, -s * dx + c * dy, e.mu, e.nu});
+    out.push_back({point.x_m, point.y_m, e.mu, e.nu});
     if (at >= end) break;
   }
   return out;

@@ -30,8 +30,14 @@ class TractionTrack {
   const TractionEstimate& EstimateAt(const TrajectorySegment& segment, double t_s) const;
   // The future centre path from t_s to min(t_s + horizon_s, the segment's end), one point
   // per grid sample, in base_link at t_s (the first point is the origin).
+  //
+  // With stop_reach_m > 0 the path also ends at the first grid sample the collision
+  // signal covers (segment.collided): the robot stopped there against something, so that
+  // pose and the stop_reach_m ahead of it (points every 5 cm along its heading) carry
+  // mu = nu = 0, what WayFAST's estimator reads of a robot pushing against an obstacle
+  // and what the synthetic world's labels paint (tools/sim/labels.h).
   std::vector<PathPoint> FuturePath(const TrajectorySegment& segment, double t_s,
-                                    double horizon_s) const;
+                                    double horizon_s, double stop_reach_m = 0) const;
 
   size_t segments() const { return segments_.size(); }
   // Every grid sample's time, pose and estimate, in time order (for reports and studies).

@@ -71,6 +71,9 @@ void AddImportKeys(base::ConfigSchema& schema, ImportFlags& f) {
   schema.Double("depth_sync_tolerance_s", &o.depth_sync_tolerance_s, 0, 1,
                 "largest time between a colour image and its depth image (s)");
   schema.Double("track_width_m", &o.path.track_width_m, 0.01, 10, "robot footprint width (m)");
+  schema.Double("collision_reach_m", &o.collision_reach_m, 0, 10,
+                "with topics.collision: the stretch ahead of where the signal fires that is "
+                "painted untraversable, mu = nu = 0 (m; 0 = none)");
   schema.Double("mhe.window_s", &o.mhe.window_s, 0.2, 60, "moving-horizon window (s)");
   schema.Double("mhe.rate_hz", &o.trajectory.rate_hz, 1, 100, "estimator grid rate (Hz)");
   schema.Double("mhe.position_sigma_m", &o.mhe.position_sigma_m, 1e-4, 10,

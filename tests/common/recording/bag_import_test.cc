@@ -1,6 +1,7 @@
 #include "common/recording/bag_import.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #include "common/base/files.h"
@@ -32,12 +33,14 @@ struct Recording {
   double mu = 0.6, nu = 0.8;
   double seconds = 8;
   bool bumper = false;
+  double collide_at_s = -1;  // >= 0: the bumper fires then and the robot stops, pushing.
   int image_width = kW;
 };
 
 // A robot driving a gentle S on flat ground of traction (mu, nu): odometry at 50 Hz,
 // commands at 10 Hz, colour and depth at 5 Hz (depth = the flat ground's, as the camera
-// model sees it), and optionally a bumper that never fires.
+// model sees it), and optionally a bumper (that fires at collide_at_s, if given, when the
+// robot stops against something while still commanded forward).
 void WriteRecording(const std::string& path, const Recording& r) {
   auto writer = Ros1BagWriter::Create(path);
   ASSERT_TRUE(writer.ok()) << writer.status();
@@ -58,8 +61,9 @@ void WriteRecording(const std::string& path, const Recording& r) {
     p.x_m = pose.x_m, p.y_m = pose.y_m;
     p.qz = std::sin(pose.yaw_rad / 2), p.qw = std::cos(pose.yaw_rad / 2);
     ASSERT_TRUE((*writer)->Write("/odom", ns, p).ok());
+    const bool collided = r.collide_at_s >= 0 && t >= r.collide_at_s;
     if (r.bumper && i % 10 == 0) {
-      ASSERT_TRUE((*writer)->Write("/bumper", ns, Flag{0, false}).ok());
+      ASSERT_TRUE((*writer)->Write("/bumper", ns, Flag{0, collided}).ok());
     }
     if (i % 10 == 0) {
       RawImage color;
@@ -81,6 +85,7 @@ void WriteRecording(const std::string& path, const Recording& r) {
       ASSERT_TRUE((*writer)->Write("/camera/color/image_raw", ns, color).ok());
       ASSERT_TRUE((*writer)->Write("/camera/depth/image_rect_raw", ns, depth).ok());
     }
+    if (collided) continue;  // Stopped: the pose holds while the commands push on.
     for (int j = 0; j < 4; ++j) pose = StepKinodynamic(pose, c, r.mu, r.nu, 0.005);
   }
   ASSERT_TRUE((*writer)->Close().ok());
@@ -119,6 +124,44 @@ TEST(BagImport, LabelsEveryFrameWithTheTractionOfTheDrive) {
   EXPECT_EQ(cv::countNonZero((*dataset)->Get(40)->path), 0);
 }
 
+// A recording as many robots write theirs, written by ROS's own Python rosbag
+// (restamp_bag.py rewrites WriteRecording's bag): a state estimate as PoseStamped or
+// PoseWithCovarianceStamped, stamped commands, colour as a png CompressedImage and depth
+// as compressedDepth. The import reads the same drive out of it.
+TEST(BagImport, ReadsStampedPosesCommandsAndCompressedImagesWrittenByRosTools) {
+  const std::string dir = TempDir(), raw = dir + "/raw.bag", bag = dir + "/robot.bag";
+  WriteRecording(raw, {});
+  const std::string script = std::string(FEDEC_SOURCE_DIR) + "/tests/common/recording/restamp_bag.py";
+  const std::string log = dir + "/restamp.log";
+  ASSERT_EQ(std::system((script + " " + raw + " " + bag + " > " + log + " 2>&1").c_str()), 0)
+      << "restamp_bag.py needs /usr/bin/python3 with python3-rosbag (deploy/bootstrap.sh): "
+      << base::ReadFile(log).value_or("");
+  for (const char* pose_topic : {"/pose", "/pose_cov"}) {
+    SCOPED_TRACE(pose_topic);
+    ImportOptions o = Options();
+    o.topics.color = "/camera/color/image_raw/compressed";
+    o.topics.depth = "/camera/depth/image_rect_raw/compressedDepth";
+    o.topics.pose = pose_topic;
+    o.topics.command = "/cmd_vel_stamped";
+    const std::string out = dir + "/data" + pose_topic;
+    auto report = ImportBag(bag, out, o);
+    ASSERT_TRUE(report.ok()) << report.status();
+    EXPECT_EQ(report->images, 41u);
+    EXPECT_EQ(report->frames_written, 41u);
+    auto dataset = data::Dataset::Open(out);
+    ASSERT_TRUE(dataset.ok()) << dataset.status();
+    for (size_t i = 12; i < 36; ++i) {
+      auto sample = (*dataset)->Get(i);
+      ASSERT_TRUE(sample.ok());
+      ASSERT_GT(cv::countNonZero(sample->path), 100) << "frame " << i;
+      const double mu = cv::mean(sample->mu, sample->path)[0] / 255;
+      EXPECT_NEAR(mu, 0.6, 0.03) << "frame " << i;  // As from the raw bag (test above).
+      EXPECT_EQ(sample->color.at<cv::Vec3b>(0, 0)[0], (i * 10) % 256);  // png is lossless.
+      EXPECT_GT(cv::countNonZero(sample->depth), 0) << "frame " << i;
+    }
+  }
+}
+
 TEST(BagImport, AppendsToTheFolderARobotTrainsOn) {
   const std::string dir = TempDir(), bag = dir + "/drive.bag";
   WriteRecording(bag, {0.5, 0.5, 3});
@@ -146,6 +189,41 @@ TEST(BagImport, WritesBadgrColumnsWhenACollisionTopicIsGiven) {
   auto last = (*dataset)->Get((*dataset)->size() - 1);
   EXPECT_EQ(last->done.back(), 1);  // The log ends at the last frame.
   EXPECT_EQ(last->collision.back(), 0);
+}
+
+// Where the bumper fires the robot stopped against something: a frame whose future path
+// reaches that moment paints the stop and the reach ahead of it untraversable (mu = nu = 0
+// on the path, as the synthetic world's labels do); frames further back do not.
+TEST(BagImport, PaintsTheStopWhereTheCollisionSignalFiresUntraversable) {
+  const std::string dir = TempDir(), bag = dir + "/drive.bag";
+  Recording r;
+  r.seconds = 8;
+  r.bumper = true;
+  r.collide_at_s = 6;
+  WriteRecording(bag, r);
+  ImportOptions o = Options();
+  o.topics.collision = "/bumper";
+  ASSERT_TRUE(ImportBag(bag, dir + "/data", o).ok());
+  auto dataset = data::Dataset::Open(dir + "/data");
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  // Frames every 0.2 s: frame k at t = 0.2 k. The path pixels whose mu byte is 0.
+  auto stopped_pixels = [&](size_t k) {
+    auto sample = (*dataset)->Get(k);
+    EXPECT_TRUE(sample.ok());
+    cv::Mat zero_mu = (sample->mu == 0) & (sample->path > 0);
+    return cv::countNonZero(zero_mu);
+  };
+  EXPECT_EQ(stopped_pixels(10), 0) << "t = 2 s: the collision is 4 s ahead, past the horizon";
+  EXPECT_GT(stopped_pixels(25), 20) << "t = 5 s: the stop is 1 s ahead";
+  EXPECT_GT(stopped_pixels(29), 20) << "t = 5.8 s: the stop is just ahead";
+  // With no reach the signal does not end the path.
+  o.collision_reach_m = 0;
+  ASSERT_TRUE(ImportBag(bag, dir + "/no-reach", o).ok());
+  auto plain = data::Dataset::Open(dir + "/no-reach");
+  ASSERT_TRUE(plain.ok());
+  auto s25 = (*plain)->Get(25);
+  ASSERT_TRUE(s25.ok());
+  EXPECT_LT(cv::countNonZero((s25->mu == 0) & (s25->path > 0)), stopped_pixels(25));
 }
 
 TEST(BagImport, NamesAMissingTopicAndListsTheOnesThere) {

@@ -60,6 +60,31 @@ TEST(TractionTrack, FuturePathIsInBaseLinkAndEndsAtTheHorizonOrTheSegment) {
   EXPECT_LE(tail.size(), 4u);
 }
 
+TEST(TractionTrack, FuturePathStopsWhereTheCollisionSignalFiresAndMarksTheReachUntraversable) {
+  TrajectorySegment bumped = NorthboundSegment();
+  for (size_t k = 15; k < bumped.collided.size(); ++k) bumped.collided[k] = 1;  // From 11.5 s.
+  const TractionTrack track = TractionTrack::Build({bumped}, MheOptions{}, true);
+  const TrajectorySegment& s = *track.SegmentAt(10.5);
+  const std::vector<PathPoint> path = track.FuturePath(s, 10.5, 3.0, /*stop_reach_m=*/0.6);
+  // Driven: 10.5 s to 11.4 s, ten points at 1 m/s, with the estimated traction.
+  ASSERT_GT(path.size(), 10u);
+  for (size_t k = 0; k < 10; ++k) {
+    EXPECT_NEAR(path[k].x_m, 0.1 * static_cast<double>(k), 1e-9) << k;
+    EXPECT_GT(path[k].mu, 0.0) << k;
+  }
+  // Then the pose where it fired (1.0 m ahead) and 0.6 m beyond it along the heading, in
+  // 5 cm steps, all untraversable (exactly 0: assigned, not estimated).
+  ASSERT_EQ(path.size(), 10u + 13u);
+  for (size_t k = 10; k < path.size(); ++k) {
+    EXPECT_NEAR(path[k].x_m, 1.0 + 0.05 * static_cast<double>(k - 10), 1e-9) << k;
+    EXPECT_NEAR(path[k].y_m, 0.0, 1e-9) << k;
+    EXPECT_EQ(path[k].mu, 0.0) << k;
+    EXPECT_EQ(path[k].nu, 0.0) << k;
+  }
+  // Without a reach the signal is ignored: the path runs to the horizon as before.
+  EXPECT_GT(track.FuturePath(s, 10.5, 3.0).back().x_m, 2.0);
+}
+
 TEST(TractionTrack, ACentredWindowLooksHalfAWindowAheadClampedToTheSegment) {
   MheOptions mhe;
   mhe.window_s = 2.0;
