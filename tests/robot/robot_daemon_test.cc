@@ -19,6 +19,7 @@
 #include "common/base/clock.h"
 #include "common/base/service_notifier.h"
 #include "common/base/shutdown.h"
+#include "common/data/dataset.h"
 #include "common/data/dataset_writer.h"
 #include "fmt/format.h"
 #include "gtest/gtest.h"
@@ -27,6 +28,7 @@
 #include "robot/robot_state.h"
 #include "robot/update_encoder.h"
 #include "server/server_daemon.h"
+#include "server/state_store.h"
 #include "tests/common/data/test_samples.h"
 
 namespace fedec::robot {
@@ -47,6 +49,17 @@ std::string WriteDataset(int rows) {
   }
   EXPECT_TRUE((*writer)->Finish().ok());
   return dir;
+}
+
+// Appends `rows` more samples to the folder, as `fedec import --append` does between two
+// of the robot's rounds (both go through DatasetWriter::OpenForAppend).
+void AppendRows(const std::string& dir, int first, int rows) {
+  auto writer = data::DatasetWriter::OpenForAppend(dir);
+  ASSERT_TRUE(writer.ok()) << writer.status();
+  for (int i = first; i < first + rows; ++i) {
+    ASSERT_TRUE((*writer)->Append(data::testing_util::MakeSample(i, false, 24, 32)).ok());
+  }
+  ASSERT_TRUE((*writer)->Finish().ok());
 }
 
 // fedec-server's daemon on a thread of this process, with a key for each robot.
@@ -98,6 +111,7 @@ class InProcessServer {
 
   std::string address() const { return fmt::format("127.0.0.1:{}", port_); }
   std::string KeyFile(const std::string& robot) const { return dir_ + "/" + robot + ".key"; }
+  std::string state_dir() const { return dir_ + "/state"; }
   uint16_t port() const { return port_; }
 
  private:
@@ -182,6 +196,44 @@ TEST(RobotDaemon, OneRoundUploadsInstallsTheClusterModelAndSavesIt) {
   EXPECT_EQ(state->model->tensors, state->base->tensors);
 }
 
+// The continual-learning loop: rows appended to the robot's folder between two rounds are
+// trained on in the next one, without restarting the daemon's configuration. What the
+// server recorded of each upload (its sample count) says what the robot trained on.
+TEST(RobotDaemon, NextRoundTrainsOnTheRowsAppendedToItsFolder) {
+  std::string server_state;
+  RobotConfig config;
+  {
+    InProcessServer server({"r1"}, [](server::ServerConfig&) {});
+    server_state = server.state_dir();
+    config = Robot("r1", server, WriteDataset(8));
+    base::FakeClock clock;
+    ASSERT_TRUE(RunDaemon(config, &clock).ok());
+    AppendRows(config.data, 8, 12);
+    config.rounds = 2;
+    ASSERT_TRUE(RunDaemon(config, &clock).ok());
+  }
+  StatusOr<std::unique_ptr<server::StateStore>> store = server::StateStore::Open(server_state);
+  ASSERT_TRUE(store.ok()) << store.status();
+  int64_t trained[3] = {0, 0, 0};
+  for (int round : {1, 2}) {
+    StatusOr<std::vector<server::UploadRecord>> uploads = (*store)->ListCommittedUploads(round);
+    ASSERT_TRUE(uploads.ok()) << uploads.status();
+    ASSERT_EQ(uploads->size(), 1u) << "round " << round;
+    trained[round] = static_cast<int64_t>((*uploads)[0].manifest.num_samples);
+  }
+  // The training split of 8 rows, then of 20 (data::SplitDataset: a row's side never
+  // changes as the folder grows, so round 2 holds round 1's rows and most new ones).
+  StatusOr<std::unique_ptr<data::Dataset>> grown = data::Dataset::Open(config.data);
+  ASSERT_TRUE(grown.ok());
+  ASSERT_EQ((*grown)->size(), 20u);
+  EXPECT_LE(trained[1], 8);
+  EXPECT_GT(trained[2], trained[1]);
+  EXPECT_LE(trained[2], trained[1] + 12);
+  StatusOr<RobotState> state = LoadRobotState(config.state_dir);
+  ASSERT_TRUE(state.ok()) << state.status();
+  EXPECT_EQ(state->rounds_done, 2);
+}
+
 TEST(RobotDaemon, ARestartWithAPendingUpdateSendsItWithoutRetraining) {
   InProcessServer server({"r1"}, [](server::ServerConfig&) {});
   RobotConfig config = Robot("r1", server, WriteDataset(8));
@@ -246,7 +298,9 @@ TEST(RobotDaemon, RefusedUpdateIsDroppedAndRetriedAfterTheRefusalBackoff) {
   // Reaching 12 s of waits took two refusals (the first waits at most 10 s). A wait on
   // the fake clock ends at once, so the stop may land after the next update was trained:
   // that one is pending for round 1, durably, as any update before its upload.
-  if (state->pending) EXPECT_EQ(state->pending->round, 1);
+  if (state->pending) {
+    EXPECT_EQ(state->pending->round, 1);
+  }
   EXPECT_GE(clock.total_slept(), seconds(12));
 }
 
