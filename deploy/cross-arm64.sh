@@ -62,7 +62,8 @@ arm64_packages=(
 targets=(
   fedec-robot fedec fedec-server make_cross_arch_golden
   base_test tensor_test nn_test models_test data_test embed_test fl_test net_test
-  recording_test ros1_bag_test proto_test alloc_cap_test robot_test nav_test server_test
+  recording_test ros1_bag_test proto_test alloc_cap_test robot_test robot_daemon_test nav_test
+  server_test
   state_store_test state_store_power_loss_test cross_arch_golden_test
   sim_test raw_log_test dataset_bag_test recording_check_test nav_eval_test bench_upload_test
   bench_fleet_test
