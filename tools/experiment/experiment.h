@@ -54,6 +54,10 @@ struct ExperimentOptions {
   // The clustering report compares the server's eps rules (auto, gap) with this hand-set
   // eps on the fleet's embeddings (0: no hand-set row).
   double hand_eps = 0.2;
+  // WayFAST: the w_bin every mode is scored with; empty: computed over the union of the
+  // training robots' training splits. Given, two experiments on fleets whose training
+  // labels differ (simulator labels against imported ones) are scored alike.
+  std::vector<float> score_loss_weights;
   // The clustered-FL methods Fed-EC competes with (clustered_fl_run.h), run after the
   // four modes with the same budget: any of "ifca", "cfl".
   std::vector<std::string> extra_modes;

@@ -22,11 +22,24 @@ std::function<void(const std::string&)> Prefixed(
   return [progress, what](const std::string& line) { progress("[" + what + "] " + line); };
 }
 
-// One weighting for every mode's score: WayFAST's w_bin over the union of the training
-// robots' training splits (Central's training set), as the reference computes it over its
-// training set (nn::WayfastBinWeightsFromCounts); nothing for BADGR.
-Status SetScoreLossWeights(Fleet* fleet, ExperimentResult* result) {
+// One weighting for every mode's score: the options' (--score-loss-weights), or WayFAST's
+// w_bin over the union of the training robots' training splits (Central's training set),
+// as the reference computes it over its training set (nn::WayfastBinWeightsFromCounts);
+// nothing for BADGR.
+Status SetScoreLossWeights(const ExperimentOptions& options, Fleet* fleet,
+                           ExperimentResult* result) {
   if (fleet->preset.kind != models::ModelKind::kWayfast) return OkStatus();
+  if (!options.score_loss_weights.empty()) {
+    if (options.score_loss_weights.size() != nn::kWayfastBins) {
+      return InvalidArgumentError(fmt::format("--score-loss-weights has {} values, not one per "
+                                              "mu bin ({})",
+                                              options.score_loss_weights.size(),
+                                              nn::kWayfastBins));
+    }
+    result->score_loss_weights = options.score_loss_weights;
+    for (auto& r : fleet->data) r->score_loss_weights = result->score_loss_weights;
+    return OkStatus();
+  }
   std::array<double, nn::kWayfastBins> total{};
   for (const RobotData* r : fleet->robots) {
     std::vector<size_t> rows(r->train_rows.size());
@@ -75,7 +88,7 @@ StatusOr<Fleet> LoadFleet(const ExperimentOptions& options, ExperimentResult* re
                                    d->validation_rows.size()));
     }
   }
-  RETURN_IF_ERROR(SetScoreLossWeights(&fleet, result).WithContext("the score's loss weights"));
+  RETURN_IF_ERROR(SetScoreLossWeights(options, &fleet, result).WithContext("the score's loss weights"));
   if (fleet.robots.size() < 2) {
     return InvalidArgumentError(
         fmt::format("fleet {} has {} robots that train from the start; federated learning needs 2",

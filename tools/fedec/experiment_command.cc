@@ -1,7 +1,9 @@
 // `fedec experiment --data DIR --model PRESET --rounds N --local-epochs E --out DIR
 //  [--json PATH] [--transport inproc|tcp] [--seed S] ...`: Local / Central / FedAvg /
 // Fed-EC side by side on one fleet folder, and the report (tools/experiment/).
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 
@@ -26,6 +28,7 @@ struct ExperimentFlags {
   std::string sweep_epochs = "1,2,5,10";
   std::string sweep_codecs = "fp32,fp16,int8,topk";
   std::string extra_modes;
+  std::string score_loss_weights;
   bool clustering_only = false;
   std::string json_path;
 };
@@ -39,7 +42,23 @@ std::vector<std::string> SplitList(const std::string& text) {
   return items;
 }
 
-void Register(base::ConfigSchema& s, ExperimentFlags& f) {
+// --score-loss-weights: comma-separated weights >= 0; false (after saying why) otherwise.
+bool ParseWeights(const std::string& text, std::vector<float>* out) {
+  for (const std::string& w : SplitList(text)) {
+    char* end = nullptr;
+    const float value = std::strtof(w.c_str(), &end);
+    if (end == w.c_str() || *end != '\0' || !std::isfinite(value) || value < 0) {
+      std::fprintf(stderr, "fedec experiment: --score-loss-weights: '%s' is not a weight >= 0\n",
+                   w.c_str());
+      return false;
+    }
+    out->push_back(value);
+  }
+  return true;
+}
+
+// What is compared: the budget, the extra methods, the eps rules, the score's weighting.
+void RegisterComparisons(base::ConfigSchema& s, ExperimentFlags& f) {
   experiment::ExperimentOptions& o = f.o;
   s.Choice("budget", &o.budget, {"custom", "paper"},
            "paper: the paper's budget (every sample, 30 rounds, E = 5, Local and Central 30 "
@@ -53,8 +72,17 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
         "CFL: rounds before a cluster may split");
   s.Double("cfl_split_ratio", &o.cfl_split_ratio, 1e-6, 1,
            "CFL: a cluster splits when |mean update| < ratio x max |update|");
+  s.String("score_loss_weights", &f.score_loss_weights,
+           "wayfast: the five mu-bin weights W0,...,W4 every mode is scored with ('' = over "
+           "the union of the training robots' training splits; give another run's "
+           "score_loss_weights to score two fleets alike)");
   s.Double("hand_eps", &o.hand_eps, 0, 1e9,
            "hand-set eps compared with the auto and gap rules in the report (0 = none)");
+}
+
+void Register(base::ConfigSchema& s, ExperimentFlags& f) {
+  experiment::ExperimentOptions& o = f.o;
+  RegisterComparisons(s, f);
   s.Bool("clustering_only", &f.clustering_only,
          "only embed the fleet and compare the eps rules (no training); writes --json");
   s.String("data", &o.data_dir, "fleet folder written by `fedec synth` (holds fleet.json)");
@@ -97,6 +125,14 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
   s.Int("threads", &f.threads, 1, 256, "training threads");
 }
 
+void ApplyPaperBudget(experiment::ExperimentOptions* o) {
+  o->rounds = experiment::kPaperRounds;
+  o->local_epochs = experiment::kPaperLocalEpochs;
+  o->data_fraction = 1.0;
+  o->train.batch = experiment::kPaperBatch;
+  o->train.learning_rate = experiment::kPaperLearningRate;
+}
+
 // Parses into `f`; -1 to go on, or the exit code.
 int Parse(int argc, char** argv, ExperimentFlags* f) {
   base::ConfigSchema schema(
@@ -121,13 +157,7 @@ int Parse(int argc, char** argv, ExperimentFlags* f) {
     return 2;
   }
   f->o.seed = static_cast<uint64_t>(f->seed);
-  if (f->o.budget == "paper") {
-    f->o.rounds = experiment::kPaperRounds;
-    f->o.local_epochs = experiment::kPaperLocalEpochs;
-    f->o.data_fraction = 1.0;
-    f->o.train.batch = experiment::kPaperBatch;
-    f->o.train.learning_rate = experiment::kPaperLearningRate;
-  }
+  if (f->o.budget == "paper") ApplyPaperBudget(&f->o);
   for (const std::string& m : SplitList(f->extra_modes)) {
     if (m != "ifca" && m != "cfl") {
       std::fprintf(stderr, "fedec experiment: --extra-modes: '%s' is not ifca or cfl\n",
@@ -136,6 +166,7 @@ int Parse(int argc, char** argv, ExperimentFlags* f) {
     }
     f->o.extra_modes.push_back(m);
   }
+  if (!ParseWeights(f->score_loss_weights, &f->o.score_loss_weights)) return 2;
   if (f->target_loss > 0) f->o.target_loss = f->target_loss;
   f->o.sweep_codecs = SplitList(f->sweep_codecs);
   f->o.sweep_epochs.clear();

@@ -4,9 +4,11 @@ the validation loss (docs/recordings.md).
 
 For each robot of a recordings study (tools/scripts/recordings_study.sh OUT), on the rows
 the experiment validates on (OUT/compare-ID.json: mixed.validation_row_indices),
-with WayFAST's loss as common/nn/losses.h computes it over one batch of those rows
-(mean over all pixels of w * |pred * path - mu|, w = (1 - the batch's share of the path
-pixels in mu's bin of width 0.2) on the truth's path):
+with WayFAST's loss as common/nn/losses.h computes it (mean over all pixels of
+w * |pred * path - mu|, w = w_bin[bin of mu, width 0.2] on the truth's path), with the
+weights w_bin the experiments were scored with (OUT/exp-truth-S.json score_loss_weights:
+0.1 / density of mu over the truth fleet's training path pixels, as the WayFAST
+reference computes its weights):
   obstacle  the loss a model that learnt the imported labels perfectly has on the truth's
             mu = 0 pixels (the obstacle zeros the simulator paints, tools/sim/labels.h):
             it predicts the imported mu there (where the import paints nothing, the mean
@@ -68,16 +70,10 @@ def labels(folder, row):
             [v / 255.0 for v in read_grey_png(os.path.join(folder, line[3]))])
 
 
-def robot_floor(robot_dir, val):
+def robot_floor(robot_dir, val, w_bin):
     truth = [labels(robot_dir + "/truth", r) for r in val]
     imp = [labels(robot_dir + "/imported", r) for r in val]
-    counts, total = [0] * 5, 0
-    for path, mu in truth:
-        for on, m in zip(path, mu):
-            if on:
-                counts[min(4, max(0, int(m / 0.2)))] += 1
-                total += 1
-    w_bin = [1 - c / max(1, total) for c in counts]
+    total = sum(on for path, _ in truth for on in path)
     obstacle = obstacle_loss = ground_loss = ground = unpainted = pixels = 0
     for (path, mu), (ipath, imu) in zip(truth, imp):
         painted = [m for on, m in zip(ipath, imu) if on]
@@ -105,13 +101,18 @@ def robot_floor(robot_dir, val):
 
 def main():
     out = sys.argv[1]
+    runs = sorted(glob.glob(os.path.join(out, "exp-truth-*.json")))
+    if not runs:
+        sys.exit("recordings_label_floor: no %s/exp-truth-*.json to take the loss weights from" % out)
+    w_bin = json.load(open(runs[0]))["score_loss_weights"]
+    print("w_bin (from %s): %s\n" % (os.path.basename(runs[0]), ", ".join("%.4g" % w for w in w_bin)))
     print("| robot | validation rows | obstacle share of the truth's path | obstacle floor | "
           "ground error (both paint) | ground the import leaves unpainted |")
     print("|---|---|---|---|---|---|")
     floors, grounds = [], []
     for d in sorted(glob.glob(os.path.join(out, "fleet", "raw", "robot-*"))):
         compare = os.path.join(out, "compare-%s.json" % os.path.basename(d))
-        f = robot_floor(d, json.load(open(compare))["mixed"]["validation_row_indices"])
+        f = robot_floor(d, json.load(open(compare))["mixed"]["validation_row_indices"], w_bin)
         floors.append(f["obstacle_floor"]); grounds.append(f["ground_error"])
         print("| %s | %d | %.3f | %.4f | %.4f | %.3f |" % (
             os.path.basename(d), f["validation_rows"], f["obstacle_share_of_path"],

@@ -40,14 +40,18 @@ for r in fleet["robots"]:
 json.dump(fleet, open(sys.argv[2], "w"), indent=2)
 PY
   # Seed-major, so that a run cut short still leaves complete pairs.
+  # Both runs of a seed are scored with the truth run's loss weights (WayFAST's w_bin over
+  # its training labels): the mixed run's own would come from the imported labels.
   for s in $seeds; do
+    weights=""
     for what in truth mixed; do
       data="$raw"
       [[ $what == mixed ]] && data="$out/mixed_fleet"
       "$fedec" experiment --data "$data" --model wayfast-lite --rounds "$rounds" \
         --local-epochs "$epochs" --learning-rate "$lr" --seed "$s" --sweep-epochs '' \
-        --sweep-codecs '' --out "$out/exp-$what-$s" --json "$out/exp-$what-$s.json" \
-        > "$out/exp-$what-$s.txt" 2>&1
+        --sweep-codecs '' --score-loss-weights "$weights" --out "$out/exp-$what-$s" \
+        --json "$out/exp-$what-$s.json" > "$out/exp-$what-$s.txt" 2>&1
+      weights="$(python3 -c 'import json,sys; print(",".join(repr(w) for w in json.load(open(sys.argv[1]))["score_loss_weights"]))' "$out/exp-truth-$s.json")"
     done
   done
 fi
