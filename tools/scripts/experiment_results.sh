@@ -20,7 +20,8 @@
 # embedder comparison; default out/resnet18.onnx, skipped when absent),
 # FEDEC_SEEDS (the Table I runs as FLEET:INIT pairs, default "1:1 2:2 3:3"),
 # FEDEC_COMMIT (the commit the binary was built from, default HEAD, +dirty for local edits),
-# FEDEC_EXP_ARGS (more `fedec experiment` flags for the Table I runs, default "--eps gap").
+# FEDEC_EXP_ARGS (more `fedec experiment` flags for the Table I runs, default none: the
+# server's own eps rule, auto; each run's report compares it with gap and a hand-set eps).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 fedec="${FEDEC_BIN:-$root/build/tools/fedec/fedec}"
@@ -29,7 +30,7 @@ work="${FEDEC_RESULTS_WORK:-$root/out/experiment-work}"
 threads="${FEDEC_THREADS:-2}"
 onnx="${FEDEC_ONNX:-$root/tests/data/embed/resnet18_grid.onnx}"
 seeds="${FEDEC_SEEDS:-1:1 2:2 3:3}"
-exp_args="${FEDEC_EXP_ARGS---eps gap}"
+exp_args="${FEDEC_EXP_ARGS-}"
 # The eps rule was designed on fleet seed 1 (the default fleet); 11-16 are the fleets it
 # was checked on (never looked at while designing it).
 design_seeds="1"
@@ -120,7 +121,7 @@ run_table() {
   "${cmd[@]}" --json "$dest/experiment.json" > "$dest/summary.txt" 2> "$work/run-$model-$fs-$is.log"
   cp "$work/run-$model-$fs-$is/report.md" "$work/run-$model-$fs-$is"/*.png "$dest/"
   provenance "$dest" "fedec synth --seed $fs; fedec experiment --budget paper --model $model" \
-    "--seed $is --extra-modes ifca,cfl --sweep-epochs '' --sweep-codecs '' $*"
+    "--seed $is --extra-modes ifca,cfl --sweep-epochs '' --sweep-codecs '' --threads $threads $*"
 }
 
 stage_badgr() {
