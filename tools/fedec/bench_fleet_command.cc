@@ -162,10 +162,24 @@ nlohmann::json StoreJson(const bench::RoundReport& r, const MetricsDelta& delta,
            ops > 0 ? 1000 * delta("fedec_store_queued_seconds_total") / ops : 0}};
 }
 
-nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics_before,
-                         const std::string& metrics, const testing::ProcessSample& before,
-                         const testing::ProcessSample& after, const Flags& f, int64_t params) {
-  auto metric = [&](const char* name) { return testing::MetricValue(metrics, name).value_or(-1); };
+// One round as measured: the fleet's report and the server's samples and metrics around it.
+struct RoundMeasure {
+  bench::RoundReport report;
+  std::string metrics_before, metrics;
+  testing::ProcessSample before, after;
+  double load_before = 0, load_after = 0;  // The machine's 1-minute load average.
+};
+
+// What the rounds measured.
+struct FleetRunResult {
+  std::vector<RoundMeasure> rounds;
+  bench::JoinReport join;  // After round 1.
+  testing::ProcessSample first;  // Before round 1 (the start-up's CPU).
+};
+
+nlohmann::json RoundJson(const RoundMeasure& m, const Flags& f, int64_t params) {
+  const bench::RoundReport& r = m.report;
+  auto metric = [&](const char* name) { return testing::MetricValue(m.metrics, name).value_or(-1); };
   const double aggregation_s = metric("fedec_last_round_aggregation_seconds");
   // fp32 bytes averaged: every aggregated upload, decoded to fp32, once.
   const double fp32_gb = 4.0 * static_cast<double>(params) * r.uploads_ok / 1e9;
@@ -184,66 +198,92 @@ nlohmann::json RoundJson(const bench::RoundReport& r, const std::string& metrics
           {"aggregation_s", aggregation_s},
           {"aggregation_gb_per_s_per_core",
            aggregation_s > 0 ? fp32_gb / aggregation_s / f.aggregation_threads : 0},
-          {"store", StoreJson(r, MetricsDelta{metrics_before, metrics}, metrics)},
-          {"server_cpu_s", after.cpu_s - before.cpu_s},
-          {"server_rss_mb", after.rss_mb},
-          {"server_peak_rss_mb", after.peak_rss_mb},
-          {"server_fds", after.open_fds},
-          {"server_threads", after.threads},
-          {"load_avg_1m", LoadAverage1m()}};
+          {"store", StoreJson(r, MetricsDelta{m.metrics_before, m.metrics}, m.metrics)},
+          {"server_cpu_s", m.after.cpu_s - m.before.cpu_s},
+          {"server_rss_mb", m.after.rss_mb},
+          {"server_peak_rss_mb", m.after.peak_rss_mb},
+          {"server_fds", m.after.open_fds},
+          {"server_threads", m.after.threads},
+          {"load_avg_1m_before", m.load_before},
+          {"load_avg_1m", m.load_after}};
 }
 
-// Runs the rounds (and the join after round 1); fills `out`.
-Status RunRounds(const Flags& f, bench::SimulatedFleet& fleet, testing::ServerProcess& server,
-                 const base::HostPort& address, nlohmann::json* out) {
+// Runs the rounds (and the join after round 1).
+StatusOr<FleetRunResult> RunRounds(const Flags& f, bench::SimulatedFleet& fleet,
+                                   testing::ServerProcess& server, const base::HostPort& address) {
   auto progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-  ASSIGN_OR_RETURN(testing::ProcessSample first, server.Sample());
-  testing::ProcessSample before = first, after = first;
+  FleetRunResult result;
+  ASSIGN_OR_RETURN(result.first, server.Sample());
+  testing::ProcessSample before = result.first;
   ASSIGN_OR_RETURN(std::string metrics_before, server.Scrape());
-  std::vector<double> seconds, upload_s, models_s;
-  int64_t fds_peak = 0, threads_peak = 0;
   for (int round = 1; round <= f.rounds; ++round) {
-    const double load_before = LoadAverage1m();
-    ASSIGN_OR_RETURN(bench::RoundReport r, fleet.RunRound(round, address, progress));
-    ASSIGN_OR_RETURN(after, server.Sample());
-    ASSIGN_OR_RETURN(std::string metrics, server.Scrape());
-    nlohmann::json j = RoundJson(r, metrics_before, metrics, before, after, f, fleet.model_params());
-    j["load_avg_1m_before"] = load_before;
-    metrics_before = metrics;
-    upload_s.push_back(r.upload_phase_s);
-    models_s.push_back(r.models_phase_s);
+    RoundMeasure m;
+    m.load_before = LoadAverage1m();
+    ASSIGN_OR_RETURN(m.report, fleet.RunRound(round, address, progress));
+    ASSIGN_OR_RETURN(m.after, server.Sample());
+    ASSIGN_OR_RETURN(m.metrics, server.Scrape());
+    m.load_after = LoadAverage1m();
+    m.before = before;
+    m.metrics_before = std::move(metrics_before);
+    metrics_before = m.metrics;
+    const bench::RoundReport& r = m.report;
     progress(
         fmt::format("round {}: {:.2f} s ({} clusters, {} noise, {} failures), server "
                     "cpu {:.2f} s, peak rss {:.0f} MB, {} fds",
                     round, r.seconds, r.clusters, r.uploads_ok - r.clustered, r.failures,
-                    after.cpu_s - before.cpu_s, after.peak_rss_mb, after.open_fds));
-    if (r.failures > 0) return UnavailableError(fmt::format("round {}: {}", round, j.dump()));
-    (*out)["per_round"].push_back(j);
-    seconds.push_back(r.seconds);
-    fds_peak = std::max(fds_peak, after.open_fds);
-    threads_peak = std::max(threads_peak, after.threads);
-    before = after;
+                    m.after.cpu_s - before.cpu_s, m.after.peak_rss_mb, m.after.open_fds));
+    if (r.failures > 0) {
+      return UnavailableError(
+          fmt::format("round {}: {}", round, RoundJson(m, f, fleet.model_params()).dump()));
+    }
+    before = m.after;
+    result.rounds.push_back(std::move(m));
     if (round == 1) {
-      ASSIGN_OR_RETURN(bench::JoinReport join, fleet.Join(address));
-      (*out)["join_s"] = join.seconds;
-      (*out)["join_cluster"] = join.cluster_id;
-      (*out)["join_model_bytes"] = join.model_bytes;
+      ASSIGN_OR_RETURN(result.join, fleet.Join(address));
       ASSIGN_OR_RETURN(before, server.Sample());
       ASSIGN_OR_RETURN(metrics_before, server.Scrape());
     }
   }
-  (*out)["round_s"] = seconds;
-  (*out)["round_s_median"] = base::Median(seconds);
-  (*out)["upload_phase_s_median"] = base::Median(upload_s);
-  (*out)["models_phase_s_median"] = base::Median(models_s);
-  (*out)["worker_threads"] = f.worker_threads;
-  (*out)["aggregation_threads"] = f.aggregation_threads;
-  (*out)["server_peak_rss_mb"] = after.peak_rss_mb;
-  (*out)["server_cpu_s"] = after.cpu_s;
-  (*out)["server_cpu_s_startup"] = first.cpu_s;
-  (*out)["server_fds_peak"] = fds_peak;
-  (*out)["server_threads_peak"] = threads_peak;
-  return OkStatus();
+  return result;
+}
+
+nlohmann::json FleetJson(const Flags& f, int64_t params, const FleetRunResult& r) {
+  std::vector<double> seconds, upload_s, models_s;
+  int64_t fds_peak = 0, threads_peak = 0;
+  nlohmann::json per_round = nlohmann::json::array();
+  for (const RoundMeasure& m : r.rounds) {
+    per_round.push_back(RoundJson(m, f, params));
+    seconds.push_back(m.report.seconds);
+    upload_s.push_back(m.report.upload_phase_s);
+    models_s.push_back(m.report.models_phase_s);
+    fds_peak = std::max(fds_peak, m.after.open_fds);
+    threads_peak = std::max(threads_peak, m.after.threads);
+  }
+  const testing::ProcessSample& last = r.rounds.empty() ? r.first : r.rounds.back().after;
+  return {{"robots", f.fleet.robots},
+          {"model", f.fleet.model},
+          {"params", params},
+          {"codec", f.fleet.codec},
+          {"rate_mbps", f.fleet.rate_mbps},
+          {"rounds", f.rounds},
+          {"workers", f.fleet.workers},
+          {"environments", f.fleet.environments},
+          {"max_model_sends", f.max_model_sends},
+          {"per_round", per_round},
+          {"join_s", r.join.seconds},
+          {"join_cluster", r.join.cluster_id},
+          {"join_model_bytes", r.join.model_bytes},
+          {"round_s", seconds},
+          {"round_s_median", base::Median(seconds)},
+          {"upload_phase_s_median", base::Median(upload_s)},
+          {"models_phase_s_median", base::Median(models_s)},
+          {"worker_threads", f.worker_threads},
+          {"aggregation_threads", f.aggregation_threads},
+          {"server_peak_rss_mb", last.peak_rss_mb},
+          {"server_cpu_s", last.cpu_s},
+          {"server_cpu_s_startup", r.first.cpu_s},
+          {"server_fds_peak", fds_peak},
+          {"server_threads_peak", threads_peak}};
 }
 
 StatusOr<nlohmann::json> Run(const Flags& f) {
@@ -271,30 +311,23 @@ StatusOr<nlohmann::json> Run(const Flags& f) {
                                   dir + "/server.log", metrics_port, milliseconds(60000)));
   std::fprintf(stderr, "fedec-server pid %d on port %u, work dir %s\n", server.pid(), port,
                dir.c_str());
-  nlohmann::json out = {{"robots", f.fleet.robots},
-                        {"model", f.fleet.model},
-                        {"params", fleet->model_params()},
-                        {"codec", f.fleet.codec},
-                        {"rate_mbps", f.fleet.rate_mbps},
-                        {"rounds", f.rounds},
-                        {"workers", f.fleet.workers},
-                        {"environments", f.fleet.environments},
-                        {"max_model_sends", f.max_model_sends},
-                        {"per_round", nlohmann::json::array()}};
-  Status ran = RunRounds(f, *fleet, server, {"127.0.0.1", port}, &out);
+  StatusOr<FleetRunResult> ran = RunRounds(f, *fleet, server, {"127.0.0.1", port});
+  const int64_t params = fleet->model_params();
   fleet.reset();  // Robots hang up before the server stops.
   Status stopped = server.Stop(milliseconds(30000));
-  if (ran.ok()) ran = stopped;
-  if (ran.ok()) {
+  Status status = ran.ok() ? stopped : ran.status();
+  nlohmann::json out;
+  if (status.ok()) {
+    out = FleetJson(f, params, *ran);
     ASSIGN_OR_RETURN(testing::ProcessSample self, testing::SampleProcess(::getpid()));
     out["client_peak_rss_mb"] = self.peak_rss_mb;
   }
-  if (!f.keep && f.work_dir.empty() && ran.ok()) {
+  if (!f.keep && f.work_dir.empty() && status.ok()) {
     std::system(fmt::format("rm -rf '{}'", dir).c_str());
   } else {
     out["work_dir"] = dir;
   }
-  if (!ran.ok()) return ran.WithContext(fmt::format("server log in {}/server.log", dir));
+  if (!status.ok()) return status.WithContext(fmt::format("server log in {}/server.log", dir));
   return out;
 }
 
