@@ -12,6 +12,7 @@
 #include "common/fl/dbscan.h"
 #include "common/fl/eps_auto.h"
 #include "common/fl/eps_gap.h"
+#include "common/fl/eps_silhouette.h"
 #include "common/fl/pairwise_distance.h"
 #include "fmt/format.h"
 
@@ -20,9 +21,14 @@ namespace {
 
 // eps by the options' rule; an error when every embedding is identical.
 StatusOr<double> ChosenEps(const FedEcOptions& options, const fl::PointMatrix& points) {
-  if (options.eps_rule == EpsRule::kGap && points.rows >= 2 &&
-      points.rows <= fl::kGapRuleMaxPoints) {
+  const bool small = points.rows >= 2 && points.rows <= fl::kGapRuleMaxPoints;
+  if (options.eps_rule == EpsRule::kGap && small) {
     ASSIGN_OR_RETURN(fl::GapEpsChoice choice, fl::ChooseEpsByGap(points, options.min_pts));
+    return choice.eps;
+  }
+  if (options.eps_rule == EpsRule::kSilhouette && small) {
+    ASSIGN_OR_RETURN(fl::SilhouetteEpsChoice choice,
+                     fl::ChooseEpsBySilhouette(points, options.min_pts));
     return choice.eps;
   }
   ASSIGN_OR_RETURN(fl::EpsChoice choice, fl::ChooseEps(points, options.min_pts, options.threads));

@@ -50,9 +50,11 @@ struct LoadedModel {
 using ModelLoader = std::function<StatusOr<LoadedModel>(size_t robot_index)>;
 
 // How eps is chosen when FedEcOptions::eps is not set: the knee of the k-distance curve
-// (fl::ChooseEps, `--eps auto`) or the largest jump in the linkage distances
-// (fl::ChooseEpsByGap, `--eps gap`; above fl::kGapRuleMaxPoints robots the knee rule).
-enum class EpsRule { kKnee, kGap };
+// (fl::ChooseEps, `--eps auto`), the largest jump in the linkage distances
+// (fl::ChooseEpsByGap, `--eps gap`) or the linkage cut of the highest mean silhouette
+// (fl::ChooseEpsBySilhouette, `--eps silhouette`); above fl::kGapRuleMaxPoints robots the
+// last two fall back to the knee rule.
+enum class EpsRule { kKnee, kGap, kSilhouette };
 
 struct FedEcOptions {
   std::optional<double> eps;  // nullopt: chosen by eps_rule.

@@ -12,12 +12,12 @@ namespace fedec::server {
 namespace {
 
 Status ValidateEps(std::string_view text) {
-  if (text == "auto" || text == "gap") return OkStatus();
+  if (text == "auto" || text == "gap" || text == "silhouette") return OkStatus();
   std::string s(text);
   char* end = nullptr;
   double eps = std::strtod(s.c_str(), &end);
   if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(eps) || eps <= 0) {
-    return InvalidArgumentError("expected a positive number, \"auto\" or \"gap\"");
+    return InvalidArgumentError("expected a positive number, \"auto\", \"gap\" or \"silhouette\"");
   }
   return OkStatus();
 }
@@ -72,8 +72,10 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
       .Double("round_deadline_s", &c->round_deadline_s, 1, 7 * 86400,
               "seconds after its opening at which a round closes with the uploads it has")
       .String("eps", &c->eps,
-              "DBSCAN radius on mean embeddings, \"auto\" (the knee of the k-distance curve) or "
-              "\"gap\" (the largest jump in the robots' linkage distances, fl/eps_gap.h)",
+              "DBSCAN radius on mean embeddings, \"auto\" (the knee of the k-distance curve), "
+              "\"gap\" (the largest jump in the robots' linkage distances, fl/eps_gap.h) or "
+              "\"silhouette\" (the linkage cut of the highest mean silhouette, "
+              "fl/eps_silhouette.h)",
               ValidateEps)
       .Int("min_pts", &c->min_pts, 1, 1000,
            "DBSCAN minPts: robots within eps (itself included) that make a core point")

@@ -47,6 +47,8 @@ StatusOr<FederationOptions> FederationOptionsFor(const ServerConfig& config) {
       std::chrono::duration<double>(config.round_deadline_s));
   if (config.eps == "gap") {
     options.fed_ec.eps_rule = EpsRule::kGap;
+  } else if (config.eps == "silhouette") {
+    options.fed_ec.eps_rule = EpsRule::kSilhouette;
   } else if (config.eps != "auto") {
     options.fed_ec.eps = std::stod(config.eps);
   }

@@ -2,7 +2,7 @@
 # validation, aggregation and metrics. Policy (when to cluster, what to reject) lives in
 # server/.
 fedec_add_library(NAME fedec_fl ALIAS fedec::fl
-  SOURCES adjusted_rand_index.cc cluster_identity.cc dbscan.cc eps_auto.cc eps_gap.cc ipr.cc pairwise_distance.cc
+  SOURCES adjusted_rand_index.cc cluster_identity.cc dbscan.cc eps_auto.cc eps_gap.cc eps_silhouette.cc ipr.cc pairwise_distance.cc
           robust_aggregation.cc
           update_validation.cc update_validator.cc weighted_average.cc
   DEPS fedec::base fedec::tensor Eigen3::Eigen Threads::Threads)

@@ -11,18 +11,6 @@
 namespace fedec::fl {
 namespace {
 
-std::vector<double> DistanceMatrix(const PointMatrix& points) {
-  const int64_t n = points.rows;
-  std::vector<double> d(static_cast<size_t>(n * n), 0.0);
-  for (int64_t i = 0; i < n; ++i) {
-    for (int64_t j = i + 1; j < n; ++j) {
-      const double dist = std::sqrt(ExactSquaredDistance(points.Row(i), points.Row(j), points.dim));
-      d[i * n + j] = d[j * n + i] = dist;
-    }
-  }
-  return d;
-}
-
 // core[i] = the distance to the (min_pts - 1)-th nearest other point (0 for min_pts 1).
 std::vector<double> CoreDistances(const std::vector<double>& d, int64_t n, int min_pts) {
   std::vector<double> core(static_cast<size_t>(n), 0.0);
@@ -49,7 +37,7 @@ StatusOr<std::vector<double>> MutualReachabilityTreeEdges(const PointMatrix& poi
         "eps gap: {} points is more than the rule's {} (use the knee rule)", n, kGapRuleMaxPoints));
   }
   RETURN_IF_ERROR(CheckPoints(points));
-  const std::vector<double> d = DistanceMatrix(points);
+  const std::vector<double> d = ExactDistanceMatrix(points);
   const std::vector<double> core = CoreDistances(d, n, min_pts);
   // Prim's algorithm on the complete graph of mutual-reachability distances.
   const double inf = std::numeric_limits<double>::infinity();

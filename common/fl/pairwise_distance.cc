@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cfloat>
 #include <thread>
 
@@ -32,6 +33,18 @@ double ExactSquaredDistance(const float* a, const float* b, int dim) {
     sum += d * d;
   }
   return sum;
+}
+
+std::vector<double> ExactDistanceMatrix(const PointMatrix& points) {
+  const int64_t n = points.rows;
+  std::vector<double> d(static_cast<size_t>(n * n), 0.0);
+  for (int64_t i = 0; i < n; ++i) {
+    for (int64_t j = i + 1; j < n; ++j) {
+      d[i * n + j] = d[j * n + i] =
+          std::sqrt(ExactSquaredDistance(points.Row(i), points.Row(j), points.dim));
+    }
+  }
+  return d;
 }
 
 void ParallelFor(int threads, int64_t items, const std::function<void(int, int64_t)>& work) {

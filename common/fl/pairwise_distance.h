@@ -35,6 +35,10 @@ struct PointMatrix {
 // sum_k (a_k - b_k)^2 in double.
 double ExactSquaredDistance(const float* a, const float* b, int dim);
 
+// The row-major rows x rows matrix of exact euclidean distances (O(rows^2 dim); for the
+// small fleets the eps rules look at, not for DBSCAN's blocked passes).
+std::vector<double> ExactDistanceMatrix(const PointMatrix& points);
+
 // Called for an unordered pair i < j.
 using PairVisitor = std::function<void(int thread, int64_t i, int64_t j)>;
 // Called with the approximate squared distances of rows [row_begin, row_begin + rows)

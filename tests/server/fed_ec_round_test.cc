@@ -7,6 +7,8 @@
 #include "fmt/format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "server/server_config.h"
+#include "server/server_daemon.h"
 
 namespace fedec::server {
 namespace {
@@ -238,6 +240,22 @@ TEST(EpsRule, GapRuleKeepsTheOuterRobotOfEachEnvironment) {
   EXPECT_EQ(gap->dbscan.noise_points, 0);
   EXPECT_EQ(gap->dbscan.num_clusters, 3);
   EXPECT_NEAR(gap->eps, std::sqrt(0.4 * 9.5), 1e-5);
+  options.eps_rule = EpsRule::kSilhouette;
+  StatusOr<RoundClustering> silhouette = ClusterRobots(robots, options, &rejections);
+  ASSERT_TRUE(silhouette.ok()) << silhouette.status();
+  EXPECT_EQ(silhouette->dbscan.noise_points, 0);
+  EXPECT_EQ(silhouette->dbscan.num_clusters, 3);
+  EXPECT_NEAR(silhouette->eps, std::sqrt(0.4 * 9.5), 1e-5);
+}
+
+// A server config's eps = "silhouette" reaches the Fed-EC round as its rule.
+TEST(EpsRule, SilhouetteIsSelectedByTheConfigKey) {
+  ServerConfig config;
+  config.eps = "silhouette";
+  StatusOr<FederationOptions> options = FederationOptionsFor(config);
+  ASSERT_TRUE(options.ok()) << options.status();
+  EXPECT_EQ(options->fed_ec.eps_rule, EpsRule::kSilhouette);
+  EXPECT_FALSE(options->fed_ec.eps.has_value());
 }
 
 }  // namespace

@@ -35,6 +35,8 @@ TEST(ServerConfig, EpsAcceptsAutoOrAPositiveNumber) {
   EXPECT_TRUE(schema.LoadToml("eps = \"auto\"", "t").ok());
   EXPECT_TRUE(schema.LoadToml("eps = \"gap\"", "t").ok());
   EXPECT_EQ(config.eps, "gap");
+  EXPECT_TRUE(schema.LoadToml("eps = \"silhouette\"", "t").ok());
+  EXPECT_EQ(config.eps, "silhouette");
   Status negative = schema.LoadToml("eps = \"-1\"", "t");
   EXPECT_THAT(std::string(negative.message()), HasSubstr("key 'eps' = \"-1\""));
   EXPECT_FALSE(schema.LoadToml("eps = \"wide\"", "t").ok());

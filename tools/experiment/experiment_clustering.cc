@@ -42,7 +42,8 @@ StatusOr<EpsRuleOutcome> ClusterWith(const Fleet& fleet, const ExperimentOptions
 
 Status CompareEpsRules(const Fleet& fleet, ExperimentResult* result) {
   const ExperimentOptions& o = result->options;
-  std::vector<std::pair<std::string, std::string>> rules = {{"auto", "auto"}, {"gap", "gap"}};
+  std::vector<std::pair<std::string, std::string>> rules = {
+      {"auto", "auto"}, {"gap", "gap"}, {"silhouette", "silhouette"}};
   if (o.hand_eps > 0) rules.push_back({"hand", fmt::format("{}", o.hand_eps)});
   for (const auto& [rule, eps] : rules) {
     ASSIGN_OR_RETURN(EpsRuleOutcome out, ClusterWith(fleet, o, rule, eps));

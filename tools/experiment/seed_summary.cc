@@ -1,5 +1,6 @@
 #include "tools/experiment/seed_summary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -191,17 +192,20 @@ std::string SeedSummaryMarkdown(const SeedSummary& s, const std::vector<json>& r
                       yes(c.beyond_one_std), c.runs_holding, c.runs);
   }
   md << "\nDBSCAN eps rules on each run's embeddings (eps / clusters / noise robots / ARI):\n\n"
-     << "| run | auto | gap | hand |\n|---|---|---|---|\n";
+     << "| run | auto | gap | silhouette | hand |\n|---|---|---|---|---|\n";
+  const std::vector<std::string> rules = {"auto", "gap", "silhouette", "hand"};
   for (size_t k = 0; k < runs.size(); ++k) {
-    std::string cells[3] = {"-", "-", "-"};
+    std::string cells[4] = {"-", "-", "-", "-"};
     for (const json& e : runs[k]["clustering"].value("eps_rules", json::array())) {
-      const std::string rule = e["rule"];
-      const int slot = rule == "auto" ? 0 : rule == "gap" ? 1 : 2;
+      const auto at = std::find(rules.begin(), rules.end(), e["rule"].get<std::string>());
+      if (at == rules.end()) continue;
+      const size_t slot = static_cast<size_t>(at - rules.begin());
       cells[slot] = fmt::format("{:.3f} / {} / {} / {:.2f}", e["eps"].get<double>(),
                                 e["clusters"].get<int>(), e["noise_robots"].get<int>(),
                                 e["ari"].get<double>());
     }
-    md << fmt::format("| {} | {} | {} | {} |\n", s.runs[k], cells[0], cells[1], cells[2]);
+    md << fmt::format("| {} | {} | {} | {} | {} |\n", s.runs[k], cells[0], cells[1], cells[2],
+                      cells[3]);
   }
   md << "\n![loss per round, mean and one-std band](loss_band.png)\n";
   return md.str();

@@ -206,6 +206,18 @@ void PrintEpsRules(const experiment::ExperimentResult& r) {
   }
 }
 
+// The training robots' mean embeddings and environments, so that an eps rule can be
+// tried on a fleet without rendering and embedding it again.
+nlohmann::json RobotEmbeddingsJson(const experiment::ExperimentResult& r) {
+  nlohmann::json robots = nlohmann::json::array();
+  for (const experiment::RobotInfo& robot : r.robots) {
+    robots.push_back({{"id", robot.id},
+                      {"environment", robot.environment},
+                      {"embedding", robot.embedding}});
+  }
+  return robots;
+}
+
 // --clustering-only: the eps rules on the fleet's embeddings.
 int RunClusteringOnly(const ExperimentFlags& f) {
   StatusOr<experiment::ExperimentResult> result = experiment::RunClusteringReport(f.o);
@@ -216,7 +228,8 @@ int RunClusteringOnly(const ExperimentFlags& f) {
                         {"min_pts", f.o.min_pts},
                         {"fleet_seed", result->fleet_seed ? nlohmann::json(*result->fleet_seed)
                                                           : nlohmann::json(nullptr)},
-                        {"eps_rules", experiment::EpsRulesJson(*result)}};
+                        {"eps_rules", experiment::EpsRulesJson(*result)},
+                        {"robots", RobotEmbeddingsJson(*result)}};
     s = base::WriteFileAtomically(f.json_path, j.dump(2) + "\n");
   }
   if (!s.ok()) {

@@ -5,7 +5,7 @@
 # date and the machine (CPU model, cores). The fleets are rendered under $work (not
 # committed; `fedec synth` is deterministic for a seed).
 #
-#   tools/scripts/experiment_results.sh clustering   # eps rules x embedders on 7 fleets (~10 min)
+#   tools/scripts/experiment_results.sh clustering   # eps rules x embedders on 15 fleets
 #   tools/scripts/experiment_results.sh badgr        # Table I, badgr-lite, paper budget, 3 seeds
 #   tools/scripts/experiment_results.sh summary      # mean +- std over the badgr runs
 #   tools/scripts/experiment_results.sh wayfast      # wayfast-lite, paper budget, seed 1 (~3 h+)
@@ -31,10 +31,13 @@ threads="${FEDEC_THREADS:-2}"
 onnx="${FEDEC_ONNX:-$root/tests/data/embed/resnet18_grid.onnx}"
 seeds="${FEDEC_SEEDS:-1:1 2:2 3:3}"
 exp_args="${FEDEC_EXP_ARGS-}"
-# The eps rule was designed on fleet seed 1 (the default fleet); 11-16 are the fleets it
-# was checked on (never looked at while designing it).
+# The eps rules' fleets: the gap rule was designed on fleet seed 1 (the default fleet) and
+# checked on 11-16; the silhouette rule was designed on 1 and 11-16 and checked on 21-26,
+# fleets never looked at while designing it (experiment_tables.py labels them so).
+# Fleets 2 and 3 (full size, Table I's) were not looked at while designing either rule.
 design_seeds="1"
-eval_seeds="11 12 13 14 15 16"
+table_seeds="2 3"
+eval_seeds="11 12 13 14 15 16 21 22 23 24 25 26"
 mkdir -p "$out" "$work"
 
 commit="${FEDEC_COMMIT:-$(git -C "$root" rev-parse HEAD)$(git -C "$root" diff --quiet HEAD -- . ':!docs' || echo '+dirty')}"
@@ -90,22 +93,23 @@ stage_clustering() {
   rm -rf "$dir"; mkdir -p "$dir"
   local embedders="imagestats"
   [ -f "$onnx" ] && embedders="imagestats onnx:$onnx"
-  for s in $design_seeds $eval_seeds; do
-    local f
-    if [ "$s" = "$design_seeds" ]; then f="$(fleet "$s")"; else f="$(fleet "$s" "${small[@]}")"; fi
+  for s in $design_seeds $table_seeds $eval_seeds; do
+    local f full=0
+    [[ " $design_seeds $table_seeds " == *" $s "* ]] && full=1
+    if [ "$full" = 1 ]; then f="$(fleet "$s")"; else f="$(fleet "$s" "${small[@]}")"; fi
     for e in $embedders; do
       local tag="${e%%:*}" fraction=1
       # ResNet-18 on every frame of a full fleet is ~13 TFLOP: its mean over the first
-      # quarter of each robot's frames instead.
-      [ "$tag" = onnx ] && [ "$s" = "$design_seeds" ] && fraction=0.25
+      # quarter of each robot's frames instead, on every fleet.
+      [ "$tag" = onnx ] && fraction=0.25
       "$fedec" experiment --clustering-only --data "$f" --out "$work/clustering" \
         --embedder "$e" --data-fraction "$fraction" --json "$dir/seed-$s-$tag.json" > /dev/null
     done
   done
   provenance "$dir" "tools/scripts/experiment_results.sh clustering" \
-    "(per fleet: fedec synth --seed S [${small[*]} for the check seeds]; fedec experiment" \
+    "(per fleet: fedec synth --seed S [${small[*]} for the small ones]; fedec experiment" \
     "--clustering-only --data FLEET --embedder E --json seed-S-E.json; S in $design_seeds" \
-    "(design, the default fleet) $eval_seeds (checks); onnx on seed 1: --data-fraction 0.25)"
+    "$table_seeds (full fleets) $eval_seeds (small); onnx: --data-fraction 0.25)"
 }
 
 # run_table MODEL FLEET_SEED INIT_SEED DEST EXTRA...: one Table I run at the paper budget.

@@ -16,6 +16,35 @@ def load(path):
         return json.load(f)
 
 
+# The eps rules' fleets: the gap rule was designed on seed 1 and checked on 11-16; the
+# silhouette rule was designed on 1 and 11-16 (after they had been looked at) and checked on
+# 2-3 (Table I's full fleets) and 21-26, never looked at while designing it
+# (tools/scripts/experiment_results.sh).
+def role_of(seed):
+    if seed == 1:
+        return "design (default fleet)"
+    if seed < 11:
+        return "check (Table I fleet)"
+    return "design (small)" if seed < 21 else "check (small)"
+
+
+def eps_totals(rows, label, keep):
+    totals = {}
+    for seed, embedder, c in rows:
+        if not keep(seed):
+            continue
+        for rule, e in c.items():
+            t = totals.setdefault((embedder, rule), [0, 0, 0.0])
+            t[0] += 1
+            t[1] += e["noise_robots"]
+            t[2] += e["ari"]
+    if not totals:
+        return ""
+    return "Over the %s: " % label + "; ".join(
+        "%s %s: %d noise robots in %d fleets, mean ARI %.3f" % (emb, rule, t[1], t[0], t[2] / t[0])
+        for (emb, rule), t in sorted(totals.items())) + "."
+
+
 def eps_table(root):
     rows = []
     for path in sorted(glob.glob(os.path.join(root, "clustering", "seed-*.json")),
@@ -28,7 +57,8 @@ def eps_table(root):
     if not rows:
         return ""
     out = ["| fleet seed | role | embedder | auto: eps / noise / ARI | gap: eps / noise / ARI "
-           "| hand 0.2: noise / ARI |", "|---|---|---|---|---|---|"]
+           "| silhouette: eps / noise / ARI | hand 0.2: noise / ARI |",
+           "|---|---|---|---|---|---|---|"]
     for seed, embedder, c in rows:
         def cell(rule, with_eps=True):
             e = c.get(rule)
@@ -36,22 +66,14 @@ def eps_table(root):
                 return "-"
             head = "%.3f / " % e["eps"] if with_eps else ""
             return "%s%d / %.2f" % (head, e["noise_robots"], e["ari"])
-        role = "design (default fleet)" if seed == 1 else "check (small)"
-        out.append("| %d | %s | %s | %s | %s | %s |" % (seed, role, embedder, cell("auto"),
-                                                       cell("gap"), cell("hand", False)))
-    totals = {}
-    for seed, embedder, c in rows:
-        if seed == 1:
-            continue
-        for rule, e in c.items():
-            t = totals.setdefault((embedder, rule), [0, 0, 0.0])
-            t[0] += 1
-            t[1] += e["noise_robots"]
-            t[2] += e["ari"]
+        out.append("| %d | %s | %s | %s | %s | %s | %s |" % (
+            seed, role_of(seed), embedder, cell("auto"), cell("gap"), cell("silhouette"),
+            cell("hand", False)))
     out.append("")
-    out.append("Over the check fleets: " + "; ".join(
-        "%s %s: %d noise robots in %d fleets, mean ARI %.3f" % (emb, rule, t[1], t[0], t[2] / t[0])
-        for (emb, rule), t in sorted(totals.items())) + ".")
+    out.append(eps_totals(rows, "fleets 11-16", lambda seed: 11 <= seed <= 16))
+    out.append("")
+    out.append(eps_totals(rows, "check fleets 2-3 and 21-26",
+                          lambda seed: seed < 11 and seed != 1 or seed >= 21))
     return "\n".join(out)
 
 

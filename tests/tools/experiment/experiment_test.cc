@@ -219,8 +219,9 @@ TEST_F(TinyFleet, IfcaSendsKModelsDownAndCflSplitsWhenUpdatesDisagree) {
   EXPECT_TRUE(j["modes"]["cfl"]["ipr"].is_number());
   EXPECT_EQ(j["epoch_budget"]["ifca"], 2);
   EXPECT_GT(j["untrained_avg_val_loss"].get<double>(), 0);
-  ASSERT_EQ(j["clustering"]["eps_rules"].size(), 3u);
+  ASSERT_EQ(j["clustering"]["eps_rules"].size(), 4u);
   EXPECT_EQ(j["clustering"]["eps_rules"][1]["rule"], "gap");
+  EXPECT_EQ(j["clustering"]["eps_rules"][2]["rule"], "silhouette");
 }
 
 TEST_F(TinyFleet, TcpThroughTheDaemonsGivesTheSameModelsAsInproc) {
