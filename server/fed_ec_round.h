@@ -132,10 +132,11 @@ StatusOr<FedEcRoundResult> RunFedEcRound(const std::vector<RobotRoundInput>& rob
 //      assignment is unambiguous; a robot of an environment no cluster covers lies
 //      farther out and stays noise.
 // Why step 2: eps is the radius that forms clusters from the robots of the round, chosen
-// (--eps auto) at the scale of the tightest neighbours; a robot's mean embedding is a
-// noisy sample of its environment, so a new robot of a known environment is typically a
-// little farther from the nearest member than eps although it is many times closer to
-// that cluster than to any other (the distances on the default fleet are in
+// (by --eps auto) at the scale of the tightest neighbours, or (silhouette, gap) inside
+// the jump between environments; a robot's mean embedding is a noisy sample of its
+// environment, so a new robot of a known environment can lie a little farther from the
+// nearest member than eps although it is many times closer to that cluster than to any
+// other (the distances on the default fleet are in
 // docs/experiment.md, "What the runs say", point 2).
 struct JoinDecision {
   int label = kNoCluster;  // This round's cluster number, or kNoCluster (noise).

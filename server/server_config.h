@@ -20,7 +20,8 @@ struct ServerConfig {
   int expected_robots = 9;
   int min_robots = 2;
   double round_deadline_s = 600;
-  std::string eps = "auto";  // A positive number, or "auto" (from the k-distance curve).
+  // A positive number, or a rule: "silhouette" (fl/eps_silhouette.h), "gap", "auto".
+  std::string eps = "silhouette";
   int min_pts = 2;
   // fed_ec: DBSCAN clusters of mean embeddings, one model per cluster (the paper);
   // fedavg: one cluster of every valid robot (no DBSCAN; eps and min_pts unused), the

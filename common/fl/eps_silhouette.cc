@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <limits>
+#include <map>
 
 #include "common/fl/dbscan.h"
 #include "common/fl/eps_auto.h"
@@ -31,8 +31,8 @@ std::vector<size_t> LargestJumps(const std::vector<double>& w, int limit) {
 StatusOr<double> MeanSilhouette(const std::vector<double>& d, const std::vector<int>& labels) {
   const size_t n = labels.size();
   if (n == 0 || d.size() != n * n) {
-    return InvalidArgumentError(fmt::format(
-        "silhouette: {} distances for {} labels, needs {}", d.size(), n, n * n));
+    return InvalidArgumentError(
+        fmt::format("silhouette: {} distances for {} labels, needs {}", d.size(), n, n * n));
   }
   const int clusters = 1 + *std::max_element(labels.begin(), labels.end());
   std::vector<int> sizes(static_cast<size_t>(std::max(clusters, 0)), 0);
@@ -84,8 +84,7 @@ StatusOr<SilhouetteEpsChoice> ChooseEpsBySilhouette(const PointMatrix& points, i
     StatusOr<double> score = MeanSilhouette(d, clusters.labels);
     if (!score.ok()) continue;  // Fewer than two clusters: nothing to score.
     ++choice.candidates;
-    if (!found || *score > choice.silhouette ||
-        (*score == choice.silhouette && eps > choice.eps)) {
+    if (!found || *score > choice.silhouette || (*score == choice.silhouette && eps > choice.eps)) {
       found = true;
       choice.silhouette = *score;
       choice.eps = eps;

@@ -49,10 +49,10 @@ struct ExperimentOptions {
   TrainSettings train;
   double data_fraction = 1.0;
   std::string embedder = "imagestats";
-  std::string eps = "auto";  // The server's --eps.
+  std::string eps = "silhouette";  // The server's --eps (its default).
   int min_pts = 2;
-  // The clustering report compares the server's eps rules (auto, gap) with this hand-set
-  // eps on the fleet's embeddings (0: no hand-set row).
+  // The clustering report compares the server's eps rules (auto, gap, silhouette) with
+  // this hand-set eps on the fleet's embeddings (0: no hand-set row).
   double hand_eps = 0.2;
   // WayFAST: the w_bin every mode is scored with; empty: computed over the union of the
   // training robots' training splits. Given, two experiments on fleets whose training

@@ -15,7 +15,7 @@
 //       per_robot: [{id, environment, val_loss, upload_bytes, download_bytes (FL),
 //                    cluster (FL), beats_local (FL)}]}   (ifca, cfl: when --extra-modes)
 //   clustering     {ari, clusters: [{cluster, robots, environments}], noise: [ids],
-//                   eps_rules: [{rule (auto | gap | hand), eps, ari, clusters, noise_robots}],
+//                   eps_rules: [{rule (auto | gap | silhouette | hand), eps, ari, clusters, noise_robots}],
 //                   pca: {explained_variance_ratio, robots: [{id, x, y}], joiners: [...]}}
 //   transfer       [{id, environment, cluster, cluster_model_loss, fedavg_model_loss,
 //                    local_only_loss, initial_model_loss}]

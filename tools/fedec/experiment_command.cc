@@ -77,7 +77,8 @@ void RegisterComparisons(base::ConfigSchema& s, ExperimentFlags& f) {
            "the union of the training robots' training splits; give another run's "
            "score_loss_weights to score two fleets alike)");
   s.Double("hand_eps", &o.hand_eps, 0, 1e9,
-           "hand-set eps compared with the auto and gap rules in the report (0 = none)");
+           "hand-set eps compared with the auto, gap and silhouette rules in the report "
+           "(0 = none)");
 }
 
 void Register(base::ConfigSchema& s, ExperimentFlags& f) {
@@ -109,7 +110,7 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
   s.Double("data_fraction", &o.data_fraction, 1e-3, 1,
            "keep the first fraction of each robot's rows (quick runs; sizes stay unequal)");
   s.String("embedder", &o.embedder, "embedder spec: imagestats | onnx:PATH");
-  s.String("eps", &o.eps, "the server's DBSCAN eps: a number or auto");
+  s.String("eps", &o.eps, "the server's DBSCAN eps: a number, silhouette, gap or auto");
   s.Int("min_pts", &o.min_pts, 1, 1000, "the server's DBSCAN minPts");
   s.String("sweep_epochs", &f.sweep_epochs, "local epochs E of the Fig. 3 sweep ('' = none)");
   s.Int("sweep_rounds", &o.sweep_rounds, 0, 10000, "rounds of each sweep run (0 = --rounds)");

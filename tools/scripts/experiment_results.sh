@@ -99,8 +99,10 @@ stage_clustering() {
     if [ "$full" = 1 ]; then f="$(fleet "$s")"; else f="$(fleet "$s" "${small[@]}")"; fi
     for e in $embedders; do
       local tag="${e%%:*}" fraction=1
+      # ResNet-18 runs on the reported (Table I) fleets only: ~0.1 s a frame on this machine.
+      [ "$tag" = onnx ] && [ "$full" = 0 ] && continue
       # ResNet-18 on every frame of a full fleet is ~13 TFLOP: its mean over the first
-      # quarter of each robot's frames instead, on every fleet.
+      # quarter of each robot's frames instead.
       [ "$tag" = onnx ] && fraction=0.25
       "$fedec" experiment --clustering-only --data "$f" --out "$work/clustering" \
         --embedder "$e" --data-fraction "$fraction" --json "$dir/seed-$s-$tag.json" > /dev/null
@@ -109,7 +111,8 @@ stage_clustering() {
   provenance "$dir" "tools/scripts/experiment_results.sh clustering" \
     "(per fleet: fedec synth --seed S [${small[*]} for the small ones]; fedec experiment" \
     "--clustering-only --data FLEET --embedder E --json seed-S-E.json; S in $design_seeds" \
-    "$table_seeds (full fleets) $eval_seeds (small); onnx: --data-fraction 0.25)"
+    "$table_seeds (full fleets) $eval_seeds (small); onnx on the full fleets only," \
+    "--data-fraction 0.25)"
 }
 
 # run_table MODEL FLEET_SEED INIT_SEED DEST EXTRA...: one Table I run at the paper budget.

@@ -49,10 +49,8 @@ TEST(Silhouette, MalformedInputTable) {
     std::vector<int> labels;
     const char* message;
   } cases[] = {
-      {d, {0, 0, 0}, "1 cluster(s)"},
-      {d, {kNoise, kNoise, kNoise}, "0 cluster(s)"},
-      {d, {0, kNoise, kNoise}, "1 cluster(s)"},
-      {d, {0, 1}, "9 distances for 2 labels"},
+      {d, {0, 0, 0}, "1 cluster(s)"},           {d, {kNoise, kNoise, kNoise}, "0 cluster(s)"},
+      {d, {0, kNoise, kNoise}, "1 cluster(s)"}, {d, {0, 1}, "9 distances for 2 labels"},
       {{}, {}, "0 distances for 0 labels"},
   };
   for (const Case& c : cases) {
@@ -84,8 +82,8 @@ TEST(EpsSilhouette, KeepsTwoEnvironmentsApartWhenTheLargestJumpIsToAnOutlier) {
 TEST(EpsSilhouette, AJitteredGridIsOneCluster) {
   // Nine robots on a jittered 3 x 3 grid: the best cut (two rows of three, three noise)
   // scores 0.27, below kMinSilhouette, so every robot goes into one cluster.
-  const std::vector<float> xy = {0, 0,   1, 0,   2, 0,   0, 1.1f, 1, 1.2f,
-                                 2.1f, 1, 0, 2.3f, 1.2f, 2, 2, 2.2f};
+  const std::vector<float> xy = {0,    0,    1, 0, 2,    0,    0, 1.1f, 1,
+                                 1.2f, 2.1f, 1, 0, 2.3f, 1.2f, 2, 2,    2.2f};
   const PointMatrix grid{xy.data(), 9, 2};
   auto choice = ChooseEpsBySilhouette(grid, 2);
   ASSERT_TRUE(choice.ok()) << choice.status();
