@@ -55,6 +55,22 @@ void RegisterTestSeams(base::ConfigSchema& schema, ServerConfig* c) {
               "empty = off");
 }
 
+// How robots are grouped: DBSCAN's eps rule and minPts, or one FedAvg cluster.
+void RegisterClusteringKeys(base::ConfigSchema& schema, ServerConfig* c) {
+  schema
+      .String("eps", &c->eps,
+              "DBSCAN radius on mean embeddings: a positive number, or chosen each round by "
+              "\"silhouette\" (the linkage cut of the highest mean silhouette, "
+              "fl/eps_silhouette.h), \"gap\" (the largest jump in the robots' linkage "
+              "distances, fl/eps_gap.h) or \"auto\" (the knee of the k-distance curve)",
+              ValidateEps)
+      .Int("min_pts", &c->min_pts, 1, 1000,
+           "DBSCAN minPts: robots within eps (itself included) that make a core point")
+      .Choice("clustering", &c->clustering, {"fed_ec", "fedavg"},
+              "fed_ec: one model per DBSCAN cluster of mean embeddings (the paper); fedavg: "
+              "one global model of every robot (eps and min_pts unused), joiners get it");
+}
+
 }  // namespace
 
 void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
@@ -70,18 +86,9 @@ void RegisterServerConfig(base::ConfigSchema& schema, ServerConfig* c) {
       .Int("min_robots", &c->min_robots, 1, 100000,
            "quorum: uploads a round needs to be aggregated at its deadline")
       .Double("round_deadline_s", &c->round_deadline_s, 1, 7 * 86400,
-              "seconds after its opening at which a round closes with the uploads it has")
-      .String("eps", &c->eps,
-              "DBSCAN radius on mean embeddings, \"auto\" (the knee of the k-distance curve), "
-              "\"gap\" (the largest jump in the robots' linkage distances, fl/eps_gap.h) or "
-              "\"silhouette\" (the linkage cut of the highest mean silhouette, "
-              "fl/eps_silhouette.h)",
-              ValidateEps)
-      .Int("min_pts", &c->min_pts, 1, 1000,
-           "DBSCAN minPts: robots within eps (itself included) that make a core point")
-      .Choice("clustering", &c->clustering, {"fed_ec", "fedavg"},
-              "fed_ec: one model per DBSCAN cluster of mean embeddings (the paper); fedavg: "
-              "one global model of every robot (eps and min_pts unused), joiners get it")
+              "seconds after its opening at which a round closes with the uploads it has");
+  RegisterClusteringKeys(schema, c);
+  schema
       .Choice("model", &c->model, {"wayfast", "wayfast-lite", "badgr", "badgr-lite"},
               "model preset every robot trains; uploads of another layout are refused")
       .Int("embedding_dim", &c->embedding_dim, 1, 512,

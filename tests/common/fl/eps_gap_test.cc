@@ -1,14 +1,13 @@
 #include "common/fl/eps_gap.h"
 
 #include <cmath>
-#include <random>
 #include <vector>
 
-#include "common/fl/adjusted_rand_index.h"
 #include "common/fl/dbscan.h"
 #include "common/fl/eps_auto.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/fl/environment_points.h"
 
 namespace fedec::fl {
 namespace {
@@ -65,32 +64,11 @@ TEST(EpsGap, NoJumpMeansOneClusterOfEveryPoint) {
   EXPECT_EQ(dbscan->noise_points, 0);
 }
 
-// Three environments of three robots, one robot of each a little farther from the other two
-// (the shape that made the knee rule cut environments apart), far apart from each other.
 TEST(EpsGap, RecoversSeparatedEnvironmentsWithAnOuterRobotEach) {
-  std::mt19937 rng(5);
-  std::normal_distribution<float> normal(0.0f, 1.0f);
-  const int dim = 16;
-  std::vector<float> points;
-  std::vector<int> truth;
-  for (int c = 0; c < 3; ++c) {
-    std::vector<float> centre(dim);
-    for (float& v : centre) v = 3 * normal(rng);
-    for (int r = 0; r < 3; ++r) {
-      const float spread = r == 2 ? 0.12f : 0.03f;
-      for (int d = 0; d < dim; ++d) points.push_back(centre[d] + spread * normal(rng));
-      truth.push_back(c);
-    }
-  }
-  const PointMatrix view{points.data(), 9, dim};
-  auto choice = ChooseEpsByGap(view, 2);
+  const EnvironmentPoints fleet = ThreeEnvironmentsWithAnOuterRobotEach();
+  auto choice = ChooseEpsByGap(fleet.View(), 2);
   ASSERT_TRUE(choice.ok()) << choice.status();
-  auto dbscan = Dbscan(view, {choice->eps, 2, 1});
-  ASSERT_TRUE(dbscan.ok());
-  EXPECT_EQ(dbscan->noise_points, 0);
-  auto ari = AdjustedRandIndex(truth, dbscan->labels);
-  ASSERT_TRUE(ari.ok());
-  EXPECT_NEAR(*ari, 1.0, 1e-9);
+  ExpectRecoversEnvironments(fleet, choice->eps);
 }
 
 TEST(EpsGap, ErrorsNameTheBadValue) {
