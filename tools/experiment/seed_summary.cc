@@ -215,7 +215,8 @@ Status WriteSeedSummary(const SeedSummary& s, const std::vector<json>& runs,
                         const std::string& out_dir) {
   RETURN_IF_ERROR(base::MakeDirectories(out_dir));
   LineChart c;
-  c.title = fmt::format("average validation loss per round over {} runs: mean and mean ± std",
+  // Plain ASCII: OpenCV's Hershey fonts draw no "±".
+  c.title = fmt::format("average validation loss per round over {} runs: mean, mean +- one std",
                         s.runs.size());
   c.x_label = "round (Local/Central: epoch)";
   c.y_label = "avg validation loss";
