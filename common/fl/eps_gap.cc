@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "common/fl/dbscan.h"
 #include "common/fl/eps_auto.h"
@@ -26,7 +27,8 @@ std::vector<double> CoreDistances(const std::vector<double>& d, int64_t n, int m
 }  // namespace
 
 StatusOr<std::vector<double>> MutualReachabilityTreeEdges(const PointMatrix& points,
-                                                          int min_pts) {
+                                                          int min_pts,
+                                                          std::vector<double>* distances) {
   const int64_t n = points.rows;
   if (min_pts < 1 || min_pts > n) {
     return InvalidArgumentError(
@@ -37,7 +39,7 @@ StatusOr<std::vector<double>> MutualReachabilityTreeEdges(const PointMatrix& poi
         "eps gap: {} points is more than the rule's {} (use the knee rule)", n, kGapRuleMaxPoints));
   }
   RETURN_IF_ERROR(CheckPoints(points));
-  const std::vector<double> d = ExactDistanceMatrix(points);
+  std::vector<double> d = ExactDistanceMatrix(points);
   const std::vector<double> core = CoreDistances(d, n, min_pts);
   // Prim's algorithm on the complete graph of mutual-reachability distances.
   const double inf = std::numeric_limits<double>::infinity();
@@ -57,6 +59,7 @@ StatusOr<std::vector<double>> MutualReachabilityTreeEdges(const PointMatrix& poi
       if (next < 0 || best[v] < best[next]) next = v;
     }
   }
+  if (distances != nullptr) *distances = std::move(d);
   return edges;
 }
 

@@ -50,8 +50,11 @@ struct GapEpsChoice {
 // The mutual-reachability minimum spanning tree's edge weights (unsorted, N - 1 of them).
 // INVALID_ARGUMENT when min_pts < 1, min_pts > N, N > kGapRuleMaxPoints or a coordinate is
 // not finite.
+// `distances`, when given, receives the exact distance matrix the tree was built from
+// (ExactDistanceMatrix), for callers that need it too.
 StatusOr<std::vector<double>> MutualReachabilityTreeEdges(const PointMatrix& points,
-                                                          int min_pts);
+                                                          int min_pts,
+                                                          std::vector<double>* distances = nullptr);
 
 // eps by the rule above. INVALID_ARGUMENT as MutualReachabilityTreeEdges, for N < 2, or
 // when every edge is 0 (all points identical).

@@ -69,13 +69,13 @@ StatusOr<SilhouetteEpsChoice> ChooseEpsBySilhouette(const PointMatrix& points, i
   if (points.rows < 2) {
     return InvalidArgumentError(fmt::format("eps silhouette: {} point(s), needs 2", points.rows));
   }
-  ASSIGN_OR_RETURN(std::vector<double> w, MutualReachabilityTreeEdges(points, min_pts));
+  std::vector<double> d;
+  ASSIGN_OR_RETURN(std::vector<double> w, MutualReachabilityTreeEdges(points, min_pts, &d));
   std::sort(w.begin(), w.end());
   if (!(w.back() > 0)) {
     return InvalidArgumentError(
         fmt::format("eps silhouette: all {} points coincide, no eps separates them", points.rows));
   }
-  const std::vector<double> d = ExactDistanceMatrix(points);
   SilhouetteEpsChoice choice;
   bool found = false;
   for (size_t i : LargestJumps(w, kSilhouetteCandidates)) {

@@ -29,8 +29,9 @@
 // 1990, ch. 2): below it a split may be an artefact, and one cluster (FedAvg inside the
 // fleet) is the safer answer.
 //
-// Cost: the distance matrix once, O(N^2 dim), then O(N^2) per candidate besides DBSCAN;
-// above kGapRuleMaxPoints points ChooseEpsBySilhouette refuses (use the knee rule).
+// Cost: the distance matrix once (shared with the tree), O(N^2 dim), then O(N^2) per
+// candidate besides DBSCAN; above kGapRuleMaxPoints points ChooseEpsBySilhouette refuses
+// (use the knee rule).
 //
 // Thread-safety: pure functions.
 #ifndef FEDEC_COMMON_FL_EPS_SILHOUETTE_H_
