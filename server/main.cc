@@ -1,8 +1,7 @@
 // fedec-server: the Fed-EC server daemon (systemd Type=notify).
-#include <malloc.h>
-
 #include <cstdio>
 
+#include "common/base/allocator_policy.h"
 #include "common/base/config.h"
 #include "common/base/log.h"
 #include "common/base/service_notifier.h"
@@ -12,24 +11,27 @@
 
 namespace {
 
-// Allocations from this size up get their own mapping, returned to the kernel on free.
-// glibc's default threshold (128 KiB) rises to the size of every large block freed, so
-// after the first round the 64 KiB-4 MiB chunk and frame buffers of each connection
-// thread came from its arena and stayed there, so the soak's RSS drifted with the moment
-// of sampling; this and a trim after every round hold it flat (docs/reliability.md, Soak
-// and bug 3).
-constexpr int kMmapThresholdBytes = 256 * 1024;
-// Connection threads share two arenas instead of one each (glibc's default is up to
-// 8 x cores): each arena keeps its own free fragments, which malloc_trim cannot return
-// while live blocks sit between them. The threads mostly wait on sockets and fsync.
-constexpr int kMaxArenas = 2;
+// Blocks under 32 MiB (frames, chunk and inflate buffers, decoded uploads: 0.25-8 MiB for
+// the presets a fleet runs) are reused from the arenas instead of being mapped afresh, and
+// after every round malloc_trim(0) gives what the arenas hold free back
+// (common/base/allocator_policy.h). The threshold was 256 KiB: with glibc's default one
+// (128 KiB, rising to the largest block freed) the soak's RSS between rounds had drifted
+// with the moment of sampling (docs/reliability.md, bug 3), but mapping every block cost a
+// page fault per 4 KiB touched, which on a paravirtualised guest was most of the server's
+// CPU at 1,000 robots (docs/fleet.md). The connection workers share two arenas instead of
+// one each (glibc's default is up to 8 x cores): each arena keeps its own free blocks,
+// which malloc_trim cannot return while live blocks sit between them.
+constexpr fedec::base::AllocatorPolicy kAllocatorPolicy{
+    .mmap_threshold_bytes = 32u << 20, .trim_threshold_bytes = 64u << 20, .max_arenas = 2};
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace fedec;
-  mallopt(M_MMAP_THRESHOLD, kMmapThresholdBytes);
-  mallopt(M_ARENA_MAX, kMaxArenas);
+  if (Status s = base::ApplyAllocatorPolicy(kAllocatorPolicy); !s.ok()) {
+    std::fprintf(stderr, "fedec-server: %s\n", s.ToString().c_str());
+    return 1;
+  }
   server::ServerConfig config;
   base::ConfigSchema schema("fedec-server",
                             "The Fed-EC server daemon: clusters robots by their mean "

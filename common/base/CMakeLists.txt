@@ -1,6 +1,6 @@
 fedec_add_library(NAME fedec_base ALIAS fedec::base
   SOURCES check.cc clock.cc config.cc cpu_check.cc cpu_features_built.cc
-          descriptors.cc files.cc log.cc net_address.cc
+          allocator_policy.cc descriptors.cc files.cc log.cc net_address.cc
           service_notifier.cc shell_command.cc shutdown.cc stats.cc status.cc
   DEPS fmt::fmt spdlog::spdlog tomlplusplus::tomlplusplus CLI11::CLI11 Threads::Threads PkgConfig::SYSTEMD)
 set_source_files_properties(cpu_features_built.cc PROPERTIES

@@ -1,7 +1,7 @@
 fedec_add_test(NAME base_test
   SOURCES check_test.cc clock_test.cc config_test.cc files_test.cc log_test.cc
           net_address_test.cc service_notifier_test.cc shutdown_test.cc status_test.cc
-          statusor_test.cc descriptors_test.cc
+          statusor_test.cc descriptors_test.cc allocator_policy_test.cc
           cpu_check_test.cc shell_command_test.cc stats_test.cc
   DEPS fedec::base)
 
