@@ -59,6 +59,7 @@ void ParallelFor(int threads, size_t n, const std::function<void(size_t)>& work)
 }  // namespace
 
 struct SimulatedFleet::Robot {
+  size_t index = 0;
   std::string id;
   proto::Psk key{};
   int environment = 0;
@@ -91,6 +92,10 @@ StatusOr<std::unique_ptr<SimulatedFleet>> SimulatedFleet::Create(const FleetOpti
   if (options.robots < 1 || options.environments < 1 || options.workers < 1) {
     return InvalidArgumentError("robots, environments and workers must be >= 1");
   }
+  if (options.update_variants < 0) {
+    return InvalidArgumentError(
+        fmt::format("update_variants must be >= 0, got {}", options.update_variants));
+  }
   std::unique_ptr<SimulatedFleet> f(new SimulatedFleet(options));
   ASSIGN_OR_RETURN(std::unique_ptr<models::Model> model, models::MakeModel(options.model, 0));
   f->initial_ = model->ToModelState();
@@ -103,6 +108,7 @@ StatusOr<std::unique_ptr<SimulatedFleet>> SimulatedFleet::Create(const FleetOpti
   }
   for (int i = 0; i < options.robots; ++i) {
     auto r = std::make_unique<Robot>();
+    r->index = static_cast<size_t>(i);
     r->id = fmt::format("fleet-{:05d}", i);
     r->key = proto::RandomPsk();
     r->environment = i % options.environments;
@@ -139,6 +145,46 @@ StatusOr<std::shared_ptr<const tensor::ModelState>> SimulatedFleet::ClusterModel
   return model;
 }
 
+StatusOr<std::string> SimulatedFleet::EncodeOwnUpdate(const Robot& r, int64_t round,
+                                                      uint64_t variant) {
+  std::shared_ptr<const tensor::ModelState> base;
+  if (r.cluster_id != proto::kNoiseCluster) {
+    ASSIGN_OR_RETURN(base, ClusterModel(r.model_round, r.cluster_id, nullptr));
+  }
+  tensor::ModelState local = base ? *base : initial_;
+  // A different perturbation per robot (or variant) and round: the "training" of this round.
+  const uint64_t seed = options_.seed ^ variant ^ (static_cast<uint64_t>(round) * 0x100000001ULL);
+  Perturb(local, options_.update_sigma, seed);
+  std::optional<tensor::ModelState> base_copy;
+  if (base) base_copy = *base;
+  std::optional<tensor::ModelState> residual;
+  robot::UpdateCodecOptions codec;
+  codec.codec = options_.codec;
+  return robot::EncodeUpdate(local, base_copy, r.model_round, codec, &residual);
+}
+
+Status SimulatedFleet::EncodeVariants(int64_t round) {
+  variants_.clear();
+  std::vector<const Robot*> holders;  // One robot per held model.
+  for (const auto& r : robots_) {
+    auto [it, added] = variants_.try_emplace({r->model_round, r->cluster_id});
+    if (added) holders.push_back(r.get());
+  }
+  const size_t per_model = static_cast<size_t>(options_.update_variants);
+  std::vector<StatusOr<std::string>> encoded(holders.size() * per_model, std::string());
+  ParallelFor(options_.workers, encoded.size(), [&](size_t job) {
+    const Robot& holder = *holders[job / per_model];
+    // Variants of different models differ in their seed too, not only in their base.
+    encoded[job] = EncodeOwnUpdate(holder, round, std::hash<std::string>()(holder.id) + job);
+  });
+  for (size_t job = 0; job < encoded.size(); ++job) {
+    if (!encoded[job].ok()) return encoded[job].status();
+    const Robot& holder = *holders[job / per_model];
+    variants_[{holder.model_round, holder.cluster_id}].push_back(std::move(*encoded[job]));
+  }
+  return OkStatus();
+}
+
 Status SimulatedFleet::Upload(Robot& r, int64_t round, const base::HostPort& server,
                               RoundReport* report) {
   if (!r.session) {
@@ -146,34 +192,24 @@ Status SimulatedFleet::Upload(Robot& r, int64_t round, const base::HostPort& ser
                      proto::ClientSession::Connect(server, r.id, r.key, SessionOptionsFor()));
     r.session.emplace(std::move(s));
   }
-  std::shared_ptr<const tensor::ModelState> base;
-  if (r.cluster_id != proto::kNoiseCluster) {
-    ASSIGN_OR_RETURN(base, ClusterModel(r.model_round, r.cluster_id, nullptr));
-  }
-  std::string blob;
-  {
-    tensor::ModelState local = base ? *base : initial_;
-    // A different perturbation per robot and round (the "training" of this round).
-    const uint64_t seed = options_.seed ^ std::hash<std::string>()(r.id) ^
-                          (static_cast<uint64_t>(round) * 0x100000001ULL);
-    Perturb(local, options_.update_sigma, seed);
-    std::optional<tensor::ModelState> base_copy;
-    if (base) base_copy = *base;
-    std::optional<tensor::ModelState> residual;
-    robot::UpdateCodecOptions codec;
-    codec.codec = options_.codec;
-    ASSIGN_OR_RETURN(blob, robot::EncodeUpdate(local, base_copy, r.model_round, codec, &residual));
+  std::string own;
+  const std::string* blob = &own;
+  if (options_.update_variants > 0) {
+    const std::vector<std::string>& pool = variants_.at({r.model_round, r.cluster_id});
+    blob = &pool[r.index % pool.size()];
+  } else {
+    ASSIGN_OR_RETURN(own, EncodeOwnUpdate(r, round, std::hash<std::string>()(r.id)));
   }
   proto::UploadBegin begin =
-      proto::MakeUploadBegin(static_cast<uint64_t>(round), r.id, r.num_samples, r.embedding, blob);
-  ASSIGN_OR_RETURN(proto::UploadResult sent, proto::SendUpload(*r.session, begin, blob));
+      proto::MakeUploadBegin(static_cast<uint64_t>(round), r.id, r.num_samples, r.embedding, *blob);
+  ASSIGN_OR_RETURN(proto::UploadResult sent, proto::SendUpload(*r.session, begin, *blob));
   (void)sent;
   RETURN_IF_ERROR(r.session->Send(proto::ModelRequest{static_cast<uint64_t>(round - 1)}));
   r.waiting = true;
   std::lock_guard<std::mutex> lock(mu_);
   ++report->uploads_ok;
-  report->delta_uploads += base != nullptr;
-  report->upload_bytes += blob.size();
+  report->delta_uploads += r.cluster_id != proto::kNoiseCluster;
+  report->upload_bytes += blob->size();
   return OkStatus();
 }
 
@@ -220,6 +256,14 @@ StatusOr<RoundReport> SimulatedFleet::RunRound(
     const std::function<void(const std::string&)>& progress) {
   RoundReport report;
   report.round = round;
+  if (options_.update_variants > 0) {
+    const auto encode_start = SteadyClock::now();
+    RETURN_IF_ERROR(EncodeVariants(round).WithContext(
+        fmt::format("round {}: encoding the robots' update variants", round)));
+    report.encode_s = SecondsSince(encode_start);
+    progress(fmt::format("round {}: {} update variants encoded in {:.2f} s (untimed)", round,
+                         options_.update_variants * variants_.size(), report.encode_s));
+  }
   const auto start = SteadyClock::now();
   const size_t n = robots_.size();
   std::atomic<size_t> uploaded{0};

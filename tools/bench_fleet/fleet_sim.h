@@ -14,6 +14,15 @@
 // The client holds one decoded model per cluster (what the robots' deltas are against),
 // not one per robot.
 //
+// Encoding an update (int8 quantisation and deflate at level 6) is work each real robot
+// does on its own computer before it uploads; here every robot shares the server's cores.
+// So, by default, before a round's timed phases the fleet encodes `update_variants`
+// distinct updates per model the robots hold (one per cluster, plus the initial model),
+// and robot i uploads variant i mod update_variants of its model's: every upload still
+// has its own session, encryption, SHA-256 and bytes on the wire, and the server does all
+// of its work per upload. update_variants 0 encodes each robot's own update inside the
+// upload phase instead (the clients' encoding then counts in the round time).
+//
 // Thread-safety: not thread-safe; RunRound and Join from one thread (they run the pool).
 #ifndef FEDEC_TOOLS_BENCH_FLEET_FLEET_SIM_H_
 #define FEDEC_TOOLS_BENCH_FLEET_FLEET_SIM_H_
@@ -46,6 +55,7 @@ struct FleetOptions {
   int embedding_dim = 65;         // imagestats.
   double embedding_sigma = 0.02;  // Spread of a robot's embedding around its environment's.
   double update_sigma = 1e-3;     // Amplitude of the per-robot perturbation of each weight.
+  int update_variants = 16;       // Updates encoded per held model before a round; 0: each own.
   uint64_t seed = 1;
   std::chrono::milliseconds io_timeout{600000};
   std::chrono::milliseconds models_timeout{900000};  // The models phase of one round.
@@ -53,6 +63,7 @@ struct FleetOptions {
 
 struct RoundReport {
   int64_t round = 0;
+  double encode_s = 0;        // Encoding the variants, before the timed phases (0: none).
   double seconds = 0;         // First upload starts to last model received.
   double upload_phase_s = 0;  // Until every robot's upload is acknowledged.
   double models_phase_s = 0;  // From then until the last model arrived.
@@ -91,6 +102,10 @@ class SimulatedFleet {
   struct Robot;
   explicit SimulatedFleet(FleetOptions options);
   Status Upload(Robot& robot, int64_t round, const base::HostPort& server, RoundReport* report);
+  // The update robot `r` sends in `round`: its variant, or (update_variants 0) its own.
+  StatusOr<std::string> EncodeOwnUpdate(const Robot& r, int64_t round, uint64_t variant);
+  // Encodes update_variants updates for every model some robot holds, into variants_.
+  Status EncodeVariants(int64_t round);
   // The models phase: epoll over the waiting sessions, read by the pool.
   Status CollectModels(int64_t round, RoundReport* report);
   // Handles one readable waiting robot; true when it is done for the round.
@@ -108,6 +123,9 @@ class SimulatedFleet {
   proto::Psk joiner_key_{};
   std::mutex mu_;  // Guards models_ and the report while the pool runs.
   std::map<std::pair<int64_t, int32_t>, std::shared_ptr<const tensor::ModelState>> models_;
+  // This round's encoded updates by (model round, cluster) of the model they start from;
+  // written by EncodeVariants before the upload phase, read-only during it.
+  std::map<std::pair<int64_t, int32_t>, std::vector<std::string>> variants_;
 };
 
 }  // namespace fedec::bench

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "common/base/allocator_policy.h"
 #include "common/base/config.h"
 #include "common/base/files.h"
 #include "common/base/stats.h"
@@ -58,6 +59,10 @@ base::ConfigSchema MakeSchema(Flags* f) {
                 "each robot's upload rate in Mbit/s; 0 = unthrottled loopback");
   schema.Int("rounds", &f->rounds, 1, 1000, "rounds to run (the median is reported)");
   schema.Int("workers", &f->fleet.workers, 1, 4096, "client threads driving the robots");
+  schema.Int("update_variants", &f->fleet.update_variants, 0, 4096,
+             "distinct updates encoded per held model before each round, untimed, robot i "
+             "sending variant i mod this (encoding is each real robot's own work); 0 = every "
+             "robot encodes its own update inside the timed upload phase");
   schema.Int("environments", &f->fleet.environments, 1, 1000,
              "synthetic environments the robots' embeddings are grouped in");
   schema.Choice("codec", &f->fleet.codec, {"fp32", "fp16", "int8", "topk"},
@@ -184,6 +189,7 @@ nlohmann::json RoundJson(const RoundMeasure& m, const Flags& f, int64_t params) 
   // fp32 bytes averaged: every aggregated upload, decoded to fp32, once.
   const double fp32_gb = 4.0 * static_cast<double>(params) * r.uploads_ok / 1e9;
   return {{"round", r.round},
+          {"client_encode_s", r.encode_s},
           {"seconds", r.seconds},
           {"upload_phase_s", r.upload_phase_s},
           {"models_phase_s", r.models_phase_s},
@@ -267,6 +273,7 @@ nlohmann::json FleetJson(const Flags& f, int64_t params, const FleetRunResult& r
           {"rate_mbps", f.fleet.rate_mbps},
           {"rounds", f.rounds},
           {"workers", f.fleet.workers},
+          {"update_variants", f.fleet.update_variants},
           {"environments", f.fleet.environments},
           {"max_model_sends", f.max_model_sends},
           {"per_round", per_round},
@@ -287,6 +294,9 @@ nlohmann::json FleetJson(const Flags& f, int64_t params, const FleetRunResult& r
 }
 
 StatusOr<nlohmann::json> Run(const Flags& f) {
+  // The simulated robots allocate and free model-sized blocks for every update and model,
+  // as the server does: reused from the arenas, not mapped afresh each time.
+  RETURN_IF_ERROR(base::ApplyAllocatorPolicy(base::AllocatorPolicy{}));
   RETURN_IF_ERROR(RaiseFileLimit(f.fleet.robots));
   ASSIGN_OR_RETURN(std::string binary, FindServerBinary(f));
   std::string dir = f.work_dir;

@@ -10,17 +10,24 @@
 namespace fedec {
 namespace {
 
-TEST(BenchFleet, TinyFleetCompletesRoundsWithDeltasAndReportsTheServer) {
+// Runs `fedec bench fleet` on 6 robots in 2 environments for 2 rounds with `flags`.
+nlohmann::json RunTinyFleet(const std::string& flags) {
   const std::string fedec = std::string(FEDEC_BINARY_DIR) + "/tools/fedec/fedec";
   const std::string json = std::string(::testing::TempDir()) + "/bench_fleet_run_test.json";
   const std::string command = fedec + " bench fleet --robots 6 --environments 2 --rounds 2 " +
-                              "--workers 3 --server-log-level warning --json " + json +
-                              " > /dev/null 2>&1";
-  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+                              "--workers 3 --server-log-level warning " + flags + " --json " +
+                              json + " > /dev/null 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
   StatusOr<std::string> text = base::ReadFile(json);
-  ASSERT_TRUE(text.ok()) << text.status();
-  nlohmann::json out = nlohmann::json::parse(*text);
+  EXPECT_TRUE(text.ok()) << text.status();
+  return text.ok() ? nlohmann::json::parse(*text) : nlohmann::json::object();
+}
+
+TEST(BenchFleet, TinyFleetCompletesRoundsWithDeltasAndReportsTheServer) {
+  nlohmann::json out = RunTinyFleet("");
+  ASSERT_TRUE(out.contains("per_round")) << out.dump();
   EXPECT_EQ(out["robots"], 6);
+  EXPECT_EQ(out["update_variants"], 16) << "the default";
   EXPECT_EQ(out["params"], 540673) << "badgr-lite";
   EXPECT_GT(out["round_s_median"].get<double>(), 0);
   EXPECT_GT(out["server_peak_rss_mb"].get<double>(), 1);
@@ -36,9 +43,24 @@ TEST(BenchFleet, TinyFleetCompletesRoundsWithDeltasAndReportsTheServer) {
     EXPECT_EQ(r["clustered"], 6);
     EXPECT_GE(r["dbscan_s"].get<double>(), 0) << "scraped from /metrics";
     EXPECT_GT(r["aggregation_s"].get<double>(), 0);
+    EXPECT_GT(r["client_encode_s"].get<double>(), 0) << "the variants, before the timed phases";
   }
   EXPECT_EQ(out["per_round"][0]["delta_uploads"], 0) << "no cluster model yet";
   EXPECT_EQ(out["per_round"][1]["delta_uploads"], 6) << "deltas against the cluster models";
+}
+
+TEST(BenchFleet, RobotsEncodingTheirOwnUpdatesInsideTheRoundAlsoComplete) {
+  nlohmann::json out = RunTinyFleet("--update-variants 0");
+  ASSERT_TRUE(out.contains("per_round")) << out.dump();
+  EXPECT_EQ(out["update_variants"], 0);
+  for (const auto& r : out["per_round"]) {
+    EXPECT_EQ(r["uploads_ok"], 6);
+    EXPECT_EQ(r["failures"], 0);
+    // Exactly 0: the field is the report's default, never a measured time, when nothing is
+    // encoded before the round.
+    EXPECT_EQ(r["client_encode_s"].get<double>(), 0);
+  }
+  EXPECT_EQ(out["per_round"][1]["delta_uploads"], 6);
 }
 
 }  // namespace
