@@ -21,8 +21,7 @@ namespace {
 // CPU at 1,000 robots (docs/fleet.md). The connection workers share two arenas instead of
 // one each (glibc's default is up to 8 x cores): each arena keeps its own free blocks,
 // which malloc_trim cannot return while live blocks sit between them.
-constexpr fedec::base::AllocatorPolicy kAllocatorPolicy{
-    .mmap_threshold_bytes = 32u << 20, .trim_threshold_bytes = 64u << 20, .max_arenas = 2};
+constexpr fedec::base::AllocatorPolicy kAllocatorPolicy{.max_arenas = 2};
 
 }  // namespace
 
