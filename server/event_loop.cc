@@ -206,7 +206,11 @@ bool ConnectionLoop::Flush(RobotConnection& c) {
     if (context_.metrics) context_.metrics->AddBytes(0, static_cast<uint64_t>(n));
     c.Consumed(static_cast<size_t>(n));
   }
-  if (c.send_slot) ReleaseSendSlot(c);  // Its model is out.
+  if (c.send_slot) {  // Its model is out: the slot goes to the next waiting robot.
+    c.send_slot = false;
+    --model_sends_;
+    if (!model_queue_.empty()) retry_sends_at_ = std::chrono::nanoseconds(0);
+  }
   return true;
 }
 
@@ -318,7 +322,8 @@ void ConnectionLoop::OnWorkerDone(RobotConnection& c) {
   }
   if (c.phase() == RobotConnection::Phase::kWaitingModel) {
     if (c.send_slot) {  // The model was not to be had yet: give the slot back.
-      ReleaseSendSlot(c);
+      c.send_slot = false;
+      --model_sends_;
     } else {
       c.next_heartbeat_at = clock_->Now() + options_.heartbeat_interval;
     }
@@ -337,16 +342,6 @@ void ConnectionLoop::StartModelSends() {
     c->send_slot = true;
     ++model_sends_;
     StartWorker(*c, /*send_model=*/true);
-  }
-}
-
-void ConnectionLoop::ReleaseSendSlot(RobotConnection& c) {
-  c.send_slot = false;
-  --model_sends_;
-  if (!model_queue_.empty()) {
-    retry_sends_at_ = std::chrono::nanoseconds(0);  // The slot goes to the next robot.
-  } else if (model_sends_ == 0 && options_.on_model_sends_drained) {
-    options_.on_model_sends_drained();
   }
 }
 
@@ -400,7 +395,7 @@ void ConnectionLoop::OnDeadline(RobotConnection& c, DeadlineKind kind) {
 void ConnectionLoop::Close(RobotConnection& c) {
   if (c.busy) return;  // Closed when the worker hands it back.
   if (c.counted && context_.metrics) context_.metrics->ConnectionClosed();
-  if (c.send_slot) ReleaseSendSlot(c);
+  if (c.send_slot) --model_sends_;
   if (c.authenticated() && !c.end_reason().empty()) {
     base::Logger().With("robot", c.robot_id()).Info("connection ended: {}", c.end_reason());
   }

@@ -51,9 +51,6 @@ struct ConnectionLoopOptions {
   int descriptors_at_start = 0;
   int file_slots = 0;  // Upload files open at once at most (connection_cap.h).
   int64_t latest_closed_round = 0;  // When the loop starts.
-  // Called on the loop thread when the last model send in progress ends with no robot
-  // left queued for one: the round's models are out (fedec-server trims its heap then).
-  std::function<void()> on_model_sends_drained;
 };
 
 class ConnectionLoop {
@@ -89,8 +86,6 @@ class ConnectionLoop {
   void DrainWakeups();
   void OnWorkerDone(RobotConnection& c);
   void StartModelSends();
-  // `c` no longer holds a send slot; the next queued robot may take it.
-  void ReleaseSendSlot(RobotConnection& c);
   void OnDeadlines();
   void OnDeadline(RobotConnection& c, DeadlineKind kind);
   void Watch(RobotConnection& c, uint32_t events);

@@ -12,16 +12,17 @@
 namespace {
 
 // Blocks under 32 MiB (frames, chunk and inflate buffers, decoded uploads: 0.25-8 MiB for
-// the presets a fleet runs) are reused from the arenas instead of being mapped afresh, and
-// after every round malloc_trim(0) gives what the arenas hold free back
+// the presets a fleet runs) are reused from the arena instead of being mapped afresh, and
+// after every round malloc_trim(0) gives what the arena holds free back
 // (common/base/allocator_policy.h). The threshold was 256 KiB: with glibc's default one
 // (128 KiB, rising to the largest block freed) the soak's RSS between rounds had drifted
-// with the moment of sampling (docs/reliability.md, bug 3), but mapping every block cost a
-// page fault per 4 KiB touched, which on a paravirtualised guest was most of the server's
-// CPU at 1,000 robots (docs/fleet.md). The connection workers share two arenas instead of
-// one each (glibc's default is up to 8 x cores): each arena keeps its own free blocks,
-// which malloc_trim cannot return while live blocks sit between them.
-constexpr fedec::base::AllocatorPolicy kAllocatorPolicy{.max_arenas = 2};
+// with the moment of sampling (docs/reliability.md, bugs 3 and 8), but mapping every block
+// cost a page fault per 4 KiB touched, which on a paravirtualised guest was most of the
+// server's CPU at 1,000 robots (docs/fleet.md). One arena for every thread: malloc_trim
+// cannot return the top of a thread arena's heap (with two, an idle server kept 40 MiB
+// free and resident and the long soak drifted +5.0 %), and the workers mostly wait on
+// sockets and syncs, so they rarely contend for it.
+constexpr fedec::base::AllocatorPolicy kAllocatorPolicy{.max_arenas = 1};
 
 }  // namespace
 

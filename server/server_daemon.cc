@@ -205,9 +205,6 @@ Status ServerDaemon::StartLoop() {
   options.max_connections = config_.max_connections;
   options.descriptors_at_start = descriptors_at_start_;
   options.file_slots = FileSlots();
-  // The model sends' frames were allocated after the round's trim (RoundLoop): once the
-  // last is out, give their blocks back too, so that an idle server holds what it uses.
-  options.on_model_sends_drained = [] { malloc_trim(0); };
   options.latest_closed_round = federation_->open_round() - 1;
   ProtocolContext context{federation_.get(), &key_lookup_, &metrics_};
   ASSIGN_OR_RETURN(loop_, ConnectionLoop::Create(&listener_, context, options, clock_,

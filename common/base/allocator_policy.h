@@ -23,13 +23,13 @@ namespace fedec::base {
 struct AllocatorPolicy {
   // Blocks from this size up get their own mapping (glibc's dynamic threshold stops).
   size_t mmap_threshold_bytes = 32u << 20;
-  // Free memory at the top of an arena above this is returned when a block is freed.
-  // glibc's own default: malloc_trim(0) returns the free pages inside the arenas, but
-  // not the top of a thread arena's heap, which only this returns (a 64 MiB threshold
-  // kept 40 MiB free and resident in an idle fedec-server, and its soak drifted 5 %).
-  size_t trim_threshold_bytes = 128u << 10;
+  // Free memory at the top of an arena above this is returned when a block is freed;
+  // below it, kept for the next allocation. malloc_trim(0) returns the free pages inside
+  // every arena and the main arena's top, but not the top of a thread arena's heap.
+  size_t trim_threshold_bytes = 64u << 20;
   // Arenas shared by the threads (0: glibc's default, up to 8 per core). Fewer arenas
-  // share their free blocks, which one arena per thread would each keep apart.
+  // share their free blocks, which one arena per thread would each keep apart; with one,
+  // malloc_trim(0) returns everything free.
   int max_arenas = 0;
 };
 

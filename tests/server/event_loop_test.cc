@@ -1,21 +1,18 @@
 // ConnectionLoop over loopback: robots authenticate, upload and wait for their models
 // on a fixed number of threads whatever their number; a waiting robot hears heartbeats;
-// a connection that never authenticates is closed at the handshake deadline; the drained
-// hook runs once the round's models are out.
+// a connection that never authenticates is closed at the handshake deadline.
 #include "server/event_loop.h"
 
 #include <unistd.h>
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdlib>
-#include <mutex>
 #include <thread>
 
+#include "tests/support/process_sample.h"
 #include "gtest/gtest.h"
 #include "proto_bin/blob_format.h"
 #include "proto_bin/upload.h"
-#include "tests/support/process_sample.h"
 
 namespace fedec::server {
 namespace {
@@ -57,9 +54,9 @@ class EventLoopTest : public ::testing::Test {
     ASSERT_TRUE(listener.ok()) << listener.status();
     listener_ = std::move(*listener);
     lookup_ = [](const std::string& robot) { return StatusOr<proto::Psk>(KeyOf(robot)); };
-    auto loop =
-        ConnectionLoop::Create(&listener_, {federation_.get(), &lookup_, nullptr}, options,
-                               base::Clock::Real(), [](const Status& s) { ADD_FAILURE() << s; });
+    auto loop = ConnectionLoop::Create(&listener_, {federation_.get(), &lookup_, nullptr},
+                                       options, base::Clock::Real(),
+                                       [](const Status& s) { ADD_FAILURE() << s; });
     ASSERT_TRUE(loop.ok()) << loop.status();
     loop_ = std::move(*loop);
     runner_ = std::thread([this] {
@@ -144,44 +141,6 @@ TEST_F(EventLoopTest, ManyRobotsUploadAndWaitOnAFixedNumberOfThreads) {
     EXPECT_NEAR(blob->state.tensors[0].values[0], 19.5f, 1e-4);
   }
   EXPECT_EQ(ThreadsNow(), threads_before + 1 + 3);
-}
-
-TEST_F(EventLoopTest, DrainedHookRunsOnceTheRoundsModelsAreOutAndNotBefore) {
-  constexpr int kRobots = 3;
-  std::mutex mu;
-  std::condition_variable cv;
-  int drained = 0;
-  ConnectionLoopOptions options;
-  options.worker_threads = 2;
-  options.max_model_sends = 1;  // The robots take turns: the slot is freed twice in between.
-  options.on_model_sends_drained = [&] {
-    std::lock_guard<std::mutex> lock(mu);
-    ++drained;
-    cv.notify_all();
-  };
-  Start(kRobots, options);
-  std::vector<std::optional<proto::ClientSession>> sessions(kRobots);
-  for (int i = 0; i < kRobots; ++i) {
-    const std::string robot = "robot-" + std::to_string(i);
-    StatusOr<proto::ClientSession> s = Connect(robot);
-    ASSERT_TRUE(s.ok()) << s.status();
-    sessions[i].emplace(std::move(*s));
-    if (i + 1 < kRobots) {  // The round is still open: nothing has been sent.
-      ASSERT_TRUE(UploadAndAsk(*sessions[i], robot, static_cast<float>(i)).ok());
-      std::lock_guard<std::mutex> lock(mu);
-      EXPECT_EQ(drained, 0);
-    }
-  }
-  ASSERT_TRUE(UploadAndAsk(*sessions[kRobots - 1], "robot-2", 2).ok());
-  for (int i = 0; i < kRobots; ++i) {
-    StatusOr<proto::Message> m = sessions[i]->Receive();
-    while (m.ok() && std::holds_alternative<proto::Heartbeat>(*m)) m = sessions[i]->Receive();
-    ASSERT_TRUE(m.ok()) << m.status();
-    ASSERT_TRUE(std::holds_alternative<proto::ModelMsg>(*m));
-  }
-  std::unique_lock<std::mutex> lock(mu);
-  EXPECT_TRUE(cv.wait_for(lock, seconds(10), [&] { return drained >= 1; }))
-      << "the last model went out and the hook never ran";
 }
 
 TEST_F(EventLoopTest, WaitingRobotHearsHeartbeatsWhileTheRoundIsOpen) {
