@@ -145,16 +145,15 @@ StatusOr<std::shared_ptr<const tensor::ModelState>> SimulatedFleet::ClusterModel
   return model;
 }
 
-StatusOr<std::string> SimulatedFleet::EncodeOwnUpdate(const Robot& r, int64_t round,
-                                                      uint64_t variant) {
+StatusOr<std::string> SimulatedFleet::EncodeUpdateFrom(const Robot& r, int64_t round,
+                                                       uint64_t seed) {
   std::shared_ptr<const tensor::ModelState> base;
   if (r.cluster_id != proto::kNoiseCluster) {
     ASSIGN_OR_RETURN(base, ClusterModel(r.model_round, r.cluster_id, nullptr));
   }
   tensor::ModelState local = base ? *base : initial_;
-  // A different perturbation per robot (or variant) and round: the "training" of this round.
-  const uint64_t seed = options_.seed ^ variant ^ (static_cast<uint64_t>(round) * 0x100000001ULL);
-  Perturb(local, options_.update_sigma, seed);
+  Perturb(local, options_.update_sigma,
+          options_.seed ^ seed ^ (static_cast<uint64_t>(round) * 0x100000001ULL));
   std::optional<tensor::ModelState> base_copy;
   if (base) base_copy = *base;
   std::optional<tensor::ModelState> residual;
@@ -165,22 +164,22 @@ StatusOr<std::string> SimulatedFleet::EncodeOwnUpdate(const Robot& r, int64_t ro
 
 Status SimulatedFleet::EncodeVariants(int64_t round) {
   variants_.clear();
-  std::vector<const Robot*> holders;  // One robot per held model.
+  // One robot per held model, and that model's variants.
+  std::vector<std::pair<const Robot*, std::vector<std::string>*>> holders;
   for (const auto& r : robots_) {
     auto [it, added] = variants_.try_emplace({r->model_round, r->cluster_id});
-    if (added) holders.push_back(r.get());
+    if (added) holders.push_back({r.get(), &it->second});
   }
   const size_t per_model = static_cast<size_t>(options_.update_variants);
   std::vector<StatusOr<std::string>> encoded(holders.size() * per_model, std::string());
   ParallelFor(options_.workers, encoded.size(), [&](size_t job) {
-    const Robot& holder = *holders[job / per_model];
+    const Robot& holder = *holders[job / per_model].first;
     // Variants of different models differ in their seed too, not only in their base.
-    encoded[job] = EncodeOwnUpdate(holder, round, std::hash<std::string>()(holder.id) + job);
+    encoded[job] = EncodeUpdateFrom(holder, round, std::hash<std::string>()(holder.id) + job);
   });
   for (size_t job = 0; job < encoded.size(); ++job) {
     if (!encoded[job].ok()) return encoded[job].status();
-    const Robot& holder = *holders[job / per_model];
-    variants_[{holder.model_round, holder.cluster_id}].push_back(std::move(*encoded[job]));
+    holders[job / per_model].second->push_back(std::move(*encoded[job]));
   }
   return OkStatus();
 }
@@ -198,7 +197,7 @@ Status SimulatedFleet::Upload(Robot& r, int64_t round, const base::HostPort& ser
     const std::vector<std::string>& pool = variants_.at({r.model_round, r.cluster_id});
     blob = &pool[r.index % pool.size()];
   } else {
-    ASSIGN_OR_RETURN(own, EncodeOwnUpdate(r, round, std::hash<std::string>()(r.id)));
+    ASSIGN_OR_RETURN(own, EncodeUpdateFrom(r, round, std::hash<std::string>()(r.id)));
   }
   proto::UploadBegin begin =
       proto::MakeUploadBegin(static_cast<uint64_t>(round), r.id, r.num_samples, r.embedding, *blob);

@@ -102,8 +102,8 @@ class SimulatedFleet {
   struct Robot;
   explicit SimulatedFleet(FleetOptions options);
   Status Upload(Robot& robot, int64_t round, const base::HostPort& server, RoundReport* report);
-  // The update robot `r` sends in `round`: its variant, or (update_variants 0) its own.
-  StatusOr<std::string> EncodeOwnUpdate(const Robot& r, int64_t round, uint64_t variant);
+  // One update from the model `holder` holds, perturbed by `seed` (its round's "training").
+  StatusOr<std::string> EncodeUpdateFrom(const Robot& holder, int64_t round, uint64_t seed);
   // Encodes update_variants updates for every model some robot holds, into variants_.
   Status EncodeVariants(int64_t round);
   // The models phase: epoll over the waiting sessions, read by the pool.
