@@ -7,6 +7,7 @@ fedec_add_library(NAME fedec_experiment ALIAS fedec::experiment
           baseline_runs.cc inproc_link.cc subset_folder.cc
           daemon_federation.cc federated_run.cc cfl_partition.cc clustered_fl_run.cc
           experiment.cc experiment_fleet.cc experiment_fl.cc experiment_sweeps.cc experiment_clustering.cc
+          mode_checkpoint.cc
           pca.cc chart.cc figures.cc result_json.cc report_markdown.cc seed_summary.cc
   DEPS fedec::server fedec::robot fedec::common fedec::proto fedec::fl fedec::models
        fedec::test_support

@@ -15,6 +15,7 @@
 #include "server/server_daemon.h"
 #include "tools/experiment/baseline_runs.h"
 #include "tools/experiment/experiment_internal.h"
+#include "tools/experiment/mode_checkpoint.h"
 #include "tools/experiment/pca.h"
 
 namespace fedec::experiment {
@@ -94,28 +95,55 @@ Status SaveModels(const Fleet& fleet, const ModelSet& models, ExperimentResult* 
   return OkStatus();
 }
 
+ModeCheckpoint BaselineCheckpoint(std::string name, BaselineResult b, int epochs) {
+  ModeCheckpoint c;
+  c.outcome = FromBaseline(std::move(name), b, epochs);
+  c.models = std::move(b.models);
+  return c;
+}
+
+// Local and Central, each from its checkpoint when resuming.
+Status RunBaselines(const Fleet& fleet, ExperimentResult* result, ModelSet* models) {
+  const ExperimentOptions& o = result->options;
+  auto train_local = [&]() -> StatusOr<ModeCheckpoint> {
+    BaselineOptions b{o.rounds, o.train, o.seed, Prefixed(o.progress, "local")};
+    ASSIGN_OR_RETURN(BaselineResult run, RunLocal(fleet.robots, fleet.preset, b));
+    return BaselineCheckpoint("local", std::move(run), o.rounds);
+  };
+  auto train_central = [&]() -> StatusOr<ModeCheckpoint> {
+    BaselineOptions b{o.rounds, o.train, o.seed, Prefixed(o.progress, "central")};
+    ASSIGN_OR_RETURN(BaselineResult run, RunCentral(fleet.robots, fleet.preset, b));
+    ModeCheckpoint c = BaselineCheckpoint("central", std::move(run), o.rounds);
+    for (size_t i = 0; i < fleet.robots.size(); ++i) {
+      c.outcome.upload_bytes[i] = fleet.robots[i]->dataset_bytes;  // The raw data.
+    }
+    return c;
+  };
+  ASSIGN_OR_RETURN(ModeCheckpoint local, CheckpointedMode(o, "local", train_local));
+  result->local = std::move(local.outcome);
+  models->local = std::move(local.models);
+  ASSIGN_OR_RETURN(ModeCheckpoint central, CheckpointedMode(o, "central", train_central));
+  result->central = std::move(central.outcome);
+  models->central = std::move(central.models.front());
+  return OkStatus();
+}
+
 Status RunModes(const Fleet& fleet, ExperimentResult* result, ModelSet* models) {
   const ExperimentOptions& o = result->options;
-  BaselineOptions b{o.rounds, o.train, o.seed, Prefixed(o.progress, "local")};
-  ASSIGN_OR_RETURN(BaselineResult local, RunLocal(fleet.robots, fleet.preset, b));
-  result->local = FromBaseline("local", local, o.rounds);
-  models->local = std::move(local.models);
-  b.progress = Prefixed(o.progress, "central");
-  ASSIGN_OR_RETURN(BaselineResult central, RunCentral(fleet.robots, fleet.preset, b));
-  result->central = FromBaseline("central", central, o.rounds);
-  for (size_t i = 0; i < fleet.robots.size(); ++i) {
-    result->central.upload_bytes[i] = fleet.robots[i]->dataset_bytes;  // The raw data.
-  }
-  models->central = std::move(central.models.front());
+  RETURN_IF_ERROR(RunBaselines(fleet, result, models));
   for (bool fedavg : {true, false}) {
     const std::string name = fedavg ? "fedavg" : "fedec";
-    FlRun run{name, fedavg, o.local_epochs, o.rounds, o.codec, /*joins=*/true, std::nullopt};
-    ASSIGN_OR_RETURN(FederatedResult fl, RunFlMode(fleet, o, run));
-    ModeOutcome& m = fedavg ? result->fedavg : result->fedec;
-    m = FromFederated(name, fl, o.local_epochs);
-    (fedavg ? models->fedavg : models->fedec) = std::move(fl.models);
-    (fedavg ? models->join_fedavg : models->join_fedec) = std::move(fl.join_models);
-    if (!fedavg) models->join_clusters = fl.join_clusters;
+    auto train = [&]() -> StatusOr<ModeCheckpoint> {
+      FlRun run{name, fedavg, o.local_epochs, o.rounds, o.codec, /*joins=*/true, std::nullopt};
+      ASSIGN_OR_RETURN(FederatedResult fl, RunFlMode(fleet, o, run));
+      return ModeCheckpoint{FromFederated(name, fl, o.local_epochs), std::move(fl.models),
+                            std::move(fl.join_models), fl.join_clusters};
+    };
+    ASSIGN_OR_RETURN(ModeCheckpoint c, CheckpointedMode(o, name, train));
+    (fedavg ? result->fedavg : result->fedec) = std::move(c.outcome);
+    (fedavg ? models->fedavg : models->fedec) = std::move(c.models);
+    (fedavg ? models->join_fedavg : models->join_fedec) = std::move(c.join_models);
+    if (!fedavg) models->join_clusters = c.join_clusters;
   }
   ASSIGN_OR_RETURN(result->fedavg_ipr, Ipr(result->fedavg, result->local));
   ASSIGN_OR_RETURN(result->fedec_ipr, Ipr(result->fedec, result->local));
@@ -157,8 +185,12 @@ StatusOr<std::vector<server::JoinDecision>> JoinDecisions(const Fleet& fleet,
 Status RunTransfer(const Fleet& fleet, ExperimentResult* result, ModelSet* models) {
   if (fleet.joiners.empty()) return OkStatus();
   const ExperimentOptions& o = result->options;
-  BaselineOptions b{o.rounds, o.train, o.seed, Prefixed(o.progress, "join local-only")};
-  ASSIGN_OR_RETURN(BaselineResult local, RunLocal(fleet.joiners, fleet.preset, b));
+  auto train_local = [&]() -> StatusOr<ModeCheckpoint> {
+    BaselineOptions b{o.rounds, o.train, o.seed, Prefixed(o.progress, "join local-only")};
+    ASSIGN_OR_RETURN(BaselineResult run, RunLocal(fleet.joiners, fleet.preset, b));
+    return BaselineCheckpoint("join-local", std::move(run), o.rounds);
+  };
+  ASSIGN_OR_RETURN(ModeCheckpoint local, CheckpointedMode(o, "join-local", train_local));
   models->join_local = std::move(local.models);
   ASSIGN_OR_RETURN(std::unique_ptr<models::Model> initial,
                    models::MakeModel(fleet.preset.name, o.seed));
@@ -175,7 +207,7 @@ Status RunTransfer(const Fleet& fleet, ExperimentResult* result, ModelSet* model
     t.id = r.member.id;
     t.environment = r.member.environment;
     t.cluster = models->join_clusters[j];
-    t.local_only_loss = local.val_loss.back()[j];
+    t.local_only_loss = local.outcome.final_loss()[j];
     ASSIGN_OR_RETURN(t.initial_model_loss, LossOf(fleet, initial_state, r));
     ASSIGN_OR_RETURN(t.cluster_model_loss,
                      LossOf(fleet, models->join_fedec[j].value_or(initial_state), r));

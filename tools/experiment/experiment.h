@@ -72,6 +72,9 @@ struct ExperimentOptions {
   std::string server_binary;
   std::string robot_binary;
   double upload_mbps = 12;
+  // Reuse the modes an earlier run of the same options finished (mode_checkpoint.h).
+  // Every finished mode is saved under out_dir/checkpoints/ either way.
+  bool resume = false;
   std::function<void(const std::string&)> progress;
 };
 

@@ -2,15 +2,16 @@
 #include <filesystem>
 #include <system_error>
 
+#include "common/fl/ipr.h"
 #include "fmt/format.h"
 #include "robot/update_encoder.h"
 #include "server/server_config.h"
 #include "server/server_daemon.h"
-#include "tools/experiment/experiment_internal.h"
-#include "common/fl/ipr.h"
 #include "tools/experiment/clustered_fl_run.h"
 #include "tools/experiment/daemon_federation.h"
+#include "tools/experiment/experiment_internal.h"
 #include "tools/experiment/federation_link.h"
+#include "tools/experiment/mode_checkpoint.h"
 
 namespace fedec::experiment {
 namespace {
@@ -111,11 +112,16 @@ Status RunExtraModes(const Fleet& fleet, ExperimentResult* result) {
     c.fl.train = o.train;
     c.fl.init_seed = o.seed;
     c.fl.progress = Prefixed(o.progress, mode);
-    ASSIGN_OR_RETURN(FederatedResult fl, RunClusteredFl(fleet.robots, fleet.preset, c));
-    result->extra.push_back(FromFederated(mode, fl, o.local_epochs));
+    // The mode's outcome only: its models are not among the ones the experiment saves.
+    auto train = [&]() -> StatusOr<ModeCheckpoint> {
+      ASSIGN_OR_RETURN(FederatedResult fl, RunClusteredFl(fleet.robots, fleet.preset, c));
+      return ModeCheckpoint{FromFederated(mode, fl, o.local_epochs), {}, {}, {}};
+    };
+    ASSIGN_OR_RETURN(ModeCheckpoint m, CheckpointedMode(o, mode, train));
+    result->extra.push_back(std::move(m.outcome));
     std::vector<fl::RobotLosses> losses;
     for (size_t i = 0; i < fleet.robots.size(); ++i) {
-      losses.push_back({fl.val_loss.back()[i], result->local.final_loss()[i]});
+      losses.push_back({result->extra.back().final_loss()[i], result->local.final_loss()[i]});
     }
     ASSIGN_OR_RETURN(double ipr, fl::IncentivizedParticipationRate(losses));
     result->extra_ipr.push_back(ipr);

@@ -97,6 +97,9 @@ void Register(base::ConfigSchema& s, ExperimentFlags& f) {
            "scratch folder for the servers' durable state, removed at the end (default "
            "OUT/work; a tmpfs such as /dev/shm/x spares the disk the fsyncs)");
   s.String("json", &f.json_path, "also write the results as JSON to this file");
+  s.Bool("resume", &o.resume,
+         "reuse the modes an earlier run into the same --out finished with the same options "
+         "(OUT/checkpoints/; every finished mode is saved there either way)");
   s.Choice("transport", &o.transport, {"inproc", "tcp"},
            "inproc: the server's Federation in this process, robots simulated (fast); tcp: a "
            "fedec-server process and one fedec-robot daemon per robot on loopback");

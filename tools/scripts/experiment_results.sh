@@ -21,7 +21,9 @@
 # FEDEC_SEEDS (the Table I runs as FLEET:INIT pairs, default "1:1 2:2 3:3"),
 # FEDEC_COMMIT (the commit the binary was built from, default HEAD, +dirty for local edits),
 # FEDEC_EXP_ARGS (more `fedec experiment` flags for the Table I runs, default none: the
-# server's own eps rule, auto; each run's report compares it with gap and a hand-set eps).
+# server's own eps rule; each run's report compares it with the other rules and a hand-set
+# eps), FEDEC_RESUME=1 (a Table I or wayfast run picks up the modes an interrupted run of
+# the same commit finished, `fedec experiment --resume`; refused across commits).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 fedec="${FEDEC_BIN:-$root/build/tools/fedec/fedec}"
@@ -122,10 +124,20 @@ run_table() {
   rm -rf "$dest"; mkdir -p "$dest"
   local scratch="/dev/shm/fedec-exp-$$"
   [ -d /dev/shm ] || scratch="$work/scratch"
+  local run_out="$work/run-$model-$fs-$is" resume=()
+  if [ "${FEDEC_RESUME:-0}" = 1 ]; then
+    # A result states one commit: checkpoints of another build are not mixed in.
+    if [ -f "$run_out/commit" ] && [ "$(cat "$run_out/commit")" != "$commit" ]; then
+      echo "experiment_results.sh: $run_out holds checkpoints of $(cat "$run_out/commit")," \
+        "not of $commit: remove it or run without FEDEC_RESUME" >&2
+      return 1
+    fi
+    mkdir -p "$run_out"; echo "$commit" > "$run_out/commit"; resume=(--resume)
+  fi
   local cmd=("$fedec" experiment --budget paper --model "$model" --data "$f" --seed "$is"
              --extra-modes ifca,cfl --sweep-epochs "" --sweep-codecs "" --threads "$threads"
-             --work-dir "$scratch" --out "$work/run-$model-$fs-$is" "$@")
-  "${cmd[@]}" --json "$dest/experiment.json" > "$dest/summary.txt" 2> "$work/run-$model-$fs-$is.log"
+             --work-dir "$scratch" --out "$run_out" "${resume[@]}" "$@")
+  "${cmd[@]}" --json "$dest/experiment.json" > "$dest/summary.txt" 2>> "$work/run-$model-$fs-$is.log"
   cp "$work/run-$model-$fs-$is/report.md" "$work/run-$model-$fs-$is"/*.png "$dest/"
   provenance "$dest" "fedec synth --seed $fs; fedec experiment --budget paper --model $model" \
     "--seed $is --extra-modes ifca,cfl --sweep-epochs '' --sweep-codecs '' --threads $threads $*"

@@ -197,6 +197,43 @@ TEST_F(TinyFleet, IfcaWithOneModelAndUnsplitCflAreFedAvg) {
   }
 }
 
+// An interrupted run resumed from its checkpoints: the finished modes are read back, the
+// rest trained, and every figure is the one the uninterrupted run wrote.
+TEST_F(TinyFleet, ResumedRunReusesFinishedModesAndMatchesAnUninterruptedRun) {
+  ExperimentOptions o = Options("resume");
+  o.sweep_epochs.clear();
+  o.sweep_codecs.clear();
+  o.extra_modes = {"cfl"};
+  StatusOr<ExperimentResult> whole = RunExperiment(o);
+  ASSERT_TRUE(whole.ok()) << whole.status().ToString();
+  // As if the machine went down while Fed-EC trained: its checkpoint and later ones missing.
+  fs::remove_all(o.out_dir + "/checkpoints/fedec");
+  fs::remove_all(o.out_dir + "/checkpoints/cfl");
+  fs::remove_all(o.out_dir + "/checkpoints/join-local");
+  o.resume = true;
+  std::vector<std::string> resumed_modes;
+  o.progress = [&](const std::string& line) {
+    const size_t at = line.find("[resume] ");
+    if (at == std::string::npos) return;
+    resumed_modes.push_back(line.substr(at + 9, line.find(':') - at - 9));
+  };
+  StatusOr<ExperimentResult> resumed = RunExperiment(o);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
+  EXPECT_EQ(resumed_modes, (std::vector<std::string>{"local", "central", "fedavg"}));
+  nlohmann::json a = ResultToJson(*whole), b = ResultToJson(*resumed);
+  EXPECT_EQ(a["modes"]["local"]["seconds"], b["modes"]["local"]["seconds"]);  // Read back.
+  for (nlohmann::json* j : {&a, &b}) {
+    j->erase("seconds");
+    for (auto& [name, mode] : (*j)["modes"].items()) mode.erase("seconds");
+  }
+  // Exact on every CPU: the same build retrains Fed-EC, CFL and the joiner on the same
+  // thread count, seeds and rows, and the checkpoints hold every bit of what they saved.
+  EXPECT_EQ(a["modes"], b["modes"]);
+  EXPECT_EQ(a["transfer"], b["transfer"]);
+  EXPECT_EQ(a["clustering"], b["clustering"]);
+  EXPECT_EQ(a["models"], b["models"]);
+}
+
 TEST_F(TinyFleet, IfcaSendsKModelsDownAndCflSplitsWhenUpdatesDisagree) {
   ExperimentOptions o = Options("clustered");
   o.sweep_epochs.clear();
