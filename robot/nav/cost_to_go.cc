@@ -39,6 +39,27 @@ std::vector<double> CoarseMu(const TraversabilityMap& map, const GridSpec& coars
   return sum;
 }
 
+// The Dijkstra's sources: the goal's cell, and with a goal radius every open cell whose
+// centre lies within it.
+std::vector<int> GoalCells(const GridSpec& spec, const std::vector<double>& mu,
+                           const Eigen::Vector2d& goal_m, int goal_cell,
+                           const CostToGoOptions& options) {
+  std::vector<int> cells = {goal_cell};
+  if (options.goal_radius_m <= 0) return cells;
+  const int reach = static_cast<int>(std::ceil(options.goal_radius_m / spec.resolution_m));
+  const int gc = goal_cell % spec.cols, gr = goal_cell / spec.cols;
+  for (int r = std::max(0, gr - reach); r <= std::min(spec.rows - 1, gr + reach); ++r) {
+    for (int c = std::max(0, gc - reach); c <= std::min(spec.cols - 1, gc + reach); ++c) {
+      const int i = r * spec.cols + c;
+      const Eigen::Vector2d centre(spec.origin_x_m + (c + 0.5) * spec.resolution_m,
+                                   spec.origin_y_m + (r + 0.5) * spec.resolution_m);
+      if (i == goal_cell || mu[i] < options.blocked_mu) continue;
+      if ((centre - goal_m).norm() <= options.goal_radius_m) cells.push_back(i);
+    }
+  }
+  return cells;
+}
+
 }  // namespace
 
 CostToGo::CostToGo(const TraversabilityMap& map, const Eigen::Vector2d& goal_m,
@@ -55,7 +76,7 @@ CostToGo::CostToGo(const TraversabilityMap& map, const Eigen::Vector2d& goal_m,
                             0, spec_.cols - 1);
   const int gr = std::clamp(static_cast<int>((goal_m.y() - spec_.origin_y_m) / spec_.resolution_m),
                             0, spec_.rows - 1);
-  const int goal_cell = gr * spec_.cols + gc;
+  const std::vector<int> sources = GoalCells(spec_, mu, goal_m, gr * spec_.cols + gc, options);
   const auto through = [&](int i, double v, int j, bool diagonal) {
     if (mu[j] < options.blocked_mu) return kInf;
     const double length = spec_.resolution_m * (diagonal ? std::sqrt(2.0) : 1.0);
@@ -69,8 +90,7 @@ CostToGo::CostToGo(const TraversabilityMap& map, const Eigen::Vector2d& goal_m,
     max_reachable_ = std::max(max_reachable_, v);
     return false;
   };
-  GridDijkstra(spec_.cols, spec_.rows, std::span<const int>(&goal_cell, 1), through, settled,
-               &value_);
+  GridDijkstra(spec_.cols, spec_.rows, sources, through, settled, &value_);
 }
 
 double CostToGo::CellValue(int col, int row, const Eigen::Vector2d& at) const {

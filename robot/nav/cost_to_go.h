@@ -42,6 +42,10 @@ struct CostToGoOptions {
   GuideMetric metric = GuideMetric::kWeightedLength;
   double traversability_per_m = 4.0;  // kWeightedLength: extra cost per metre of mu = 0.
   double blocked_mu = 0.05;
+  // > 0: every open cell whose centre lies within this radius of the goal is a source,
+  // so that the guide leads into the goal circle when the goal point itself lies behind
+  // or inside an obstacle; 0: the goal's cell alone.
+  double goal_radius_m = 0;
 };
 
 struct FieldSample {

@@ -59,6 +59,7 @@ struct NavFlags {
   int badgr_random_samples = 256;
   bool sampling_no_memory = false;  // The BADGR planner without its collision memory.
   bool no_recovery = false;         // The MPC loop without its stall recovery.
+  bool no_guide = false;            // The MPC with the straight-line goal distance.
   std::string badgr_drive = "cheapest";
   double badgr_temperature = 1.0;
   // < 0: the rules for the scorer (robot::nav::WithLearntScorerRules for a model, the planner's
@@ -72,6 +73,9 @@ struct NavFlags {
   double obstacle_mu = -1;  // < 0: the planner's defaults.
   double blocked_mu = -1;
   std::string guide_metric = "weighted";
+  double guide_resolution_m = 0.1;  // NavTrialOptions' defaults.
+  double guide_clearance_m = 0.35;
+  double guide_goal_radius_m = 1.25;
   int trials = 5;
   int64_t seed = 1;
   std::string json_path;
@@ -135,8 +139,12 @@ nav::NavTrialOptions TrialOptions(const NavFlags& flags) {
   options.camera.width = flags.width;
   options.predict_every_steps = flags.predict_every;
   options.recovery.enabled = !flags.no_recovery;
+  options.mpc_guide = !flags.no_guide;
   if (flags.obstacle_mu >= 0) options.mpc.weights.obstacle_mu = flags.obstacle_mu;
   if (flags.blocked_mu >= 0) options.cost_to_go.blocked_mu = flags.blocked_mu;
+  options.cost_to_go.resolution_m = flags.guide_resolution_m;
+  options.guide_clearance_m = flags.guide_clearance_m;
+  options.cost_to_go.goal_radius_m = flags.guide_goal_radius_m;
   options.cost_to_go.metric = flags.guide_metric == "time" ? robot::nav::GuideMetric::kTravelTime
                                                            : robot::nav::GuideMetric::kWeightedLength;
   return options;
@@ -286,6 +294,11 @@ nlohmann::json NavJson(const NavFlags& flags, const NavRun& run) {
           {"obstacle_mu", run.options.mpc.weights.obstacle_mu},
           {"blocked_mu", run.options.cost_to_go.blocked_mu},
           {"guide_metric", flags.guide_metric},
+          {"guide_resolution_m", flags.guide_resolution_m},
+          {"guide_clearance_m", flags.guide_clearance_m},
+          {"guide_goal_radius_m", flags.guide_goal_radius_m},
+          {"mpc_guide", !flags.no_guide},
+          {"recovery", !flags.no_recovery},
           {"successes", run.successes},
           {"collisions", run.collisions},
           {"timeouts", run.timeouts},
@@ -349,6 +362,14 @@ void RegisterTrialFlags(base::ConfigSchema& schema, NavFlags& flags) {
   schema.Choice("guide_metric", &flags.guide_metric, {"time", "weighted"},
                 "the cost-to-go's edge cost (robot/nav/cost_to_go.h): weighted length (default) or "
                 "travel time");
+  schema.Double("guide_resolution_m", &flags.guide_resolution_m, 0.1, 5,
+                "cell size of the cost-to-go (robot/nav/cost_to_go.h)");
+  schema.Double("guide_clearance_m", &flags.guide_clearance_m, 0, 2,
+                "the cost-to-go runs over the map inflated by this radius, so that it routes "
+                "only through gaps the body passes (0 = the raw map)");
+  schema.Double("guide_goal_radius_m", &flags.guide_goal_radius_m, 0, 10,
+                "the cost-to-go leads to every open cell within this radius of the goal, not "
+                "to the goal point alone (0 = the goal point)");
   schema.String(
       "tag", &flags.tag,
       "the PNGs are nav_WORLD_TAG_trialI.png (default: oracle, or the model file's stem)");
@@ -368,6 +389,9 @@ void RegisterTrialFlags(base::ConfigSchema& schema, NavFlags& flags) {
                 "learnt model's obstacles are not predicted at 0");
   schema.Double("blocked_mu", &flags.blocked_mu, -1, 1,
                 "mu_hat below which the cost-to-go treats a cell as blocked (-1 = 0.05)");
+  schema.Bool("no_guide", &flags.no_guide,
+              "the MPC's goal term is the straight-line distance, not the cost-to-go "
+              "(robot/nav/cost_to_go.h; the stall recovery still follows it)");
   schema.Bool("no_recovery", &flags.no_recovery,
               "the MPC loop without its stall recovery (robot/nav/stall_recovery.h)");
 }

@@ -161,7 +161,12 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
                        .Inflated(options.inflate_m, options.blur_m));
     }
     if (loop.result.steps % options.guide_every_steps == 0) {
-      guide.emplace(map, loop.result.goal_m, options.cost_to_go);
+      if (options.guide_clearance_m > 0) {
+        guide.emplace(map.Inflated(options.guide_clearance_m, 0), loop.result.goal_m,
+                      options.cost_to_go);
+      } else {
+        guide.emplace(map, loop.result.goal_m, options.cost_to_go);
+      }
     }
     if (const std::optional<robot::nav::Control> u =
             RecoveryControl(options, s, loop.result.goal_m, map, *guide, recovery, mpc)) {
@@ -171,8 +176,8 @@ StatusOr<TrialResult> RunTrial(const sim::World& world, const TrialSpec& spec,
       continue;
     }
     const auto t0 = Clock::now();
-    ASSIGN_OR_RETURN(robot::nav::MpcPlan plan,
-                     mpc.Plan({s, current, loop.result.goal_m, &*view, &*guide}));
+    ASSIGN_OR_RETURN(robot::nav::MpcPlan plan, mpc.Plan({s, current, loop.result.goal_m, &*view,
+                                                         options.mpc_guide ? &*guide : nullptr}));
     loop.result.plan_ms.push_back(MsSince(t0));
     loop.result.plan_iterations.push_back(plan.stats.iterations);
     current = plan.first;

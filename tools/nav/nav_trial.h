@@ -28,15 +28,15 @@
 #include <vector>
 
 #include "common/base/statusor.h"
-#include "tools/sim/camera.h"
-#include "tools/sim/renderer.h"
-#include "tools/sim/robot.h"
-#include "tools/sim/world.h"
 #include "robot/nav/cost_to_go.h"
 #include "robot/nav/geodesy.h"
 #include "robot/nav/mpc.h"
 #include "robot/nav/sampling_planner.h"
 #include "robot/nav/stall_recovery.h"
+#include "tools/sim/camera.h"
+#include "tools/sim/renderer.h"
+#include "tools/sim/robot.h"
+#include "tools/sim/world.h"
 
 namespace fedec::nav {
 
@@ -59,9 +59,17 @@ struct NavTrialOptions {
   double window_half_m = 6.0;  // Of the map window the planner reads around the robot.
   double inflate_m = 0.3;      // The robot's radius.
   double blur_m = 0.3;
-  robot::nav::CostToGoOptions cost_to_go;  // The global guidance, over everything seen so far.
-  int guide_every_steps = 5;      // Recomputed this often (0.5 s).
-  int predict_every_steps = 1;    // Render and predict this often.
+  // The global guidance, over everything seen so far (RunTrial): at the map's resolution,
+  // over the map inflated by the body's radius + 0.05 m (so that it leads only through
+  // gaps the body passes) and into the goal circle (docs/navigation.md, "The guide at the
+  // map's resolution").
+  robot::nav::CostToGoOptions cost_to_go = {.resolution_m = 0.1, .goal_radius_m = 1.25};
+  double guide_clearance_m = 0.35;  // 0: over the raw map.
+  // False: the MPC's goal term is the straight-line distance (the stall recovery still
+  // reads the cost-to-go), to separate what the guide adds.
+  bool mpc_guide = true;
+  int guide_every_steps = 5;    // Recomputed this often (0.5 s).
+  int predict_every_steps = 1;  // Render and predict this often.
   robot::nav::StallRecoveryOptions
       recovery;  // RunTrial only: what it does when the MPC stands still.
 };

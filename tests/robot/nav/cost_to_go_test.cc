@@ -82,5 +82,30 @@ TEST(CostToGo, GoesAroundAWallAndStaysFiniteBehindIt) {
   EXPECT_TRUE(std::isfinite(field.Sample(40.0, 0.0).value));  // Off the grid.
 }
 
+// A goal just behind a bush: with a goal radius the guide leads into the goal circle on
+// the near side instead of round the bush to the goal point.
+TEST(CostToGo, WithAGoalRadiusLeadsIntoTheCircleOnTheNearSideOfABush) {
+  TraversabilityMap map = Open(1.0);
+  for (int r = 0; r < 100; ++r) {
+    for (int c = 0; c < 100; ++c) {
+      const Eigen::Vector2d p = map.CellCenter(c, r);
+      if (std::abs(p.x() - 2.0) < 0.4 && std::abs(p.y()) < 2.0) map.SetCell(c, r, 0.0);
+    }
+  }
+  const Eigen::Vector2d goal(2.7, 0.0);  // 0.3 m east of the bush's east face.
+  CostToGoOptions point, circle;
+  point.resolution_m = circle.resolution_m = 0.1;  // The map's cells.
+  circle.goal_radius_m = 1.25;
+  const CostToGo to_point(map, goal, point), to_circle(map, goal, circle);
+  // The circle's open cells west of the bush begin at x = 1.55 (cell centres): from 0.55
+  // that is ten cells of open ground (the 1e-9 is the sum's rounding).
+  EXPECT_NEAR(to_circle.Sample(0.55, 0.05).value, 1.0, 1e-9);
+  EXPECT_LT(to_circle.Sample(0.55, 0.05).gradient.x(), 0.0);  // Downhill is east, at it.
+  EXPECT_GT(to_point.Sample(0.55, 0.05).value, 5.0);          // Round the bush's 2 m ends.
+  EXPECT_EQ(to_circle.Sample(1.55, 0.05).value, 0.0);
+  // Only open cells are sources: the bush inside the circle is not one.
+  EXPECT_GT(to_circle.Sample(2.05, 0.05).value, 0.0);
+}
+
 }  // namespace
 }  // namespace fedec::robot::nav
