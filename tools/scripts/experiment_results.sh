@@ -23,7 +23,10 @@
 # FEDEC_EXP_ARGS (more `fedec experiment` flags for the Table I runs, default none: the
 # server's own eps rule; each run's report compares it with the other rules and a hand-set
 # eps), FEDEC_RESUME=1 (a Table I or wayfast run picks up the modes an interrupted run of
-# the same commit finished, `fedec experiment --resume`; refused across commits).
+# the same commit finished, `fedec experiment --resume`; refused across commits),
+# FEDEC_TABLE_DIR (the folder of the badgr and summary stages under FEDEC_RESULTS_DIR,
+# default badgr-lite-silhouette: the server's default eps rule; badgr-lite holds the
+# runs made with FEDEC_EXP_ARGS="--eps auto").
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 fedec="${FEDEC_BIN:-$root/build/tools/fedec/fedec}"
@@ -33,6 +36,7 @@ threads="${FEDEC_THREADS:-2}"
 onnx="${FEDEC_ONNX:-$root/tests/data/embed/resnet18_grid.onnx}"
 seeds="${FEDEC_SEEDS:-1:1 2:2 3:3}"
 exp_args="${FEDEC_EXP_ARGS-}"
+table="${FEDEC_TABLE_DIR:-badgr-lite-silhouette}"
 # The eps rules' fleets: the gap rule was designed on fleet seed 1 (the default fleet) and
 # checked on 11-16; the silhouette rule was designed on 1 and 11-16 and checked on 21-26,
 # fleets never looked at while designing it (experiment_tables.py labels them so).
@@ -147,20 +151,20 @@ stage_badgr() {
   for pair in $seeds; do
     # shellcheck disable=SC2086
     run_table badgr-lite "${pair%%:*}" "${pair##*:}" \
-      "$out/badgr-lite/fleet-${pair%%:*}-init-${pair##*:}" $exp_args
+      "$out/$table/fleet-${pair%%:*}-init-${pair##*:}" $exp_args
   done
 }
 
 stage_summary() {
   local runs=()
   for pair in $seeds; do
-    local j="$out/badgr-lite/fleet-${pair%%:*}-init-${pair##*:}/experiment.json"
+    local j="$out/$table/fleet-${pair%%:*}-init-${pair##*:}/experiment.json"
     [ -f "$j" ] && runs+=("$j")
   done
   local list; list="$(IFS=,; echo "${runs[*]}")"
-  rm -rf "$out/badgr-lite/summary"
-  "$fedec" experiment summary --runs "$list" --out "$out/badgr-lite/summary" > /dev/null
-  provenance "$out/badgr-lite/summary" "fedec experiment summary --runs $list"
+  rm -rf "$out/$table/summary"
+  "$fedec" experiment summary --runs "$list" --out "$out/$table/summary" > /dev/null
+  provenance "$out/$table/summary" "fedec experiment summary --runs $list"
 }
 
 stage_wayfast() {
