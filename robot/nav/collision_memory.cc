@@ -30,6 +30,7 @@ CollisionMemory::CollisionMemory(const Eigen::Vector2d& start_m, const Eigen::Ve
   CHECK_GE(options.hits_to_block, 1);
   guide_options_.resolution_m = options.cell_m;
   guide_options_.metric = GuideMetric::kWeightedLength;
+  guide_options_.goal_radius_m = options.goal_radius_m;
 }
 
 bool CollisionMemory::MarkBlocked(double x_m, double y_m) {

@@ -12,8 +12,9 @@
 // robot stands in is unmarked (the robot is evidently there), which also lets a model's
 // false alarm be driven through and forgotten. Guide() is a CostToGo (cost_to_go.h,
 // Dijkstra at cell_m) over the memory, blocked cells impassable, every other cell at
-// mu = 1, so it is the shortest way round everything remembered; before anything is
-// marked it is the octile distance to the goal. It is rebuilt only after a cell changed.
+// mu = 1, so it is the shortest way round everything remembered to the goal (with
+// `goal_radius_m`, to the nearest open cell of the goal circle); before anything is
+// marked it is the octile distance to it. It is rebuilt only after a cell changed.
 //
 // Evidence (ours): with a perfect predictor one mark is proof, but a learnt model's false
 // alarms (precision 0.1-0.35 at p >= 0.5 in Table III's loop) would fill the memory and
@@ -42,8 +43,9 @@ namespace fedec::robot::nav {
 
 struct CollisionMemoryOptions {
   double cell_m = 0.25;
-  double margin_m = 15;   // Around the start and the goal.
-  int hits_to_block = 1;  // Plans that must predict a collision in a cell (Observe).
+  double margin_m = 15;      // Around the start and the goal.
+  int hits_to_block = 1;     // Plans that must predict a collision in a cell (Observe).
+  double goal_radius_m = 0;  // Of Guide(): CostToGoOptions::goal_radius_m.
 };
 
 class CollisionMemory {

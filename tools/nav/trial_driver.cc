@@ -112,6 +112,8 @@ void TrialDriver::SetSampling(const TrialDriverOptions& options,
                               const NavTrialOptions& trial_options) {
   sampling_ = options.sampling;
   sampling_.limits = trial_options.mpc.limits;
+  // The memory's guide leads into the goal circle, as the MPC's (nav_trial.h).
+  sampling_.memory.goal_radius_m = trial_options.cost_to_go.goal_radius_m;
   if (!collision_oracle_) sampling_ = robot::nav::WithLearntScorerRules(sampling_);
   if (options.risk_neighbours >= 0) sampling_.risk_neighbours = options.risk_neighbours;
   if (options.memory_p >= 0) sampling_.memory_p = options.memory_p;

@@ -15,6 +15,17 @@ TEST(CollisionMemory, BeforeAnyMarkTheGuideIsTheDistanceToTheGoal) {
   EXPECT_LT(m.Guide().Sample(5, 0).gradient.x(), 0.0);  // Downhill toward the goal.
 }
 
+TEST(CollisionMemory, WithAGoalRadiusTheGuideIsTheDistanceToTheGoalCircle) {
+  CollisionMemoryOptions options;
+  options.goal_radius_m = 1.5;
+  CollisionMemory m({0, 0}, {10, 0}, options);
+  EXPECT_NEAR(m.Guide().Sample(0, 0).value, 8.5, 0.3);
+  EXPECT_EQ(m.Guide().Sample(9.0, 0).value, 0.0);  // Inside the circle.
+  // A remembered obstacle inside the circle is no source: its cell is round it.
+  m.MarkBlocked(9.0, 0);
+  EXPECT_GT(m.Guide().Sample(9.0, 0).value, 0.0);
+}
+
 TEST(CollisionMemory, TheGuideGoesRoundAMarkedWall) {
   CollisionMemory m({0, 0}, {10, 0}, {});
   for (double y = -4; y <= 4; y += 0.1) m.MarkBlocked(5, y);
