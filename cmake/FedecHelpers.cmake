@@ -42,7 +42,10 @@ set(FEDEC_NUMERICS_TESTS nn_test models_test fl_test nav_test nav_eval_test sim_
 # fedec_add_test(NAME <test binary> SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s])
 #   One GoogleTest binary; every TEST in it becomes its own ctest entry.
 function(fedec_add_test)
-  cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  # RESOURCE_LOCK: ctest runs no two tests holding the same lock at once (e.g. netns: a
+  # VethNamespace reaps the namespaces of dead processes, which another test may have
+  # left on purpose).
+  cmake_parse_arguments(ARG "" "NAME;TIMEOUT;RESOURCE_LOCK" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
@@ -72,9 +75,13 @@ function(fedec_add_test)
                           nlohmann_json::nlohmann_json)
     target_precompile_headers(${ARG_NAME} REUSE_FROM fedec_test_pch)
   endif()
+  set(lock)
+  if(ARG_RESOURCE_LOCK)
+    set(lock RESOURCE_LOCK ${ARG_RESOURCE_LOCK})
+  endif()
   gtest_discover_tests(${ARG_NAME}
       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-      PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
+      PROPERTIES ${lock} TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}"
       DISCOVERY_TIMEOUT 60)
 endfunction()
 

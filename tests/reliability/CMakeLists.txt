@@ -19,7 +19,7 @@ add_dependencies(fedec_reliability fedec-server fedec-robot fedec)
 
 add_test(NAME reliability.fast_suite_passes COMMAND fedec_reliability
          --json ${CMAKE_CURRENT_BINARY_DIR}/reliability_fast.json)
-set_tests_properties(reliability.fast_suite_passes PROPERTIES TIMEOUT 400)
+set_tests_properties(reliability.fast_suite_passes PROPERTIES TIMEOUT 400 RESOURCE_LOCK netns)
 
 # C8: fsync/fdatasync fail with EIO while a trigger file exists (LD_PRELOAD).
 add_library(fail_fsync_shim MODULE fail_fsync_shim.c)

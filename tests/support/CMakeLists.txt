@@ -16,7 +16,8 @@ if(FEDEC_BUILD_TESTS)
   fedec_add_test(NAME test_support_test
     SOURCES child_process_test.cc daemon_args_test.cc daemon_process_test.cc
             logged_daemon_test.cc process_sample_test.cc server_process_test.cc veth_namespace_test.cc
-    DEPS fedec::test_support)
+    DEPS fedec::test_support
+    RESOURCE_LOCK netns)  # veth_namespace_test leaks a namespace on purpose.
   # daemon_args_test reads the daemons' --help.
   add_dependencies(test_support_test fedec-server fedec-robot)
 endif()
