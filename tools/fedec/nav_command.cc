@@ -73,9 +73,10 @@ struct NavFlags {
   double obstacle_mu = -1;  // < 0: the planner's defaults.
   double blocked_mu = -1;
   std::string guide_metric = "weighted";
-  double guide_resolution_m = 0.1;  // NavTrialOptions' defaults.
-  double guide_clearance_m = 0.35;
-  double guide_goal_radius_m = 1.25;
+  // The trial driver's defaults, read from it so that the flags cannot drift from them.
+  double guide_resolution_m = nav::NavTrialOptions{}.cost_to_go.resolution_m;
+  double guide_clearance_m = nav::NavTrialOptions{}.guide_clearance_m;
+  double guide_goal_radius_m = nav::NavTrialOptions{}.cost_to_go.goal_radius_m;
   int trials = 5;
   int64_t seed = 1;
   std::string json_path;
